@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.25)
+project(navcal VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+if(PROJECT_IS_TOP_LEVEL)
+  option(NAVCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
+  option(NAVCAL_SANITIZE "Build with ASan + UBSan (-fno-sanitize-recover=all)" OFF)
+endif()
+
+include(NavcalWarnings)
+include(NavcalDependencies)
+if(NAVCAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(tools)
+if(NAVCAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

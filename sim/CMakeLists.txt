@@ -1,0 +1,20 @@
+# navcal_sim: the simulated world. Only world.cpp includes Box2D, only renderer.cpp OSMesa.
+add_library(navcal_sim STATIC)
+target_sources(navcal_sim PRIVATE
+  # scenario files
+  config_reader.cpp
+  scenario.cpp
+)
+target_sources(navcal_sim PRIVATE
+  # robot: physics, drive train, firmware, radio, drivers
+  robot_config.cpp
+)
+target_sources(navcal_sim PRIVATE
+  # camera: lens, renderer, scene, sensor
+  camera_config.cpp
+)
+target_sources(navcal_sim PRIVATE
+  # experiment: the simulated procedure end to end
+)
+target_link_libraries(navcal_sim PUBLIC navcal_core yaml-cpp PRIVATE box2d::box2d PkgConfig::OSMesa)
+navcal_set_warnings(navcal_sim)

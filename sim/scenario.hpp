@@ -1,0 +1,24 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "sim/camera_config.hpp"
+#include "sim/robot_config.hpp"
+
+namespace navcal::sim {
+
+/// A whole simulated experiment as a scenario file describes it (scenarios/README.md).
+/// Every section holds its defaults; the file states only what differs.
+struct Scenario {
+  std::string name = "unnamed";  ///< shown in reports
+  std::uint64_t seed = 1;        ///< master seed: every noise source derives its own stream from it
+  RobotConfig robot;
+  CameraConfig camera;
+};
+
+/// Loads and checks a scenario file. Unknown keys, bad values and syntax errors are
+/// core::InputError naming the file, line and key.
+Scenario LoadScenario(const std::string& path);
+
+}  // namespace navcal::sim

@@ -1,0 +1,19 @@
+include(GoogleTest)
+
+# navcal_add_test(NAME SOURCES... LIBS ...): one GoogleTest executable, each test registered with CTest.
+function(navcal_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE NAVCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             NAVCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  navcal_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+navcal_add_test(core_foundation_test
+  SOURCES core/csv_test.cpp core/telemetry_protocol_test.cpp
+  LIBS navcal_core)
+navcal_add_test(sim_scenario_test
+  SOURCES sim/scenario_test.cpp
+  LIBS navcal_sim)

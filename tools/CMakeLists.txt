@@ -1,0 +1,17 @@
+# navcal_tools: what the subcommands share (file formats that need yaml-cpp or JSON, reports).
+add_library(navcal_tools STATIC)
+target_sources(navcal_tools PRIVATE
+  # shared by subcommands
+  placeholder_tools.cpp
+)
+target_include_directories(navcal_tools PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(navcal_tools PUBLIC navcal_core navcal_sim yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
+navcal_set_warnings(navcal_tools)
+
+# The navcal command: one subcommand per file.
+add_executable(navcal)
+target_sources(navcal PRIVATE
+  main.cpp
+)
+target_link_libraries(navcal PRIVATE navcal_tools CLI11::CLI11 Threads::Threads)
+navcal_set_warnings(navcal)

@@ -1,0 +1,15 @@
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace navcal::tools {
+
+/// What a subcommand does once its arguments are parsed; returns the exit status.
+using CommandRun = std::function<int()>;
+
+/// Each subcommand lives in its own cmd_NAME.cpp and adds itself to the app with one of these.
+/// It sets `*run` from its callback; main() runs it and maps errors to exit codes.
+
+}  // namespace navcal::tools

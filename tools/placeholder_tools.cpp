@@ -1,0 +1,1 @@
+// Temporary: navcal_tools needs one source until its first shared file lands.
