@@ -3,6 +3,7 @@ add_library(navcal_sim STATIC)
 target_sources(navcal_sim PRIVATE
   # scenario files
   config_reader.cpp
+  random.cpp
   scenario.cpp
 )
 target_sources(navcal_sim PRIVATE

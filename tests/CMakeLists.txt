@@ -15,5 +15,5 @@ navcal_add_test(core_foundation_test
   SOURCES core/csv_test.cpp core/telemetry_protocol_test.cpp
   LIBS navcal_core)
 navcal_add_test(sim_scenario_test
-  SOURCES sim/scenario_test.cpp
+  SOURCES sim/scenario_test.cpp sim/random_test.cpp
   LIBS navcal_sim)
