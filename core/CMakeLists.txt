@@ -8,15 +8,30 @@ target_sources(navcal_core PRIVATE
 )
 target_sources(navcal_core PRIVATE
   # calibration: pixel -> floor
+  floor_calibration.cpp
+  floor_polynomial.cpp
+  levenberg_marquardt.cpp
+  radial_floor_model.cpp
+  reference_table.cpp
 )
 target_sources(navcal_core PRIVATE
   # detection and tracking
+  glare_mask.cpp
+  marker_detector.cpp
 )
 target_sources(navcal_core PRIVATE
   # evaluation: sync, alignment, drift, odometry calibration
+  alignment.cpp
+  allan.cpp
+  clock_sync.cpp
+  drift.cpp
+  odometry_calibration.cpp
+  trajectory.cpp
 )
 target_sources(navcal_core PRIVATE
   # recordings and telemetry sources
+  line_assembler.cpp
+  telemetry_log.cpp
 )
 target_include_directories(navcal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(navcal_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})

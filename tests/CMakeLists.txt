@@ -14,6 +14,18 @@ endfunction()
 navcal_add_test(core_foundation_test
   SOURCES core/csv_test.cpp core/telemetry_protocol_test.cpp
   LIBS navcal_core)
+navcal_add_test(core_calibration_test
+  SOURCES core/floor_calibration_test.cpp
+  LIBS navcal_core)
 navcal_add_test(sim_scenario_test
   SOURCES sim/scenario_test.cpp sim/random_test.cpp
   LIBS navcal_sim)
+navcal_add_test(core_telemetry_log_test
+  SOURCES core/telemetry_log_test.cpp
+  LIBS navcal_core)
+navcal_add_test(core_marker_detector_test
+  SOURCES core/marker_detector_test.cpp core/synthetic_led.cpp
+  LIBS navcal_core)
+navcal_add_test(sim_lens_test
+  SOURCES sim/lens_test.cpp
+  LIBS navcal_sim opencv_calib3d)
