@@ -1,0 +1,32 @@
+#pragma once
+
+#include <Eigen/Core>
+
+namespace navcal::test {
+
+/// A downward-looking pinhole camera with Brown-Conrady radial distortion, for calibration tests:
+/// floor point (metres, at marker height already folded in) -> pixel. Deliberately independent of
+/// sim/ so that core tests need no simulator.
+struct SyntheticRig {
+  double height_m = 2.644;  ///< camera above the plane of the points
+  double focal_px = 760.0;
+  Eigen::Vector2d principal_px{320.0, 240.0};
+  Eigen::Vector2d centre_in_floor_m{1.115, 0.815};  ///< floor point on the optical axis
+  double k1 = -0.2;
+  double k2 = 0.0;
+  double tilt_rad = 0.0;  ///< rotation about the image x axis (pitch)
+
+  Eigen::Vector2d Project(const Eigen::Vector2d& point_in_floor_m) const {
+    // Camera frame: x along floor x, y along floor y (image y down = floor y), z down to the floor.
+    const Eigen::Vector3d p(point_in_floor_m.x() - centre_in_floor_m.x(), point_in_floor_m.y() - centre_in_floor_m.y(),
+                            height_m);
+    const double c = std::cos(tilt_rad), s = std::sin(tilt_rad);
+    const Eigen::Vector3d q(p.x(), c * p.y() - s * p.z(), s * p.y() + c * p.z());
+    const double x = q.x() / q.z(), y = q.y() / q.z();
+    const double r2 = x * x + y * y;
+    const double d = 1.0 + k1 * r2 + k2 * r2 * r2;
+    return {principal_px.x() + focal_px * x * d, principal_px.y() + focal_px * y * d};
+  }
+};
+
+}  // namespace navcal::test
