@@ -9,10 +9,20 @@ target_sources(navcal_sim PRIVATE
 target_sources(navcal_sim PRIVATE
   # robot: physics, drive train, firmware, radio, drivers
   robot_config.cpp
+  world.cpp
+  motor.cpp
+  encoder.cpp
+  imu.cpp
+  firmware.cpp
+  radio.cpp
+  drivers.cpp
+  robot_simulation.cpp
 )
 target_sources(navcal_sim PRIVATE
   # camera: lens, renderer, scene, sensor
   camera_config.cpp
+  camera_model.cpp
+  lens.cpp
 )
 target_sources(navcal_sim PRIVATE
   # experiment: the simulated procedure end to end
