@@ -29,3 +29,7 @@ navcal_add_test(core_marker_detector_test
 navcal_add_test(sim_lens_test
   SOURCES sim/lens_test.cpp
   LIBS navcal_sim opencv_calib3d)
+navcal_add_test(core_evaluation_test
+  SOURCES core/trajectory_test.cpp core/clock_sync_test.cpp core/alignment_test.cpp core/drift_test.cpp
+          core/odometry_calibration_test.cpp core/allan_test.cpp
+  LIBS navcal_core)

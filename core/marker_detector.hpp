@@ -1,0 +1,128 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+namespace navcal::core {
+
+class GlareMask;
+
+/// How a marker's centre is computed from its pixels.
+enum class CentroidMode {
+  kWeighted,  ///< sub-pixel: intensity above the local background, over the blob and a margin (default)
+  kBinary,    ///< the paper's rule: mean coordinates of the pixels above the threshold
+};
+
+/// Parameters of the LED marker detector. The defaults follow the paper (5 px rule) and a dark
+/// floor with a bright LED; only what differs needs to be set.
+struct MarkerDetectorConfig {
+  bool auto_threshold = true;       ///< true: threshold from frame statistics (see docs/detection.md)
+  int threshold = 128;              ///< grey level 1..255 used when auto_threshold is false; pixels >= it are bright
+  double auto_noise_k = 6.0;        ///< auto: candidate level = background + k * noise sigma; typical 6
+  int auto_min_contrast = 16;       ///< auto: candidate level at least this many grey levels above background
+  double auto_peak_fraction = 0.2;  ///< auto: final level = background + fraction * (brightest LED peak - background)
+  double auto_min_relative_peak =
+      0.5;  ///< auto: a marker's peak above background is at least this fraction of the brightest's (dim glare)
+  int auto_samples = 4096;  ///< auto: about this many pixels, on a regular grid, make the background histogram
+  CentroidMode centroid = CentroidMode::kWeighted;  ///< centre rule
+  int weighted_margin_px =
+      2;                    ///< weighted mode: pixels around the bounding box included; their border is the background
+  int min_width_px = 5;     ///< the paper's rule: a marker spans at least 5 px on both axes
+  int min_height_px = 5;    ///< see min_width_px
+  int max_width_px = 120;   ///< larger blobs (lamps, windows) are rejected
+  int max_height_px = 120;  ///< see max_width_px
+  double min_fill_ratio = 0.4;    ///< area / (width * height); a disc gives 0.785, a diagonal streak much less
+  double max_aspect_ratio = 2.5;  ///< max(width, height) / min(width, height); a round LED gives about 1
+  int min_peak = 0;               ///< grey level the brightest pixel must reach; 0 disables
+  int max_markers = 16;           ///< at most this many markers, the brightest (largest flux) first
+
+  /// Checks every field; returns a message naming the first bad field and its value, or nullopt.
+  std::optional<std::string> Validate() const;
+};
+
+/// One detected marker (an LED blob). Pixel coordinates in the OpenCV convention: x right, y down,
+/// the centre of the top-left pixel is (0, 0).
+struct Marker {
+  double px = 0.0;    ///< centre x, pixels
+  double py = 0.0;    ///< centre y, pixels
+  int width_px = 0;   ///< bounding-box width of the pixels above the threshold
+  int height_px = 0;  ///< bounding-box height
+  int area_px = 0;    ///< number of pixels above the threshold
+  int peak = 0;       ///< brightest grey level in the blob
+  double flux = 0.0;  ///< sum of grey levels above the background (weighted mode) or of the pixels (binary)
+  int x0 = 0;         ///< bounding box: first column
+  int y0 = 0;         ///< bounding box: first row
+};
+
+/// Everything one detection pass found, with its quality figures.
+struct DetectionResult {
+  std::vector<Marker> markers;  ///< accepted markers, largest flux first, at most max_markers
+  int threshold = 0;            ///< grey level used (the final auto level in auto mode)
+  double background = 0.0;      ///< auto mode: median background grey level; fixed mode: 0
+  double noise_sigma = 0.0;     ///< auto mode: robust noise sigma of the background, grey levels
+  int blobs = 0;                ///< connected blobs found above the threshold
+  int rejected = 0;             ///< blobs rejected by the filters (size, shape, peak)
+};
+
+/// The marker detector: one pass over the frame thresholds each row, run-length encodes its bright
+/// pixels (SSE2 skips dark spans 64 bytes at a time), joins runs into 8-connected blobs with
+/// per-blob accumulators (no label image), then filters and computes centres. Not thread-safe:
+/// use one detector per thread (it keeps scratch buffers).
+class MarkerDetector {
+ public:
+  /// Throws InputError if the config is invalid.
+  explicit MarkerDetector(MarkerDetectorConfig config = {});
+
+  /// Detects markers in a whole grey frame (CV_8UC1; see ToGrey for other types).
+  DetectionResult Detect(const cv::Mat& grey);
+  /// Detects markers whose pixels lie within `region` (clipped to the frame): tracking windows.
+  DetectionResult Detect(const cv::Mat& grey, cv::Rect region);
+
+  /// Pixels of `mask` are never bright (learned glare). The mask must outlive its use; nullptr clears.
+  void SetGlareMask(const GlareMask* mask) { mask_ = mask; }
+  const MarkerDetectorConfig& config() const { return config_; }
+
+ private:
+  // Per-blob accumulators, exact integers: a run [x0, x1] of row y with grey levels v adds
+  // n += len, sum_x += sum of x, sum_y += y len, sum_i += sum v, sum_ix += sum v x, sum_iy += y sum v.
+  struct Blob {
+    std::int64_t n = 0, sum_x = 0, sum_y = 0, sum_i = 0, sum_ix = 0, sum_iy = 0;
+    int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+    int peak = 0;
+    int parent = 0;  // union-find: blobs merged into another point to it
+  };
+  struct Run {
+    int x0;    // first column, inclusive, frame coordinates
+    int x1;    // last column, inclusive
+    int blob;  // blob index (possibly not the root)
+  };
+  void Scan(const cv::Mat& grey, cv::Rect region, int threshold);
+  void AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int64_t sum_ix, int peak);
+  int Find(int blob);
+  void Union(int into, int from);
+  std::optional<Marker> MakeMarker(const cv::Mat& grey, const Blob& blob, int threshold) const;
+
+  MarkerDetectorConfig config_;
+  const GlareMask* mask_ = nullptr;
+  std::vector<Blob> blobs_;
+  std::vector<Run> prev_runs_;
+  std::vector<Run> cur_runs_;
+  std::size_t prev_cursor_ = 0;
+};
+
+/// A grey CV_8UC1 view or copy of any frame: 8-bit grey as is (no copy), BGR/BGRA converted,
+/// 16-bit scaled by 1/256, float scaled from 0..1. Throws InputError for empty frames and
+/// unsupported types, naming the type.
+cv::Mat ToGrey(const cv::Mat& image);
+
+/// The one marker of a frame with the default config (the brightest accepted blob), or nullopt.
+std::optional<Marker> DetectOneMarker(const cv::Mat& image);
+
+/// Parses "weighted" or "binary"; throws InputError naming `field` otherwise.
+CentroidMode ParseCentroidMode(const std::string& text, const std::string& field);
+
+}  // namespace navcal::core
