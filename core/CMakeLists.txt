@@ -18,6 +18,7 @@ target_sources(navcal_core PRIVATE
   # detection and tracking
   glare_mask.cpp
   marker_detector.cpp
+  marker_tracker.cpp
 )
 target_sources(navcal_core PRIVATE
   # evaluation: sync, alignment, drift, odometry calibration

@@ -24,12 +24,18 @@ navcal_add_test(core_telemetry_log_test
   SOURCES core/telemetry_log_test.cpp
   LIBS navcal_core)
 navcal_add_test(core_marker_detector_test
-  SOURCES core/marker_detector_test.cpp core/synthetic_led.cpp
+  SOURCES core/marker_detector_test.cpp core/marker_tracker_test.cpp core/synthetic_led.cpp
   LIBS navcal_core)
 navcal_add_test(sim_lens_test
   SOURCES sim/lens_test.cpp
   LIBS navcal_sim opencv_calib3d)
+navcal_add_test(sim_camera_test
+  SOURCES sim/camera_test.cpp
+  LIBS navcal_sim)
 navcal_add_test(core_evaluation_test
   SOURCES core/trajectory_test.cpp core/clock_sync_test.cpp core/alignment_test.cpp core/drift_test.cpp
           core/odometry_calibration_test.cpp core/allan_test.cpp
   LIBS navcal_core)
+navcal_add_test(sim_robot_test
+  SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp
+  LIBS navcal_sim)
