@@ -18,7 +18,9 @@ target_sources(navcal_core PRIVATE
   # detection and tracking
   glare_mask.cpp
   marker_detector.cpp
+  frame_sources.cpp
   marker_tracker.cpp
+  track_csv.cpp
 )
 target_sources(navcal_core PRIVATE
   # evaluation: sync, alignment, drift, odometry calibration

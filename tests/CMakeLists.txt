@@ -26,6 +26,9 @@ navcal_add_test(core_telemetry_log_test
 navcal_add_test(core_marker_detector_test
   SOURCES core/marker_detector_test.cpp core/marker_tracker_test.cpp core/synthetic_led.cpp
   LIBS navcal_core)
+navcal_add_test(core_frame_sources_test
+  SOURCES core/frame_sources_test.cpp
+  LIBS navcal_core)
 navcal_add_test(sim_lens_test
   SOURCES sim/lens_test.cpp
   LIBS navcal_sim opencv_calib3d)
