@@ -69,7 +69,7 @@ TEST(VideoFileSource, ReadsFramesWithIndexOverFpsOrFramesCsvTimes) {
     for (int i = 0; i < 8; ++i) writer.write(NumberedFrame(i));
   }
   {
-    VideoFileSource source({path});
+    VideoFileSource source(Video(path));
     EXPECT_DOUBLE_EQ(source.fps(), 10.0);
     int n = 0;
     while (auto frame = source.Next()) {
@@ -89,7 +89,7 @@ TEST(VideoFileSource, ReadsFramesWithIndexOverFpsOrFramesCsvTimes) {
   }
   std::ofstream(dir / "frames.csv") << "frame,t_s\n0,100.0\n1,100.5\n2,100.75\n3,101\n4,101.5\n5,102\n6,102.5\n7,103\n";
   {
-    VideoFileSource source({path});
+    VideoFileSource source(Video(path));
     EXPECT_DOUBLE_EQ(source.Next()->t_s, 100.0);
     EXPECT_DOUBLE_EQ(source.Next()->t_s, 100.5);
     EXPECT_DOUBLE_EQ(source.Next()->t_s, 100.75);
@@ -97,7 +97,7 @@ TEST(VideoFileSource, ReadsFramesWithIndexOverFpsOrFramesCsvTimes) {
   std::ofstream(dir / "frames.csv") << "frame,t_s\n0,1\n1,abc\n";
   EXPECT_THROW(VideoFileSource(Video(path)), InputError);
   std::ofstream(dir / "frames.csv") << "frame,t_s\n0,1\n";
-  VideoFileSource short_times({path});
+  VideoFileSource short_times(Video(path));
   short_times.Next();
   EXPECT_THROW(short_times.Next(), InputError);  // frame 1 has no time
 }
