@@ -42,3 +42,7 @@ navcal_add_test(core_evaluation_test
 navcal_add_test(sim_robot_test
   SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp
   LIBS navcal_sim)
+navcal_add_test(tools_telemetry_sources_test
+  SOURCES tools/telemetry_sources_test.cpp
+  LIBS navcal_tools util)
+add_dependencies(tools_telemetry_sources_test navcal)

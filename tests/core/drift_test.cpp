@@ -1,0 +1,120 @@
+#include "core/drift.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace navcal::core {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+/// A 12 m drive along x at 0.3 m/s, 50 Hz; the estimate is displaced sideways by k s.
+struct Synthetic {
+  std::vector<double> t;
+  std::vector<Pose2> ref, est;
+};
+Synthetic LinearDrift(double k, double heading_k_rad_per_m) {
+  Synthetic d;
+  for (int i = 0; i <= 2000; ++i) {
+    const double t = i * 0.02, s = 0.3 * t;
+    d.t.push_back(t);
+    d.ref.push_back({s, 1.0, 0.0});
+    d.est.push_back({s, 1.0 + k * s, heading_k_rad_per_m * s});
+  }
+  return d;
+}
+
+TEST(Drift, LinearErrorGrowthIsRecovered) {
+  const double k = 2.5e-3;  // the paper's 2.5 mm/m
+  const auto d = LinearDrift(k, 0.0);
+  const auto r = EvaluateDrift(d.t, d.ref, d.est, false);
+  ASSERT_TRUE(r.rate);
+  EXPECT_NEAR(*r.rate, k, 1e-12);  // exact data: rounding only
+  ASSERT_TRUE(r.rate_ci_lo && r.rate_ci_hi);
+  EXPECT_NEAR(*r.rate_ci_lo, k, 1e-12);  // no noise, no spread
+  EXPECT_NEAR(*r.rate_ci_hi, k, 1e-12);
+  EXPECT_NEAR(r.distance_m, 12.0, 1e-9);
+  EXPECT_NEAR(r.max_error_m, 0.030, 1e-12);
+  EXPECT_NEAR(r.final_error_m, 0.030, 1e-12);
+  // Re-anchoring: 10 mm after 4 m, 20 mm after 8 m, 50 mm never (30 mm at the end).
+  ASSERT_EQ(r.reanchor.size(), 3u);
+  ASSERT_TRUE(r.reanchor[0].distance_m);
+  EXPECT_NEAR(*r.reanchor[0].distance_m, 4.0, 0.006 + 1e-9);  // one 6 mm sample step
+  EXPECT_NEAR(*r.reanchor[0].time_s, 4.0 / 0.3, 0.02 + 1e-9);
+  EXPECT_NEAR(*r.reanchor[1].distance_m, 8.0, 0.006 + 1e-9);
+  EXPECT_FALSE(r.reanchor[2].distance_m);
+  EXPECT_NEAR(*r.reanchor[2].predicted_distance_m, 20.0, 1e-6);
+  // Segments: the relative displacement error over L is k L sideways: 0.25 % at every length.
+  for (const auto& seg : r.segments) {
+    if (seg.length_m <= 10.0) {
+      ASSERT_GT(seg.count, 0u) << seg.length_m;
+      EXPECT_NEAR(seg.translation_pct, 0.25, 0.25 * 0.01) << seg.length_m;  // L rounded to a 6 mm step
+    }
+  }
+}
+
+TEST(Drift, HeadingDriftInDegreesPerMetre) {
+  const double hk = 0.3 * kDeg;  // 0.3 deg/m
+  const auto d = LinearDrift(0.0, hk);
+  const auto r = EvaluateDrift(d.t, d.ref, d.est, true);
+  ASSERT_TRUE(r.heading_rate_rad_per_m);
+  EXPECT_NEAR(*r.heading_rate_rad_per_m / kDeg, 0.3, 1e-9);
+  EXPECT_NEAR(r.final_heading_error_rad, 12 * hk, 1e-12);
+  // KITTI rotation error of a linearly growing heading error is the same 0.3 deg/m.
+  for (const auto& seg : r.segments) EXPECT_NEAR(seg.rotation_deg_per_m, 0.3, 0.3 * 0.01) << seg.length_m;
+}
+
+TEST(Drift, ShortPathGivesNoRate) {
+  const auto d = LinearDrift(1e-3, 0.0);
+  const std::vector<double> t(d.t.begin(), d.t.begin() + 50);  // 0.3 m
+  const std::vector<Pose2> a(d.ref.begin(), d.ref.begin() + 50), b(d.est.begin(), d.est.begin() + 50);
+  const auto r = EvaluateDrift(t, a, b, false);
+  EXPECT_FALSE(r.rate);
+  EXPECT_FALSE(r.rate_note.empty());
+  EXPECT_EQ(r.segments[0].count, 0u);  // 0.5 m segments do not fit in 0.3 m
+}
+
+TEST(Drift, BlockBootstrapIntervalCoversTheTruth) {
+  // 100 seeded repetitions of 20 m at 100 samples/m, e = k s + AR(1) noise (phi 0.8, 3 mm):
+  // the 95% interval must cover k in at least 90 of them (the task's requirement). Measured over
+  // 400 repetitions the block percentile interval covers about 92% here (blocks of 100 samples
+  // lose a little of the correlation at their joins), 94% for white noise.
+  const double k = 2.0e-3;
+  int covered = 0;
+  double width_sum = 0.0;
+  for (int rep = 0; rep < 100; ++rep) {
+    std::mt19937_64 rng(1000 + rep);
+    std::vector<double> s, e;
+    double noise = 0.0;
+    for (int i = 0; i < 2000; ++i) {
+      // Sum of 12 uniforms - 6: a deterministic, library-independent normal.
+      double z = -6.0;
+      for (int j = 0; j < 12; ++j) z += static_cast<double>(rng() >> 11) / 9007199254740992.0;
+      noise = 0.8 * noise + 0.6 * 3e-3 * z;
+      s.push_back(0.01 * i);
+      e.push_back(k * s.back() + noise);
+    }
+    const auto [lo, hi] = BootstrapSlopeInterval(s, e, 400, 20, 77 + rep);
+    const double slope = SlopeThroughOrigin(s, e);
+    EXPECT_LE(lo, slope);
+    EXPECT_GE(hi, slope);
+    if (lo <= k && k <= hi) ++covered;
+    width_sum += hi - lo;
+  }
+  EXPECT_GE(covered, 90);
+  // And the interval is informative: on average narrower than the 2 mm/m being measured.
+  EXPECT_LT(width_sum / 100.0, k);
+}
+
+TEST(Drift, BootstrapIsDeterministic) {
+  std::vector<double> s, e;
+  for (int i = 0; i < 300; ++i) s.push_back(i * 0.01), e.push_back(0.002 * i * 0.01 + 1e-3 * std::sin(i));
+  EXPECT_EQ(BootstrapSlopeInterval(s, e, 200, 20, 5), BootstrapSlopeInterval(s, e, 200, 20, 5));
+  EXPECT_NE(BootstrapSlopeInterval(s, e, 200, 20, 5), BootstrapSlopeInterval(s, e, 200, 20, 6));
+}
+
+}  // namespace
+}  // namespace navcal::core
