@@ -28,6 +28,7 @@ target_sources(navcal_core PRIVATE
   allan.cpp
   clock_sync.cpp
   drift.cpp
+  evaluation.cpp
   odometry_calibration.cpp
   trajectory.cpp
 )

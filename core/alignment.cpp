@@ -1,5 +1,6 @@
 #include "core/alignment.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/LU>
@@ -15,6 +16,8 @@ const char* AlignmentMethodName(AlignmentMethod method) {
       return "initial_segment";
     case AlignmentMethod::kWholePath:
       return "whole_path";
+    case AlignmentMethod::kNone:
+      return "none";
   }
   return "unknown";
 }
@@ -61,6 +64,7 @@ std::optional<Alignment> AlignOdometry(const std::vector<double>& t_s, const std
     return say("alignment: no paired samples");
   Alignment out;
   out.method = config.method;
+  if (config.method == AlignmentMethod::kNone) return out;
   if (config.method == AlignmentMethod::kKnownStart) {
     if (reference_heading.size() != t_s.size()) return say("alignment: known start needs a reference heading");
     const Pose2 floor_start{reference[0].x(), reference[0].y(), reference_heading[0]};
@@ -70,10 +74,12 @@ std::optional<Alignment> AlignOdometry(const std::vector<double>& t_s, const std
   }
   std::size_t n = t_s.size();
   if (config.method == AlignmentMethod::kInitialSegment) {
-    double s = 0.0;
+    // Distance as the farthest excursion from the start, not the path length: camera noise on a
+    // standing robot adds path length but no extent.
+    double reach = 0.0;
     n = 1;
-    while (n < t_s.size() && (t_s[n - 1] - t_s[0] < config.initial_s || s < config.initial_m)) {
-      s += (reference[n] - reference[n - 1]).norm();
+    while (n < t_s.size() && (t_s[n - 1] - t_s[0] < config.initial_s || reach < config.initial_m)) {
+      reach = std::max(reach, (reference[n] - reference[0]).norm());
       ++n;
     }
   }

@@ -15,13 +15,14 @@ enum class AlignmentMethod {
   kKnownStart,      ///< floor_from_odom from the reference pose at the first sample
   kInitialSegment,  ///< SE(2) least-squares fit over the first seconds / metres (the report's default)
   kWholePath,       ///< SE(2) fit over the whole run: hides drift, diagnostic only
+  kNone,            ///< identity: the estimate is already in the floor frame (another tracker)
 };
 const char* AlignmentMethodName(AlignmentMethod method);
 
 struct AlignmentConfig {
   AlignmentMethod method = AlignmentMethod::kInitialSegment;  ///< what the drift figures use
   double initial_s = 3.0;                                     ///< kInitialSegment: fit at least this long, seconds
-  double initial_m = 0.3;      ///< kInitialSegment: and at least this far along the reference, metres
+  double initial_m = 0.3;      ///< kInitialSegment: and until the reference is this far from its start, metres
   double min_extent_m = 0.05;  ///< a fit whose points span less than this is refused (rotation unknown)
 };
 

@@ -53,6 +53,22 @@ std::pair<double, double> BootstrapSlopeInterval(const std::vector<double>& s, c
   return {quantile(0.025), quantile(0.975)};
 }
 
+std::vector<double> ChordPathLengths(const std::vector<Pose2>& path, double step_m) {
+  std::vector<double> s(path.size(), 0.0);
+  std::size_t anchor = 0;
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double d = std::hypot(path[i].x_m - path[anchor].x_m, path[i].y_m - path[anchor].y_m);
+    if (d >= step_m) {
+      length += d, anchor = i;
+      s[i] = length;
+    } else {
+      s[i] = length + d;  // partial chord: exact on a straight line, bounded by step_m on noise
+    }
+  }
+  return s;
+}
+
 DriftResult EvaluateDrift(const std::vector<double>& t_s, const std::vector<Pose2>& reference,
                           const std::vector<Pose2>& estimate, bool has_heading, const DriftConfig& config) {
   DriftResult out;
@@ -62,11 +78,11 @@ DriftResult EvaluateDrift(const std::vector<double>& t_s, const std::vector<Pose
     out.rate_note = "no paired samples";
     return out;
   }
-  std::vector<double> s(n, 0.0), e(n, 0.0), h(n, 0.0);
+  const std::vector<double> s = ChordPathLengths(
+      std::vector<Pose2>(reference.begin(), reference.begin() + static_cast<long>(n)), config.path_step_m);
+  std::vector<double> e(n, 0.0), h(n, 0.0);
   double sum_e2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (i > 0)
-      s[i] = s[i - 1] + std::hypot(reference[i].x_m - reference[i - 1].x_m, reference[i].y_m - reference[i - 1].y_m);
     e[i] = std::hypot(estimate[i].x_m - reference[i].x_m, estimate[i].y_m - reference[i].y_m);
     h[i] = has_heading ? WrapAngle(estimate[i].theta_rad - reference[i].theta_rad) : 0.0;
     out.errors.push_back({t_s[i], s[i], e[i], h[i]});

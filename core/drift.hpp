@@ -17,12 +17,13 @@ struct DriftConfig {
   int bootstrap_blocks = 20;                ///< the path is resampled as this many blocks (circular blocks)
   std::uint64_t bootstrap_seed = 20170137;  ///< fixed: the same data gives the same interval
   double min_distance_m = 0.5;              ///< a drift slope needs at least this much path, metres
+  double path_step_m = 0.01;                ///< path length grows only in chords of at least this, metres (noise floor)
 };
 
 /// The error at one sample, against the distance travelled along the reference.
 struct ErrorSample {
   double t_s = 0.0;                ///< seconds
-  double s_m = 0.0;                ///< path length along the reference, metres
+  double s_m = 0.0;                ///< path length along the reference (in path_step_m chords), metres
   double error_m = 0.0;            ///< position error |p_est - p_ref|, metres
   double heading_error_rad = 0.0;  ///< wrapped est - ref heading (0 without heading)
 };
@@ -70,6 +71,11 @@ double SlopeThroughOrigin(const std::vector<double>& s, const std::vector<double
 /// are correlated, so single samples must not be resampled independently).
 std::pair<double, double> BootstrapSlopeInterval(const std::vector<double>& s, const std::vector<double>& e,
                                                  int replicates, int blocks, std::uint64_t seed);
+
+/// Path length along noisy positions: the sum of chords of at least `step_m`, plus the distance
+/// from the last chord end. Plain summation of 25 Hz camera noise of 1 mm adds about
+/// 1 mm per sample, 1.5 m per minute on a standing robot; chords of 10 mm lose < 0.01% on curves.
+std::vector<double> ChordPathLengths(const std::vector<Pose2>& path, double step_m);
 
 /// All drift figures for sample-paired reference and (already aligned) estimate poses.
 /// Headings are used only when `has_heading`.

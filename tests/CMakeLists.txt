@@ -29,6 +29,13 @@ navcal_add_test(core_marker_detector_test
 navcal_add_test(core_frame_sources_test
   SOURCES core/frame_sources_test.cpp
   LIBS navcal_core)
+# Detection speed (Google Benchmark; not a CTest test): build in Release and run by hand.
+add_executable(detect_bench bench/detect_bench.cpp core/synthetic_led.cpp)
+target_link_libraries(detect_bench PRIVATE navcal_core benchmark::benchmark)
+navcal_set_warnings(detect_bench)
+add_executable(physics_bench bench/physics_bench.cpp)
+target_link_libraries(physics_bench PRIVATE navcal_sim benchmark::benchmark)
+navcal_set_warnings(physics_bench)
 navcal_add_test(sim_lens_test
   SOURCES sim/lens_test.cpp
   LIBS navcal_sim opencv_calib3d)
@@ -37,7 +44,7 @@ navcal_add_test(sim_camera_test
   LIBS navcal_sim)
 navcal_add_test(core_evaluation_test
   SOURCES core/trajectory_test.cpp core/clock_sync_test.cpp core/alignment_test.cpp core/drift_test.cpp
-          core/odometry_calibration_test.cpp core/allan_test.cpp
+          core/odometry_calibration_test.cpp core/allan_test.cpp core/evaluation_test.cpp
   LIBS navcal_core)
 navcal_add_test(sim_robot_test
   SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp

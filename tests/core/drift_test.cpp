@@ -118,3 +118,17 @@ TEST(Drift, BootstrapIsDeterministic) {
 
 }  // namespace
 }  // namespace navcal::core
+
+namespace navcal::core {
+namespace {
+
+TEST(Drift, PathLengthIgnoresNoiseOnAStandingRobot) {
+  // 1500 samples of +-1 mm jitter: plain summation gives ~2 m, the chord length stays below
+  // one chord step (10 mm) plus the jitter.
+  std::vector<Pose2> still;
+  for (int i = 0; i < 1500; ++i) still.push_back({1.0 + ((i % 3) - 1) * 1e-3, 2.0 + ((i % 2) ? 1e-3 : -1e-3), 0.0});
+  EXPECT_LT(ChordPathLengths(still, 0.01).back(), 0.012);
+}
+
+}  // namespace
+}  // namespace navcal::core
