@@ -41,7 +41,8 @@ void RobotSimulation::Step() {
   ++step_count_;
   time_s_ = static_cast<double>(step_count_) * config_.step_s;  // no accumulated rounding
   const core::Pose2 pose = world_->AxlePose();
-  path_length_m_ += std::hypot(pose.x_m - last_pose_.x_m, pose.y_m - last_pose_.y_m);
+  const double dx = pose.x_m - last_pose_.x_m, dy = pose.y_m - last_pose_.y_m;
+  path_length_m_ += std::sqrt(dx * dx + dy * dy);
   last_pose_ = pose;
 
   const double robot_now = clock_.RobotTime(time_s_);

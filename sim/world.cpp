@@ -153,10 +153,11 @@ void World::Step(const std::array<double, 2>& wheel_torque_nm) {
       const b2Vec2 v = chassis->GetLinearVelocityFromWorldPoint(origin);
       // Impulse that would stop the point (chassis mass only, a good enough estimate), clamped.
       double new_x = acc_rx - mass * v.x, new_y = acc_ry - mass * v.y;
-      const double magnitude = std::hypot(new_x, new_y);
-      if (magnitude > resist_impulse) {
-        new_x *= resist_impulse / magnitude;
-        new_y *= resist_impulse / magnitude;
+      const double magnitude2 = new_x * new_x + new_y * new_y;  // std::hypot costs a fifth of the run time
+      if (magnitude2 > resist_impulse * resist_impulse) {
+        const double scale = resist_impulse / std::sqrt(magnitude2);
+        new_x *= scale;
+        new_y *= scale;
       }
       chassis->ApplyLinearImpulse(Vec(new_x - acc_rx, new_y - acc_ry), origin, true);
       acc_rx = new_x;
@@ -172,9 +173,9 @@ void World::Step(const std::array<double, 2>& wheel_torque_nm) {
       const double lateral = b2Dot(v, left);
       double new_f = acc_forward[i] + k_forward[i] * slip;
       double new_l = acc_lateral[i] - k_lateral[i] * lateral;
-      const double magnitude = std::hypot(new_f, new_l);
-      if (magnitude > max_impulse[i]) {
-        const double scale = max_impulse[i] / magnitude;
+      const double magnitude2 = new_f * new_f + new_l * new_l;
+      if (magnitude2 > max_impulse[i] * max_impulse[i]) {
+        const double scale = max_impulse[i] / std::sqrt(magnitude2);
         new_f *= scale;
         new_l *= scale;
       }
