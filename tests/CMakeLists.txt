@@ -48,7 +48,7 @@ navcal_add_test(core_evaluation_test
   LIBS navcal_core)
 navcal_add_test(sim_robot_test
   SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp sim/firmware_test.cpp
-          sim/robot_config_test.cpp
+          sim/robot_config_test.cpp sim/motor_test.cpp
   LIBS navcal_sim)
 navcal_add_test(tools_telemetry_sources_test
   SOURCES tools/telemetry_sources_test.cpp

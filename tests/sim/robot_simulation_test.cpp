@@ -148,6 +148,18 @@ TEST(RobotSimulation, SameSeedSameTrajectory) {
   EXPECT_NE(a, c) << "another seed gave the same trajectory: " << c_last;
 }
 
+TEST(RobotSimulation, WallsKeepTheRobotInTheField) {
+  RobotConfig config;
+  config.floor.walls = true;
+  RobotSimulation sim(config, 1, {1.9, 0.8, 0.0});
+  sim.SetDriver(std::make_unique<ScriptedDriver>(std::vector<ScriptSegment>{{0.3, 0.0, 4.0}}));
+  sim.Run(4.0);
+  // Driving into the wall at x = 2.23 m: the front of the 0.2 m box stops at the wall, give or
+  // take Box2D's linear slop (5 mm) and polygon skin.
+  EXPECT_LT(sim.TruePose().x_m, config.floor.field_x_m - 0.1 + 0.02);
+  EXPECT_GT(sim.TruePose().x_m, config.floor.field_x_m - 0.1 - 0.02);
+}
+
 TEST(RobotSimulation, HoldAtPointsPlacesAndHoldsTheRobot) {
   RobotSimulation sim(RobotConfig{}, 1, {0.1, 0.1, 0.0});
   const std::vector<core::Pose2> points{{0.33, 0.472, 0.0}, {1.915, 1.259, 1.0}};
