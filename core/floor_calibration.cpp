@@ -152,7 +152,8 @@ const ModelFit* ChooseByLeaveOneOut(const std::vector<const ModelFit*>& candidat
     if (!best || c->loo_rms_m < best->loo_rms_m) best = c;
   }
   if (!best) return nullptr;
-  const double limit = best->loo_rms_m * (1.0 + 1.0 / std::sqrt(2.0 * static_cast<double>(n)));
+  // Plus 1 um, so that noise-free data (LOO at rounding level) also prefer the simpler model.
+  const double limit = best->loo_rms_m * (1.0 + 1.0 / std::sqrt(2.0 * static_cast<double>(n))) + 1e-6;
   const ModelFit* chosen = best;
   for (const auto* c : candidates) {
     if (c->loo_rms_m <= limit && c->model.ParameterCount() < chosen->model.ParameterCount()) chosen = c;
@@ -322,7 +323,8 @@ ModelFit FitRadial(const std::vector<ReferencePoint>& points) {
   fit.model.kind = FloorModelKind::kRadial;
   fit.model.radial = solved->model;
   fit.model.unscaled_covariance = svd.matrixV() * s.cwiseAbs2().cwiseInverse().asDiagonal() * svd.matrixV().transpose();
-  const double dof = 2.0 * static_cast<double>(points.size()) - static_cast<double>(p);
+  // Two pseudo-observations of the centre prior count as data.
+  const double dof = 2.0 * static_cast<double>(points.size()) + 2.0 - static_cast<double>(p);
   fit.model.sigma_m = std::sqrt(ssr / dof);
   return fit;
 }

@@ -9,6 +9,10 @@ namespace navcal::core {
 namespace {
 
 constexpr int kMinRadialPoints = 8;
+// Moving the distortion centre by one normalisation scale (about half the image) costs as much
+// as a 1 mm residual: negligible against real distortion data, enough to fix the centre when
+// the image shows no distortion at all.
+constexpr double kCentrePriorM = 0.001;
 
 // Direct linear transform with h33 = 1: x' (h31 u + h32 v + 1) = h11 u + h12 v + h13, same for y'.
 std::optional<Eigen::Matrix3d> InitialHomography(const std::vector<Eigen::Vector2d>& normalized,
@@ -79,9 +83,12 @@ std::optional<RadialFit> FitRadialFloorModel(const std::vector<Eigen::Vector2d>&
   const ResidualFunction residuals = [&](const Eigen::VectorXd& scaled) {
     RadialFloorModel m = model;
     m.SetParameters(unscale(scaled));
-    Eigen::VectorXd r(2 * static_cast<Eigen::Index>(pixels.size()));
-    for (std::size_t i = 0; i < pixels.size(); ++i)
-      r.segment<2>(2 * static_cast<Eigen::Index>(i)) = m.Map(pixels[i]) - floor_m[i];
+    const auto n = static_cast<Eigen::Index>(pixels.size());
+    Eigen::VectorXd r(2 * n + 2);
+    for (Eigen::Index i = 0; i < n; ++i) r.segment<2>(2 * i) = m.Map(pixels[i]) - floor_m[i];
+    // Weak prior on the distortion centre (see kCentrePriorM): without it the centre is
+    // undetermined whenever the data show no distortion (k1 = k2 = 0 makes it irrelevant).
+    r.tail<2>() = kCentrePriorM * (m.centre_px - model.centre_px) / s;
     return r;
   };
   Eigen::VectorXd start = model.Parameters();

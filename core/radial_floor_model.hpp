@@ -34,7 +34,9 @@ struct RadialFloorModel {
 /// A fitted radial model with what the LM solve leaves: residuals and the Jacobian.
 struct RadialFit {
   RadialFloorModel model;
-  Eigen::MatrixXd jacobian;  ///< d residual / d theta, rows (x0, y0, x1, y1, ...), columns as Parameters()
+  /// d residual / d theta, rows (x0, y0, x1, y1, ..., then the two rows of the weak prior on the
+  /// distortion centre), columns as Parameters()
+  Eigen::MatrixXd jacobian;
   bool converged = false;
 };
 

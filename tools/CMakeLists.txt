@@ -2,7 +2,8 @@
 add_library(navcal_tools STATIC)
 target_sources(navcal_tools PRIVATE
   # shared by subcommands
-  placeholder_tools.cpp
+  calibration_file.cpp
+  calibration_report.cpp
 )
 target_include_directories(navcal_tools PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(navcal_tools PUBLIC navcal_core navcal_sim yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
@@ -12,6 +13,8 @@ navcal_set_warnings(navcal_tools)
 add_executable(navcal)
 target_sources(navcal PRIVATE
   main.cpp
+  cmd_calibrate.cpp
+  cmd_map.cpp
 )
 target_link_libraries(navcal PRIVATE navcal_tools CLI11::CLI11 Threads::Threads)
 navcal_set_warnings(navcal)

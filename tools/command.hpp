@@ -11,5 +11,7 @@ using CommandRun = std::function<int()>;
 
 /// Each subcommand lives in its own cmd_NAME.cpp and adds itself to the app with one of these.
 /// It sets `*run` from its callback; main() runs it and maps errors to exit codes.
+void AddCalibrateCommand(CLI::App& app, CommandRun* run);
+void AddMapCommand(CLI::App& app, CommandRun* run);
 
 }  // namespace navcal::tools

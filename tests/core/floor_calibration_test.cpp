@@ -166,7 +166,8 @@ TEST(FloorCalibration, RadialModelRecoversKnownParameters) {
   EXPECT_NEAR(m.k2, truth.k2, 1e-6);
   EXPECT_LT((m.centre_px - truth.centre_px).norm(), 1e-3);
   EXPECT_LT((m.floor_from_undistorted - truth.floor_from_undistorted).cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_LT(fit.fit_rms_m, 1e-9);
+  // The weak prior on the distortion centre (1 mm per half image) pulls by some 10 nm here.
+  EXPECT_LT(fit.fit_rms_m, 1e-7);
 }
 
 TEST(FloorCalibration, RadialBeatsOrderTwoOnALensAndAutoPicksIt) {
