@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 
 #include <emmintrin.h>  // SSE2: always present on x86-64
 
@@ -355,21 +356,46 @@ DetectionResult MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region) {
     Scan(grey, region, low);
     std::vector<Blob> low_blobs;
     collect_roots(low_blobs);
+    // Blobs below the size rule here only shrink at a higher level: drop them now. For the others,
+    // a robust peak: the k-th brightest pixel of the box, k = half the minimum marker area, so that
+    // a dust speck or hot pixel sitting on a glare patch cannot lend the glare its brightness.
+    const auto small = [&](const Blob& b) {
+      return b.x1 - b.x0 + 1 < config_.min_width_px || b.y1 - b.y0 + 1 < config_.min_height_px;
+    };
+    const auto before = low_blobs.size();
+    std::erase_if(low_blobs, small);
+    result.rejected += static_cast<int>(before - low_blobs.size());
+    const std::size_t rank = std::max(1, config_.min_width_px * config_.min_height_px / 2);
+    std::vector<int> robust_peak;
+    robust_peak.reserve(low_blobs.size());
     int brightest = -1;
     for (const Blob& b : low_blobs) {
-      if (b.x1 - b.x0 + 1 >= config_.min_width_px && b.y1 - b.y0 + 1 >= config_.min_height_px) {
-        brightest = std::max(brightest, b.peak);
+      scratch_.clear();
+      for (int y = b.y0; y <= b.y1; ++y) {
+        const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
+        scratch_.insert(scratch_.end(), row + b.x0, row + b.x1 + 1);
       }
+      const std::size_t k = std::min(rank, scratch_.size()) - 1;
+      std::nth_element(scratch_.begin(), scratch_.begin() + static_cast<std::ptrdiff_t>(k), scratch_.end(),
+                       std::greater<>());
+      robust_peak.push_back(scratch_[k]);
+      brightest = std::max(brightest, robust_peak.back());
     }
     const int high =
         brightest < 0 ? low : ClampLevel(stats.median + config_.auto_peak_fraction * (brightest - stats.median));
     result.threshold = std::max(low, high);
     if (brightest >= 0) {
-      // Dim glare: a blob whose peak stands out much less than the brightest one's is no LED.
+      // Dim glare: a blob that stands out much less than the brightest one is no LED.
       const double min_peak = stats.median + config_.auto_min_relative_peak * (brightest - stats.median);
-      const auto before = low_blobs.size();
-      std::erase_if(low_blobs, [&](const Blob& b) { return b.peak < min_peak; });
-      result.rejected += static_cast<int>(before - low_blobs.size());
+      std::vector<Blob> kept;
+      for (std::size_t i = 0; i < low_blobs.size(); ++i) {
+        if (robust_peak[i] >= min_peak && robust_peak[i] >= config_.min_peak) {
+          kept.push_back(low_blobs[i]);
+        } else {
+          ++result.rejected;
+        }
+      }
+      low_blobs = std::move(kept);
     }
     if (result.threshold == low) {
       candidates = std::move(low_blobs);

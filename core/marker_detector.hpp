@@ -37,7 +37,7 @@ struct MarkerDetectorConfig {
   int max_height_px = 120;  ///< see max_width_px
   double min_fill_ratio = 0.4;    ///< area / (width * height); a disc gives 0.785, a diagonal streak much less
   double max_aspect_ratio = 2.5;  ///< max(width, height) / min(width, height); a round LED gives about 1
-  int min_peak = 0;               ///< grey level the brightest pixel must reach; 0 disables
+  int min_peak = 0;               ///< grey level the peak must reach (auto mode: the robust peak); 0 disables
   int max_markers = 16;           ///< at most this many markers, the brightest (largest flux) first
 
   /// Checks every field; returns a message naming the first bad field and its value, or nullopt.
@@ -112,6 +112,7 @@ class MarkerDetector {
   std::vector<Run> prev_runs_;
   std::vector<Run> cur_runs_;
   std::size_t prev_cursor_ = 0;
+  std::vector<std::uint8_t> scratch_;
 };
 
 /// A grey CV_8UC1 view or copy of any frame: 8-bit grey as is (no copy), BGR/BGRA converted,
