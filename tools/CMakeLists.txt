@@ -15,6 +15,9 @@ target_sources(navcal PRIVATE
   main.cpp
   cmd_calibrate.cpp
   cmd_map.cpp
+  cmd_detect.cpp
+  cmd_bench.cpp
+  ${PROJECT_SOURCE_DIR}/tests/core/synthetic_led.cpp  # bench frames: the tests' LED generator
 )
 target_link_libraries(navcal PRIVATE navcal_tools CLI11::CLI11 Threads::Threads)
 navcal_set_warnings(navcal)

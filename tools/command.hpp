@@ -13,5 +13,7 @@ using CommandRun = std::function<int()>;
 /// It sets `*run` from its callback; main() runs it and maps errors to exit codes.
 void AddCalibrateCommand(CLI::App& app, CommandRun* run);
 void AddMapCommand(CLI::App& app, CommandRun* run);
+void AddDetectCommand(CLI::App& app, CommandRun* run);
+void AddBenchCommand(CLI::App& app, CommandRun* run);
 
 }  // namespace navcal::tools

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   // subcommands (one line each, in the order of DESIGN.md)
   navcal::tools::AddCalibrateCommand(app, &run);
   navcal::tools::AddMapCommand(app, &run);
+  navcal::tools::AddDetectCommand(app, &run);
+  navcal::tools::AddBenchCommand(app, &run);
 
   try {
     app.parse(argc, argv);
