@@ -20,12 +20,18 @@ target_sources(navcal_sim PRIVATE
 )
 target_sources(navcal_sim PRIVATE
   # camera: lens, renderer, scene, sensor
+  camera.cpp
   camera_config.cpp
   camera_model.cpp
   lens.cpp
+  renderer.cpp
+  scene.cpp
+  sensor.cpp
 )
 target_sources(navcal_sim PRIVATE
   # experiment: the simulated procedure end to end
+  experiment.cpp
+  experiment_config.cpp
 )
 target_link_libraries(navcal_sim PUBLIC navcal_core yaml-cpp PRIVATE box2d::box2d PkgConfig::OSMesa)
 navcal_set_warnings(navcal_sim)

@@ -60,7 +60,7 @@ struct SceneConfig {
   double field_length_mm = 2230.0;  ///< field along floor x, mm (paper: 2230)
   double field_width_mm = 1630.0;   ///< field along floor y, mm (paper: 1630)
   double boundary_width_mm = 25.0;  ///< tape marking the field boundary, mm
-  double boundary_albedo = 0.75;    ///< reflectance of the boundary tape, 0..1
+  double boundary_albedo = 0.06;    ///< reflectance of the boundary tape, 0..1 (black tape)
   double floor_albedo = 0.35;       ///< mean reflectance of the floor tiles, 0..1
   double tile_mm = 300.0;           ///< floor tile size, mm
   double tile_variation = 0.06;     ///< relative albedo spread between tiles
@@ -84,7 +84,7 @@ struct SceneConfig {
   double axle_offset_x_m = 0.0;        ///< axle midpoint (the pose origin) ahead of the box centre, metres
   double top_albedo = 0.12;            ///< reflectance of the robot's top (dark, so the LED stands out)
   double side_albedo = 0.08;           ///< reflectance of the robot's sides
-  double top_glare = 0.5;              ///< peak radiance of lamp reflections on the glossy top
+  double top_glare = 0.5;              ///< lamp reflections on the glossy top, relative to those on the floor
   double top_glare_spread_rad = 0.04;  ///< angular size of the reflection on the top, radians
   double led_offset_x_m = 0.0;         ///< LED ahead of the axle midpoint, metres
   double led_offset_y_m = 0.0;         ///< LED left of the axle midpoint, metres
@@ -98,7 +98,7 @@ struct SceneConfig {
 struct SensorConfig {
   double fps = 25.0;                   ///< nominal frame rate, Hz (paper: 25)
   double exposure_s = 0.008;           ///< exposure time, seconds (lowered, as in the paper)
-  double sensitivity_e_per_s = 1.0e6;  ///< electrons per second per unit scene radiance
+  double sensitivity_e_per_s = 2.0e5;  ///< electrons per second per unit scene radiance
   double full_well_e = 6000.0;         ///< electrons at saturation
   double gain = 1.0;                   ///< analog gain (1: full well maps to full scale)
   double read_noise_e = 6.0;           ///< read noise, electrons rms

@@ -57,11 +57,11 @@ cv::Point2d Lens::PixelFromNormalized(const cv::Point2d& xy) const { return Idea
 // Newton's method on F(x) = Distort(x) - target in the normalised plane, with a central
 // difference Jacobian. Starting from the target itself it converges in 3-6 steps for any
 // realistic lens; a step is halved while it does not reduce the residual.
-std::optional<cv::Point2d> Lens::NormalizedFromPixel(const cv::Point2d& pixel) const {
+std::optional<cv::Point2d> Lens::NormalizedFromPixel(const cv::Point2d& pixel, std::optional<cv::Point2d> guess) const {
   const cv::Point2d target = IdealNormalized(pixel);
-  cv::Point2d x = target;
+  cv::Point2d x = guess.value_or(target);
   cv::Point2d f = DistortNormalized(x) - target;
-  double err = std::hypot(f.x, f.y);
+  double err = std::sqrt(f.x * f.x + f.y * f.y);
   constexpr double kH = 1e-7;
   for (int iter = 0; iter < 50 && err > 1e-15; ++iter) {
     const cv::Point2d dx = (DistortNormalized({x.x + kH, x.y}) - DistortNormalized({x.x - kH, x.y})) / (2 * kH);
@@ -73,7 +73,7 @@ std::optional<cv::Point2d> Lens::NormalizedFromPixel(const cv::Point2d& pixel) c
     for (int halving = 0; halving < 30; ++halving) {
       const cv::Point2d xn = x - step * scale;
       const cv::Point2d fn = DistortNormalized(xn) - target;
-      const double en = std::hypot(fn.x, fn.y);
+      const double en = std::sqrt(fn.x * fn.x + fn.y * fn.y);
       if (en < err) {
         x = xn;
         f = fn;

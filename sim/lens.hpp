@@ -22,7 +22,9 @@ class Lens {
   cv::Point2d PixelFromNormalized(const cv::Point2d& xy) const;
   /// The ideal normalised point that lands on `pixel` (Newton iteration on the forward model), or
   /// nullopt when it does not converge (far outside the valid field of the lens).
-  std::optional<cv::Point2d> NormalizedFromPixel(const cv::Point2d& pixel) const;
+  /// `guess`, if given, starts the iteration (a neighbour's solution halves the work).
+  std::optional<cv::Point2d> NormalizedFromPixel(const cv::Point2d& pixel,
+                                                 std::optional<cv::Point2d> guess = std::nullopt) const;
 
   /// Ideal pinhole pixel (same fx, fy, cx, cy, skew, no distortion) -> distorted pixel.
   cv::Point2d Distort(const cv::Point2d& ideal_px) const;
