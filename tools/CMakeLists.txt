@@ -4,6 +4,7 @@ target_sources(navcal_tools PRIVATE
   # shared by subcommands
   calibration_file.cpp
   calibration_report.cpp
+  evaluation_json.cpp
 )
 target_include_directories(navcal_tools PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(navcal_tools PUBLIC navcal_core navcal_sim yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
@@ -16,6 +17,7 @@ target_sources(navcal PRIVATE
   cmd_calibrate.cpp
   cmd_map.cpp
   cmd_detect.cpp
+  cmd_evaluate.cpp
   cmd_bench.cpp
   ${PROJECT_SOURCE_DIR}/tests/core/synthetic_led.cpp  # bench frames: the tests' LED generator
 )

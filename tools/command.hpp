@@ -14,6 +14,7 @@ using CommandRun = std::function<int()>;
 void AddCalibrateCommand(CLI::App& app, CommandRun* run);
 void AddMapCommand(CLI::App& app, CommandRun* run);
 void AddDetectCommand(CLI::App& app, CommandRun* run);
+void AddEvaluateCommand(CLI::App& app, CommandRun* run);
 void AddBenchCommand(CLI::App& app, CommandRun* run);
 
 }  // namespace navcal::tools

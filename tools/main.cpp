@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   navcal::tools::AddCalibrateCommand(app, &run);
   navcal::tools::AddMapCommand(app, &run);
   navcal::tools::AddDetectCommand(app, &run);
+  navcal::tools::AddEvaluateCommand(app, &run);
   navcal::tools::AddBenchCommand(app, &run);
 
   try {

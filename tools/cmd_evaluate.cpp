@@ -1,0 +1,58 @@
+// navcal evaluate --truth TRUTH --estimate EST --out DIR2
+// The drift metrics for two trajectories (TUM or CSV t_s,x_mm,y_mm[,theta_rad]); the estimate's
+// times are matched to the truth's by interpolation after an estimated offset.
+#include "core/trajectory.hpp"
+#include "tools/command.hpp"
+#include "tools/evaluation_json.hpp"
+
+namespace navcal::tools {
+namespace {
+
+struct EvaluateOptions {
+  std::string truth, estimate, out;
+  std::string align = "initial";
+  double smooth_s = 0.0;
+  std::optional<double> latency_s;
+  double max_gap_s = 0.25;
+};
+
+int RunEvaluateTrajectories(const EvaluateOptions& o) {
+  const core::Trajectory truth = core::ReadTrajectory(o.truth);
+  const core::Trajectory estimate = core::ReadTrajectory(o.estimate);
+  core::EvaluationConfig config;
+  config.alignment.method = ParseAlignmentMethod(o.align);
+  config.reference_smoothing_s = o.smooth_s;
+  config.max_gap_s = o.max_gap_s;
+  if (o.latency_s) {
+    config.estimate_latency = false;
+    config.latency_s = *o.latency_s;
+  }
+  const core::EvaluationResult result = core::EvaluateTrajectories(truth, estimate, config);
+  nlohmann::json report = EvaluationReportJson(result, config);
+  report["inputs"] = {{"truth", o.truth}, {"estimate", o.estimate}};
+  WriteEvaluationOutputs(o.out, report, result);
+  return 0;
+}
+
+}  // namespace
+
+void AddEvaluateCommand(CLI::App& app, CommandRun* run) {
+  auto options = std::make_shared<EvaluateOptions>();
+  CLI::App* cmd = app.add_subcommand("evaluate", "drift analysis: a ground-truth trajectory against an estimate");
+  cmd->add_option("--truth", options->truth, "reference trajectory (TUM .tum/.txt or CSV t_s,x_mm,y_mm[,theta_rad])")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--estimate", options->estimate, "estimated trajectory (same formats)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", options->out, "output folder: report.json, errors.csv")->required();
+  cmd->add_option("--align", options->align,
+                  "alignment of the estimate: initial (first seconds/metres, default), known-start, whole "
+                  "(diagnostic), none (same frame)");
+  cmd->add_option("--smooth-s", options->smooth_s, "centred moving-average window on the truth, seconds (0: none)");
+  cmd->add_option("--latency-s", options->latency_s, "fixed estimate-minus-truth latency instead of estimating it");
+  cmd->add_option("--max-gap-s", options->max_gap_s, "no interpolation across truth gaps longer than this, seconds");
+  cmd->callback([options, run] { *run = [options] { return RunEvaluateTrajectories(*options); }; });
+}
+
+}  // namespace navcal::tools
