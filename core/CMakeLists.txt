@@ -24,6 +24,7 @@ target_sources(navcal_core PRIVATE
 )
 target_sources(navcal_core PRIVATE
   # evaluation: sync, alignment, drift, odometry calibration
+  camera_track.cpp
   alignment.cpp
   allan.cpp
   clock_sync.cpp
@@ -35,6 +36,7 @@ target_sources(navcal_core PRIVATE
 target_sources(navcal_core PRIVATE
   # recordings and telemetry sources
   line_assembler.cpp
+  recording.cpp
   telemetry_log.cpp
 )
 target_include_directories(navcal_core PUBLIC ${PROJECT_SOURCE_DIR})

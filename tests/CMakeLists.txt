@@ -54,3 +54,6 @@ navcal_add_test(tools_telemetry_sources_test
   SOURCES tools/telemetry_sources_test.cpp
   LIBS navcal_tools util)
 add_dependencies(tools_telemetry_sources_test navcal)
+navcal_add_test(core_recording_test
+  SOURCES core/recording_test.cpp
+  LIBS navcal_core)

@@ -1,0 +1,115 @@
+#include "core/recording.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "core/error.hpp"
+
+namespace navcal::core {
+namespace {
+
+std::string TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("navcal_recording_test_" + name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+// Frames with every grey level and fine noise: a lossy codec could never return them exactly.
+cv::Mat TestFrame(int k) {
+  cv::Mat image(48, 64, CV_8UC1);
+  cv::RNG rng(static_cast<std::uint64_t>(k + 1));
+  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+  return image;
+}
+
+RecordingMeta SmallMeta(bool simulated) {
+  RecordingMeta meta;
+  meta.camera = "test camera";
+  meta.scenario = "unit";
+  meta.width_px = 64;
+  meta.height_px = 48;
+  meta.simulated = simulated;
+  return meta;
+}
+
+TEST(Recording, ReadsBackFrameExactly) {
+  const std::string dir = TempDir("exact");
+  const int n = 12;
+  {
+    RecordingWriter writer(dir, SmallMeta(true));
+    for (int k = 0; k < n; ++k) {
+      EXPECT_EQ(writer.AddFrame(TestFrame(k), 0.04 * k + 0.001, 0.008), k);
+      writer.AddTelemetry({0.04 * k + 0.0123456, "hello " + std::to_string(k)});
+      TruthRow row;
+      row.frame = k;
+      row.t_s = 0.04 * k + 0.005;
+      row.x_mm = 1000.0 + k;
+      row.y_mm = 800.5;
+      row.theta_rad = 0.25;
+      if (k % 2 == 0) {
+        row.led_px = 320.125;
+        row.led_py = 240.5;
+      }
+      writer.AddTruth(row);
+    }
+    writer.Close();
+  }
+  RecordingReader reader(dir);
+  ASSERT_EQ(reader.frames().size(), static_cast<std::size_t>(n));
+  EXPECT_NEAR(reader.frames()[3].t_s, 0.121, 1e-9);  // written with 6 decimals
+  EXPECT_NEAR(reader.frames()[3].exposure_s, 0.008, 1e-9);
+  const auto source = reader.OpenFrames();
+  for (int k = 0; k < n; ++k) {
+    const auto frame = source->Next();
+    ASSERT_TRUE(frame.has_value()) << "frame " << k;
+    ASSERT_EQ(frame->image.type(), CV_8UC1);
+    EXPECT_EQ(frame->index, k);
+    EXPECT_EQ(cv::norm(frame->image, TestFrame(k), cv::NORM_INF), 0.0) << "frame " << k << " is not lossless";
+  }
+  EXPECT_FALSE(source->Next().has_value());
+  ASSERT_EQ(reader.truth().size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(reader.truth()[5].x_mm, 1005.0);
+  EXPECT_FALSE(reader.truth()[5].led_px.has_value());
+  ASSERT_TRUE(reader.truth()[4].led_px.has_value());
+  EXPECT_EQ(*reader.truth()[4].led_px, 320.125);
+  EXPECT_NE(reader.meta_text().find("scenario: \"unit\""), std::string::npos);
+  EXPECT_NE(reader.meta_text().find("frames: 12"), std::string::npos);
+  std::ifstream log(dir + "/telemetry.log");
+  std::string first;
+  std::getline(log, first);
+  EXPECT_EQ(first, "0.012346 hello 0");
+}
+
+TEST(Recording, TruncatedLastLineIsDropped) {
+  const std::string dir = TempDir("truncated");
+  {
+    RecordingWriter writer(dir, SmallMeta(false));
+    for (int k = 0; k < 5; ++k) writer.AddFrame(TestFrame(k), 0.04 * k, 0.01);
+  }
+  // A kill in the middle of a line: cut frames.csv inside its last row.
+  const std::string path = dir + "/frames.csv";
+  const auto size = std::filesystem::file_size(path);
+  std::filesystem::resize_file(path, size - 4);
+  RecordingReader reader(dir);
+  EXPECT_EQ(reader.frames().size(), 4u);
+  EXPECT_TRUE(reader.truth().empty());
+}
+
+TEST(Recording, PrefixReadableWhileWriting) {
+  const std::string dir = TempDir("prefix");
+  RecordingWriter writer(dir, SmallMeta(false));
+  for (int k = 0; k < 3; ++k) writer.AddFrame(TestFrame(k), 0.04 * k, 0.01);
+  writer.Flush();  // what the writer does by itself at least every 0.5 s
+  std::ifstream in(dir + "/frames.csv");
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_EQ(lines, 4);  // header + 3 frames, before Close()
+}
+
+TEST(Recording, MissingDirectoryIsInputError) { EXPECT_THROW(RecordingReader(TempDir("missing")), InputError); }
+
+}  // namespace
+}  // namespace navcal::core
