@@ -250,7 +250,7 @@ EvaluationResult EvaluateTrajectories(const Trajectory& reference, const Traject
   out.reference_samples = reference.size();
   out.estimate_samples = estimate.size();
   out.sync.clock_note = "no robot clock: trajectories are compared on their own time stamps";
-  EstimateLatency(ref, true_heading, est, config, out.sync);
+  EstimateLatency(ref, ref.has_heading(), est, config, out.sync);
   for (auto& t : est.t) t += out.sync.time_offset_s;
   const Pairing pairing = Pair(ref, est, config.max_gap_s);
   if (pairing.t.size() < 2)
@@ -304,7 +304,7 @@ EvaluationResult EvaluateRecording(const Trajectory& reference, const std::vecto
     // Host receive times may repeat or run backwards: keep the strictly increasing ones.
     for (std::size_t i = 1; i < est.t.size(); ++i) est.t[i] = std::max(est.t[i], est.t[i - 1] + 1e-9);
   }
-  EstimateLatency(ref, true_heading, est, config, out.sync);
+  EstimateLatency(ref, ref.has_heading(), est, config, out.sync);
   for (std::size_t i = 0; i < est.t.size(); ++i) {
     est.t[i] += out.sync.time_offset_s;
     enc[i].t_s = est.t[i];

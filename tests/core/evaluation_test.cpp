@@ -1,6 +1,7 @@
 #include "core/evaluation.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 
@@ -40,9 +41,10 @@ Recording MakeRecording() {
   Recording r;
   const OdometryParameters nominal;
   r.truth_params = nominal;
-  r.truth_params.left_radius_m = 0.0348;
-  r.truth_params.right_radius_m = 0.0351;
-  r.truth_params.track_m = 0.1720;
+  // Wheel errors of a tenth of a millimetre: a few mm/m of drift, like the paper's robot.
+  r.truth_params.left_radius_m = 0.03496;
+  r.truth_params.right_radius_m = 0.03504;
+  r.truth_params.track_m = 0.1703;
   const auto& tp = r.truth_params;
   std::mt19937_64 rng(42);
   const Pose2 floor_start{1.1, 0.8, 0.7};
@@ -137,12 +139,13 @@ TEST(Evaluation, SyntheticRecordingRecoversSyncDriftCalibrationAndGyro) {
   ASSERT_TRUE(result.alignment);
   EXPECT_EQ(result.alignment->method, AlignmentMethod::kInitialSegment);
 
-  // Odometry calibration: the true wheels to 0.5%, and the re-integrated drift shrinks.
+  // Odometry calibration: the true wheels to 0.1% (measured: 0.03-0.06%), and the re-integrated
+  // drift shrinks.
   const auto& cal = result.odometry.calibration;
   ASSERT_TRUE(cal.calibration) << cal.message;
-  EXPECT_NEAR(cal.calibration->parameters.left_radius_m, rec.truth_params.left_radius_m, 0.005 * 0.035);
-  EXPECT_NEAR(cal.calibration->parameters.right_radius_m, rec.truth_params.right_radius_m, 0.005 * 0.035);
-  EXPECT_NEAR(cal.calibration->parameters.track_m, rec.truth_params.track_m, 0.005 * 0.172);
+  EXPECT_NEAR(cal.calibration->parameters.left_radius_m, rec.truth_params.left_radius_m, 0.001 * 0.035);
+  EXPECT_NEAR(cal.calibration->parameters.right_radius_m, rec.truth_params.right_radius_m, 0.001 * 0.035);
+  EXPECT_NEAR(cal.calibration->parameters.track_m, rec.truth_params.track_m, 0.001 * 0.17);
   ASSERT_TRUE(result.odometry.before && result.odometry.after);
   ASSERT_TRUE(result.odometry.before->rate && result.odometry.after->rate);
   EXPECT_NEAR(*result.odometry.before->rate, *result.drift.rate, 0.05 * *result.drift.rate);  // same firmware maths
@@ -156,10 +159,38 @@ TEST(Evaluation, SyntheticRecordingRecoversSyncDriftCalibrationAndGyro) {
   EXPECT_NEAR(*result.gyro.heading_drift_rad_per_s, kGyroBias, 1e-3);
   EXPECT_FALSE(result.gyro.allan.empty());
 
+  std::printf(
+      "measured: skew %.2f ppm (true %.2f), offset %.2f ms (true %.2f), drift %.4f mm/m (exact %.4f) "
+      "CI [%.4f, %.4f], max %.2f mm (exact %.2f), r_L %.4f r_R %.4f b %.4f mm, drift after %.4f mm/m, "
+      "gyro bias %.5f rad/s\n",
+      result.sync.clock->skew * 1e6, kSkew * 1e6, -result.sync.time_offset_s * 1e3, (kLatency + kRadioFloor) * 1e3,
+      *result.drift.rate * 1e3, *exact.rate * 1e3, *result.drift.rate_ci_lo * 1e3, *result.drift.rate_ci_hi * 1e3,
+      result.drift.max_error_m * 1e3, exact.max_error_m * 1e3, cal.calibration->parameters.left_radius_m * 1e3,
+      cal.calibration->parameters.right_radius_m * 1e3, cal.calibration->parameters.track_m * 1e3,
+      *result.odometry.after->rate * 1e3, *result.gyro.bias_rad_s);
+
   // Determinism: the same input gives the same figures.
   const auto again = EvaluateRecording(rec.camera, rec.telemetry);
   EXPECT_EQ(*again.drift.rate, *result.drift.rate);
   EXPECT_EQ(*again.drift.rate_ci_lo, *result.drift.rate_ci_lo);
+}
+
+TEST(Evaluation, SingleMarkerRecordingUsesMotionHeading) {
+  // The same run seen with one LED: no camera heading. Latency from speed, heading from motion.
+  const auto rec = MakeRecording();
+  std::vector<TimedPose> positions = rec.camera.poses();
+  for (auto& p : positions) p.theta_rad = 0.0;
+  const auto result = EvaluateRecording(Trajectory(positions, false), rec.telemetry);
+  EXPECT_EQ(result.heading_source, "motion");
+  ASSERT_TRUE(result.sync.latency) << result.sync.latency_note;
+  EXPECT_EQ(result.sync.latency_signal, "gyro_rate");  // against the heading rate of the motion
+  EXPECT_NEAR(result.sync.time_offset_s, -(kLatency + kRadioFloor), 1e-3);
+  ASSERT_TRUE(result.drift.rate);
+  EXPECT_FALSE(result.drift.heading_rate_rad_per_m);  // no measured heading: null, not a guess
+  EXPECT_FALSE(result.gyro.heading_drift_rad_per_s);
+  std::printf("single marker: offset %.2f ms, drift %.4f mm/m, calibration: %s\n", -result.sync.time_offset_s * 1e3,
+              *result.drift.rate * 1e3,
+              result.odometry.calibration.calibration ? "fitted" : result.odometry.calibration.message.c_str());
 }
 
 TEST(Evaluation, TrajectoriesWithAnOffsetAndNoHeading) {
