@@ -71,14 +71,15 @@ struct Timing {
 template <typename Body>
 Timing Measure(const std::vector<cv::Mat>& frames, double seconds, Body body) {
   using Clock = std::chrono::steady_clock;
+  std::int64_t index = 0;  // frame index passed on: increasing, as in a real stream (tracking relies on it)
   std::int64_t processed = 0;
   std::int64_t found = 0;
-  for (const auto& frame : frames) body(frame, processed++);  // warm-up: caches, allocations
-  processed = 0;
+  for (const auto& frame : frames) body(frame, index++);  // warm-up: caches, allocations, first lock
   const auto start = Clock::now();
   double elapsed = 0.0;
   do {
-    for (const auto& frame : frames) found += body(frame, processed++);
+    for (const auto& frame : frames) found += body(frame, index++);
+    processed += static_cast<std::int64_t>(frames.size());
     elapsed = std::chrono::duration<double>(Clock::now() - start).count();
   } while (elapsed < seconds);
   return {static_cast<double>(processed) / elapsed, static_cast<double>(found) / static_cast<double>(processed)};
