@@ -198,6 +198,25 @@ TEST(RobotSimulation, UmbmarkSquareOfAnIdealRobotClosesOnItsStart) {
   }
 }
 
+TEST(RobotSimulation, UmbmarkTrackErrorTurnsBothDirectionsShort) {
+  for (bool clockwise : {false, true}) {
+    RobotConfig config = IdealRobot();
+    config.wheels.e_b = 1.02;
+    RobotSimulation sim(config, 1, {0.6, clockwise ? 1.3 : 0.3, 0.0});
+    UmbmarkConfig u;
+    u.side_m = 0.8;
+    u.clockwise = clockwise;
+    sim.SetDriver(std::make_unique<UmbmarkDriver>(u));
+    sim.Run(40.0, true);
+    ASSERT_TRUE(sim.DriverDone());
+    // Odometry turns (d_R - d_L) / b_nominal, the robot (d_R - d_L) / b_true: the three quarter
+    // turns of the odometry (the square ends on its start, before a fourth) are 3 pi / 2 / E_b.
+    const double expected = core::WrapAngle((clockwise ? -1.0 : 1.0) * 1.5 * std::numbers::pi / config.wheels.e_b);
+    // 15 mrad: the turn stops within 4 mrad per corner of the odometry heading (one count is 6.5 mrad).
+    EXPECT_NEAR(core::WrapAngle(sim.TruePose().theta_rad), expected, 0.015) << clockwise;
+  }
+}
+
 TEST(RobotSimulation, PurePursuitFollowsARouteAndOdometryStaysWithin20mmOver10m) {
   RobotSimulation sim(RobotConfig{}, 102, {0.33, 0.472, 0.0});
   std::vector<Waypoint> route;
