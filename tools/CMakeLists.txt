@@ -5,9 +5,11 @@ target_sources(navcal_tools PRIVATE
   calibration_file.cpp
   calibration_report.cpp
   evaluation_json.cpp
+  telemetry_sources.cpp
 )
 target_include_directories(navcal_tools PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(navcal_tools PUBLIC navcal_core navcal_sim yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(navcal_tools PRIVATE navcal_asio Threads::Threads)
 navcal_set_warnings(navcal_tools)
 
 # The navcal command: one subcommand per file.
@@ -16,6 +18,7 @@ target_sources(navcal PRIVATE
   main.cpp
   cmd_calibrate.cpp
   cmd_map.cpp
+  cmd_replay_telemetry.cpp
   cmd_detect.cpp
   cmd_evaluate.cpp
   cmd_bench.cpp

@@ -16,5 +16,6 @@ void AddMapCommand(CLI::App& app, CommandRun* run);
 void AddDetectCommand(CLI::App& app, CommandRun* run);
 void AddEvaluateCommand(CLI::App& app, CommandRun* run);
 void AddBenchCommand(CLI::App& app, CommandRun* run);
+void AddReplayTelemetryCommand(CLI::App& app, CommandRun* run);
 
 }  // namespace navcal::tools

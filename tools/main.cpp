@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   navcal::tools::AddMapCommand(app, &run);
   navcal::tools::AddDetectCommand(app, &run);
   navcal::tools::AddEvaluateCommand(app, &run);
+  navcal::tools::AddReplayTelemetryCommand(app, &run);
   navcal::tools::AddBenchCommand(app, &run);
 
   try {
