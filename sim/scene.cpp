@@ -11,7 +11,7 @@
 namespace navcal::sim {
 namespace {
 
-constexpr double kTopStepM = 0.004;  // resolution of the robot-top radiance table, metres
+constexpr double kTopStepM = 0.008;  // resolution of the robot-top radiance table, metres
 constexpr double kTopMarginM = 0.6;  // the table covers the field and this much around it
 
 // Smooth 0..1 edge over `soft` metres around the interval [lo, hi].
