@@ -22,6 +22,7 @@ target_sources(navcal PRIVATE
   cmd_detect.cpp
   cmd_evaluate.cpp
   cmd_bench.cpp
+  cmd_render_frame.cpp
   ${PROJECT_SOURCE_DIR}/tests/core/synthetic_led.cpp  # bench frames: the tests' LED generator
 )
 target_link_libraries(navcal PRIVATE navcal_tools CLI11::CLI11 Threads::Threads)

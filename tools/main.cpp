@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   navcal::tools::AddEvaluateCommand(app, &run);
   navcal::tools::AddReplayTelemetryCommand(app, &run);
   navcal::tools::AddBenchCommand(app, &run);
+  navcal::tools::AddRenderFrameCommand(app, &run);
 
   try {
     app.parse(argc, argv);
