@@ -3,7 +3,9 @@
 #include <cstdint>
 #include <string>
 
+#include "core/marker_detector.hpp"
 #include "sim/camera_config.hpp"
+#include "sim/experiment_config.hpp"
 #include "sim/robot_config.hpp"
 
 namespace navcal::sim {
@@ -15,6 +17,11 @@ struct Scenario {
   std::uint64_t seed = 1;        ///< master seed: every noise source derives its own stream from it
   RobotConfig robot;
   CameraConfig camera;
+  SceneConfig scene;
+  SensorConfig sensor;
+  core::MarkerDetectorConfig detector;
+  CalibrationProcedureConfig calibration;
+  DriveConfig drive;
 };
 
 /// Loads and checks a scenario file. Unknown keys, bad values and syntax errors are

@@ -4,6 +4,8 @@ target_sources(navcal_tools PRIVATE
   # shared by subcommands
   calibration_file.cpp
   calibration_report.cpp
+  recording_evaluation.cpp
+  simulation_run.cpp
   evaluation_json.cpp
   telemetry_sources.cpp
 )
@@ -16,14 +18,16 @@ navcal_set_warnings(navcal_tools)
 add_executable(navcal)
 target_sources(navcal PRIVATE
   main.cpp
+  cmd_run.cpp
+  cmd_simulate.cpp
   cmd_calibrate.cpp
   cmd_map.cpp
-  cmd_replay_telemetry.cpp
   cmd_detect.cpp
   cmd_evaluate.cpp
   cmd_bench.cpp
-  cmd_render_frame.cpp
   ${PROJECT_SOURCE_DIR}/tests/core/synthetic_led.cpp  # bench frames: the tests' LED generator
+  cmd_replay_telemetry.cpp
+  cmd_render_frame.cpp
 )
 target_link_libraries(navcal PRIVATE navcal_tools CLI11::CLI11 Threads::Threads)
 navcal_set_warnings(navcal)

@@ -11,6 +11,8 @@ using CommandRun = std::function<int()>;
 
 /// Each subcommand lives in its own cmd_NAME.cpp and adds itself to the app with one of these.
 /// It sets `*run` from its callback; main() runs it and maps errors to exit codes.
+void AddRunCommand(CLI::App& app, CommandRun* run);
+void AddSimulateCommand(CLI::App& app, CommandRun* run);
 void AddCalibrateCommand(CLI::App& app, CommandRun* run);
 void AddMapCommand(CLI::App& app, CommandRun* run);
 void AddDetectCommand(CLI::App& app, CommandRun* run);

@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "navcal 0.1.0");
   navcal::tools::CommandRun run;
   // subcommands (one line each, in the order of DESIGN.md)
+  navcal::tools::AddRunCommand(app, &run);
+  navcal::tools::AddSimulateCommand(app, &run);
   navcal::tools::AddCalibrateCommand(app, &run);
   navcal::tools::AddMapCommand(app, &run);
   navcal::tools::AddDetectCommand(app, &run);
