@@ -246,7 +246,9 @@ EvaluationResult EvaluateTrajectories(const Trajectory& reference, const Traject
   if (estimate.size() < 2) throw InputError("estimate: fewer than 2 samples");
   Series est;
   for (const auto& p : estimate.poses()) est.t.push_back(p.t_s), est.pose.push_back(p.pose());
-  est.has_heading = estimate.has_heading();
+  // A TUM file always has quaternions; identity ones everywhere mean "no heading".
+  est.has_heading = estimate.has_heading() && std::any_of(estimate.poses().begin(), estimate.poses().end(),
+                                                          [](const TimedPose& p) { return p.theta_rad != 0.0; });
   out.reference_samples = reference.size();
   out.estimate_samples = estimate.size();
   out.sync.clock_note = "no robot clock: trajectories are compared on their own time stamps";
