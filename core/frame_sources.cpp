@@ -99,6 +99,10 @@ std::optional<Frame> VideoFileSource::Next() {
 
 CameraSource::CameraSource(CameraConfig config) : config_(std::move(config)) {
   const std::string name = "camera " + config_.device;
+  std::error_code ec;
+  if (!IsIndex(config_.device) && !std::filesystem::exists(config_.device, ec)) {
+    throw InputError(name + ": no such device");
+  }
   const bool opened =
       IsIndex(config_.device) ? capture_.open(std::stoi(config_.device)) : capture_.open(config_.device);
   if (!opened || !capture_.isOpened()) throw InputError(name + ": cannot open (no such device, or it is busy)");
