@@ -60,3 +60,6 @@ add_dependencies(tools_telemetry_sources_test navcal)
 navcal_add_test(core_recording_test
   SOURCES core/recording_test.cpp
   LIBS navcal_core)
+navcal_add_test(tools_report_html_test
+  SOURCES tools/report_html_test.cpp
+  LIBS navcal_tools)

@@ -8,6 +8,8 @@ target_sources(navcal_tools PRIVATE
   simulation_run.cpp
   evaluation_json.cpp
   telemetry_sources.cpp
+  plots.cpp
+  report_html.cpp
 )
 target_include_directories(navcal_tools PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(navcal_tools PUBLIC navcal_core navcal_sim yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
