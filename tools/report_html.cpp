@@ -62,15 +62,21 @@ std::string Str(const Json& j, const std::string& path) {
 
 // ---- formatting ----------------------------------------------------------------------------
 
-// Three decimals for everyday magnitudes (mm figures compare with the paper's 8.178), four
-// significant digits for very small or large ones (condition numbers, skews).
+// Three decimals for everyday magnitudes (mm figures compare with the paper's 8.178), trailing
+// zeros dropped; four significant digits for small or large ones (time offsets, condition numbers).
 std::string FormatDouble(double v) {
   if (!std::isfinite(v)) return kDash;
   const double a = std::fabs(v);
   if (a == 0.0) return "0";
-  if (a >= 1.0 && a < 1e5) return fmt::format("{:.3f}", v);
-  return fmt::format("{:.4g}", v);
+  if (a < 1.0 || a >= 1e5) return fmt::format("{:.4g}", v);
+  std::string text = fmt::format("{:.3f}", v);
+  while (text.back() == '0') text.pop_back();
+  if (text.back() == '.') text.pop_back();
+  return text;
 }
+
+// Table 3 cells: always three decimals, as the paper prints them.
+std::string FormatFixed3(double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : std::string(kDash); }
 
 std::string FormatScalar(const Json& v) {
   if (v.is_null()) return std::string("<span class=\"null\">") + kDash + "</span>";
@@ -86,9 +92,13 @@ bool IsScalar(const Json& v) { return !v.is_object() && !v.is_array(); }
 
 std::string RenderValue(const Json& v, bool collapsible, int depth);
 
-// A list of objects as one table with the union of their keys as columns (first-seen order).
-std::string RenderObjectList(const Json& list, bool collapsible, int depth) {
+// A list of objects as one table with the union of their keys as columns (`first` in that
+// order, then the others as they come).
+std::string RenderObjectList(const Json& list, bool collapsible, int depth,
+                             const std::vector<std::string>& first = {}) {
   std::vector<std::string> columns;
+  for (const auto& k : first)
+    if (std::any_of(list.begin(), list.end(), [&](const Json& item) { return item.contains(k); })) columns.push_back(k);
   for (const auto& item : list)
     for (const auto& [k, unused] : item.items())
       if (std::find(columns.begin(), columns.end(), k) == columns.end()) columns.push_back(k);
@@ -130,7 +140,8 @@ std::string RenderValue(const Json& v, bool collapsible, int depth) {
   for (const auto& [k, child] : v.items()) {
     const std::string key = v.is_array() ? fmt::format("[{}]", index++) : k;
     std::string cell = RenderValue(child, collapsible, depth + 1);
-    if (collapsible && !IsScalar(child) && !child.empty())
+    const bool scalar_list = child.is_array() && std::all_of(child.begin(), child.end(), IsScalar);
+    if (collapsible && !IsScalar(child) && !child.empty() && !scalar_list)
       cell = fmt::format("<details{}><summary>{} {}</summary>{}</details>", depth < 1 ? " open" : "", child.size(),
                          child.is_array() ? "items" : "entries", cell);
     table += "<tr><th>" + HtmlEscape(key) + "</th><td>" + cell + "</td></tr>\n";
@@ -157,9 +168,10 @@ std::string KeyValueTable(const Json& obj, const std::vector<std::string>& first
 std::string Note(const std::string& text) { return "<p class=\"note\">" + HtmlEscape(text) + "</p>\n"; }
 
 // A table cell for a figure: "—" with the row's note as tooltip when null.
-std::string Cell(const Json* v, const std::string& note) {
+std::string Cell(const Json* v, const std::string& note, bool fixed3 = false) {
   if (!v || v->is_null())
     return "<td class=\"null\" title=\"" + HtmlEscape(note.empty() ? "not available" : note) + "\">" + kDash + "</td>";
+  if (fixed3 && v->is_number_float()) return "<td>" + FormatFixed3(v->get<double>()) + "</td>";
   return "<td>" + FormatScalar(*v) + "</td>";
 }
 
@@ -586,8 +598,9 @@ std::string Summary(const Json& report) {
     cards.push_back({"speed", fmt::format("{:.1f}× real time", *sim / *wall),
                      Fmt(sim, "s") + " simulated in " + Fmt(wall, "s") + " wall"});
   if (const auto lines = Num(report, "telemetry.lines"))
-    cards.push_back(
-        {"telemetry lines", fmt::format("{:.0f}", *lines), Fmt(Num(report, "telemetry.bad_lines")) + " bad lines"});
+    cards.push_back({"telemetry lines", fmt::format("{:.0f}", *lines),
+                     (At(report, "telemetry.bad_lines") ? FormatScalar(*At(report, "telemetry.bad_lines")) : kDash) +
+                         " bad lines"});
   if (cards.empty()) return Note("report.json has no headline figures (no calibration, drift or timing)");
   return Cards(cards);
 }
@@ -625,9 +638,9 @@ std::string Table3(const Json& report) {
     const bool ch = row && is_chosen(*row);
     std::string tr = std::string(ch ? "<tr class=\"chosen\">" : "<tr>") + "<td class=\"text\">" + HtmlEscape(name) +
                      (ch ? " (chosen)" : "") + "</td>";
-    tr += paper ? "<td>" + FormatDouble(*paper) + "</td>" : std::string("<td class=\"null\">") + kDash + "</td>";
+    tr += paper ? "<td>" + FormatFixed3(*paper) + "</td>" : std::string("<td class=\"null\">") + kDash + "</td>";
     for (const char* key : {"fit_rms_mm", "loo_rms_mm", "control_rms_mm", "control_rms_truth_mm"})
-      tr += Cell(row ? At(*row, key) : nullptr, note);
+      tr += Cell(row ? At(*row, key) : nullptr, note, true);
     if (const auto c = row ? Num(*row, "condition_number") : std::nullopt)
       tr += fmt::format("<td>{:.3g}</td>", *c);
     else
@@ -688,7 +701,10 @@ std::string DriftTable(const Json& report) {
   const std::vector<std::string> shown = {
       "distance_m",     "rate_mm_per_m",          "rate_ci95_mm_per_m", "max_error_mm",
       "final_error_mm", "heading_rate_deg_per_m", "time_offset_s",      "note"};
-  out += "<details><summary>all drift figures</summary>" + KeyValueTable(*drift, {}, shown) + "</details>\n";
+  bool more = false;
+  for (const auto& [k, unused] : drift->items()) more = more || std::find(shown.begin(), shown.end(), k) == shown.end();
+  if (more)
+    out += "<details><summary>other drift figures</summary>" + KeyValueTable(*drift, {}, shown) + "</details>\n";
   if (truth && truth->is_object())
     out += "<details><summary>all exact (truth) figures</summary>" + KeyValueTable(*truth) + "</details>\n";
   return out;
@@ -772,7 +788,7 @@ void WriteReportHtml(const std::string& dir, const nlohmann::json& report, const
 
   std::string seg;
   if (const Json* s = At(report, "segments"); s && s->is_array() && !s->empty())
-    seg = RenderObjectList(*s, false, 0);
+    seg = RenderObjectList(*s, false, 0, {"length_m", "count", "translation_pct", "rotation_deg_per_m", "note"});
   else
     seg = Note("report.json has no segments");
   body += Section("segments", "Segment errors", seg + FigureHtml(segments));
@@ -780,7 +796,7 @@ void WriteReportHtml(const std::string& dir, const nlohmann::json& report, const
   std::string re;
   if (const Json* r = At(report, "reanchor"); r && r->is_array() && !r->empty())
     re = "<p>How far and how long the robot can go before its odometry error first exceeds each bound.</p>\n" +
-         RenderObjectList(*r, false, 0);
+         RenderObjectList(*r, false, 0, {"threshold_mm", "distance_m", "time_s", "predicted_distance_m", "note"});
   else
     re = Note("report.json has no reanchor figures");
   body += Section("reanchor", "Re-anchoring distance", re);

@@ -168,7 +168,8 @@ TEST(ReportHtmlTest, FullDirectoryGivesPageWithTableAndPlots) {
   EXPECT_EQ(html.find("<test>"), std::string::npos);
   EXPECT_NE(html.find("synthetic &lt;test&gt; &amp; co"), std::string::npos);
   // Drift beside the exact figures.
-  EXPECT_NE(html.find("3.100"), std::string::npos);
+  EXPECT_NE(html.find("<td>3.1</td>"), std::string::npos);  // the exact rate
+  EXPECT_NE(html.find("(-3.2%)"), std::string::npos);       // (3.0 - 3.1) / 3.1
   EXPECT_NE(html.find("covers the exact rate"), std::string::npos);
 
   const std::set<std::string> images = ImgSources(html);
@@ -260,6 +261,21 @@ TEST(PlotsTest, ScriptIsSelfContainedAndWritesBesideItself) {
   EXPECT_NE(script.find("$xy << EOD"), std::string::npos);
   EXPECT_NE(script.find("'it''s'"), std::string::npos);
   EXPECT_FALSE(fs::exists(cwd_before / "line.svg"));
+}
+
+TEST(PlotsTest, ResidualPlotHasImageYAxisDownward) {
+  TempDir dir("residuals");
+  ResidualPlot plot;
+  plot.reference = {{100, 50, 10, 0, false}, {500, 400, 0, 40, true}};
+  plot.mm_per_40_px = 2.0;
+  PlotCalibrationResiduals(dir.path().string(), "res", plot);
+  const std::string script = ReadAll(dir.path() / "res.gp");
+  // The y range runs from the largest pixel row (bottom) to the smallest (top): image y down.
+  const std::regex yrange(R"re(set yrange \[([-0-9.e]+):([-0-9.e]+)\])re");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(script, m, yrange)) << script;
+  EXPECT_GT(std::stod(m[1].str()), std::stod(m[2].str()));
+  EXPECT_NE(script.find("$outliers << EOD"), std::string::npos);  // outliers drawn as their own series
 }
 
 TEST(ReportHtmlTest, HtmlEscapeCoversSpecialCharacters) {
