@@ -330,9 +330,12 @@ std::string PlotRmsByOrder(const std::string& dir, const std::string& name, cons
     series += (series.empty() ? "plot " : ", \\\n     ");
     series += fmt::format("${} using 1:2 {} title {} noenhanced", name_in_script, style, GnuplotQuote(s.label));
   };
+  // Distinct point types and widths so that coinciding series (control vs measured and vs truth
+  // often agree) stay visible: wider lines first, thinner ones with open points on top.
+  const char* points[] = {"pt 7 ps 1 lw 2", "pt 9 ps 1.2 lw 2", "pt 13 ps 1.6 lw 4", "pt 6 ps 1.3 lw 1.5"};
   for (std::size_t i = 0; i < plot.series.size(); ++i)
     add(plot.series[i], fmt::format("ours{}", i),
-        fmt::format("with linespoints pt 7 ps 1 lw 2 lc rgb '{}'", colours[i % 4]));
+        fmt::format("with linespoints {} lc rgb '{}'", points[i % 4], colours[i % 4]));
   add(plot.paper, "paper", fmt::format("with linespoints pt 5 ps 1.3 lw 2 dt 2 lc rgb '{}'", kRed));
   if (series.empty()) throw std::invalid_argument("PlotRmsByOrder: no positive figure");
   if (plot.chosen_rms_mm && *plot.chosen_rms_mm > 0) {

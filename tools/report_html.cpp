@@ -664,13 +664,14 @@ std::string DriftTable(const Json& report) {
   std::string out =
       "<table class=\"list\"><tr><th>figure</th><th>camera-measured</th><th>exact (true poses)</th>"
       "<th>measured − exact</th></tr>\n";
-  const auto row = [&](const std::string& label, const char* key, const char* truth_key) {
+  // `relative`: also the difference in % (not for offsets, whose zero is arbitrary).
+  const auto row = [&](const std::string& label, const char* key, const char* truth_key, bool relative = true) {
     const Json* m = At(*drift, key);
     const Json* e = truth && truth_key ? At(*truth, truth_key) : nullptr;
     std::string diff = kDash;
     if (Num(m) && Num(e)) {
       diff = FormatDouble(*Num(m) - *Num(e));
-      if (*Num(e) != 0) diff += fmt::format(" ({:+.1f}%)", 100.0 * (*Num(m) - *Num(e)) / *Num(e));
+      if (relative && *Num(e) != 0) diff += fmt::format(" ({:+.1f}%)", 100.0 * (*Num(m) - *Num(e)) / *Num(e));
     }
     out += "<tr><td class=\"text\">" + HtmlEscape(label) + "</td>" + Cell(m, Str(*drift, "note")) +
            (truth_key ? Cell(e, truth ? "" : "no exact poses (not a simulation)") : "<td></td>") + "<td>" + diff +
@@ -695,7 +696,7 @@ std::string DriftTable(const Json& report) {
   row("maximum error (mm)", "max_error_mm", "max_error_mm");
   row("final error (mm)", "final_error_mm", "final_error_mm");
   row("heading drift (deg/m)", "heading_rate_deg_per_m", "heading_rate_deg_per_m");
-  row("time offset camera − telemetry (s)", "time_offset_s", "time_offset_s");
+  row("time offset camera − telemetry (s)", "time_offset_s", "time_offset_s", false);
   out += "</table>\n";
   if (const std::string note = Str(*drift, "note"); !note.empty()) out += Note(note);
   const std::vector<std::string> shown = {
