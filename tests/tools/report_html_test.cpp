@@ -3,7 +3,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -144,11 +143,16 @@ void WriteSyntheticCsvs(const fs::path& dir) {
                         "2,400,150,1330,1085,1329,1086,0.1,-0.7,0.9\n");
 }
 
+// The src of every <img src="plots/...svg"> (plain scanning: std::regex trips GCC 12 warnings under ASan).
 std::set<std::string> ImgSources(const std::string& html) {
   std::set<std::string> out;
-  const std::regex img(R"re(<img src="(plots/[A-Za-z0-9_]+\.svg)")re");
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), img); it != std::sregex_iterator(); ++it)
-    out.insert((*it)[1].str());
+  const std::string open = "<img src=\"";
+  for (std::size_t at = html.find(open); at != std::string::npos; at = html.find(open, at + 1)) {
+    const std::size_t start = at + open.size();
+    const std::size_t end = html.find('"', start);
+    const std::string src = html.substr(start, end - start);
+    if (src.rfind("plots/", 0) == 0 && src.size() > 10 && src.substr(src.size() - 4) == ".svg") out.insert(src);
+  }
   return out;
 }
 
@@ -271,10 +275,12 @@ TEST(PlotsTest, ResidualPlotHasImageYAxisDownward) {
   PlotCalibrationResiduals(dir.path().string(), "res", plot);
   const std::string script = ReadAll(dir.path() / "res.gp");
   // The y range runs from the largest pixel row (bottom) to the smallest (top): image y down.
-  const std::regex yrange(R"re(set yrange \[([-0-9.e]+):([-0-9.e]+)\])re");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(script, m, yrange)) << script;
-  EXPECT_GT(std::stod(m[1].str()), std::stod(m[2].str()));
+  const std::size_t at = script.find("set yrange [");
+  ASSERT_NE(at, std::string::npos) << script;
+  const std::size_t colon = script.find(':', at);
+  const double first = std::stod(script.substr(at + 12, colon - at - 12));
+  const double second = std::stod(script.substr(colon + 1));
+  EXPECT_GT(first, second) << script.substr(at, 40);
   EXPECT_NE(script.find("$outliers << EOD"), std::string::npos);  // outliers drawn as their own series
 }
 
