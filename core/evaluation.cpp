@@ -85,15 +85,22 @@ void EstimateLatency(const Trajectory& reference, bool reference_heading, const 
     const auto est_rate = gyro ? est.gyro : Rates(est.t, Unwrap(eh), w);
     if (gyro || est.has_heading) {
       sync.latency = EstimateLag(rt, ref_rate, est.t, est_rate, config.latency, &why_heading);
-      if (sync.latency) {
-        sync.latency_signal = gyro ? "gyro_rate" : "heading_rate";
-        sync.time_offset_s = -sync.latency->lag_s;
-        return;
-      }
+      if (sync.latency) sync.latency_signal = gyro ? "gyro_rate" : "heading_rate";
     }
   }
+  // Speed as a check: a heading derived from the motion of a single LED is noise while the robot
+  // turns on the spot or stands, speed is not. The heading rate (sharper in time) is kept unless
+  // the two disagree by more than kLatencyAgreementS and speed correlates better.
+  constexpr double kLatencyAgreementS = 0.02;
   std::string why_speed;
-  sync.latency = EstimateLag(rt, Speeds(rt, rx, ry, w), est.t, Speeds(est.t, ex, ey, w), config.latency, &why_speed);
+  const auto by_speed =
+      EstimateLag(rt, Speeds(rt, rx, ry, w), est.t, Speeds(est.t, ex, ey, w), config.latency, &why_speed);
+  if (sync.latency && (!by_speed || std::abs(sync.latency->lag_s - by_speed->lag_s) <= kLatencyAgreementS ||
+                       sync.latency->peak_correlation >= by_speed->peak_correlation)) {
+    sync.time_offset_s = -sync.latency->lag_s;
+    return;
+  }
+  sync.latency = by_speed;
   if (sync.latency) {
     sync.latency_signal = "speed";
     sync.time_offset_s = -sync.latency->lag_s;

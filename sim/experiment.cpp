@@ -172,7 +172,8 @@ DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const D
     DriveFrame frame;
     frame.index = session.frames++;
     frame.exposure_s = tick.exposure_s;
-    frame.t_s = tick.t_s + 0.5 * tick.exposure_s;
+    // Microsecond stamps, as frames.csv stores them: in-process and read-back analyses agree exactly.
+    frame.t_s = std::round((tick.t_s + 0.5 * tick.exposure_s) * 1e6) / 1e6;
     frame.image = camera.Render(tick.t_s, pose_at);
     frame.true_pose = pose_at(0, frame.t_s);
     frame.led_pixel = camera.LedPixel(frame.true_pose);

@@ -8,6 +8,7 @@ if [ "${NAVCAL_SANITIZE:-0}" = 1 ]; then
   cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNAVCAL_SANITIZE=ON "${@:2}"
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+  export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tools/lsan.supp}
 else
   dir=${1:-build}
   cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "${@:2}"

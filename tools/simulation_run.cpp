@@ -2,9 +2,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -100,7 +104,97 @@ class Progress {
 
 std::uint64_t DriveCameraSeed(const sim::Scenario& scenario) { return scenario.seed ^ sim::StableHash("drive.camera"); }
 
-sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera& camera, const std::string& dir) {
+// The recording writer on its own thread: FFV1 encoding costs more than rendering a frame, so
+// the two run on the two cores. A bounded queue keeps memory constant.
+class AsyncRecordingWriter {
+ public:
+  AsyncRecordingWriter(const std::string& dir, const core::RecordingMeta& meta)
+      : writer_(dir, meta), thread_([this] { Work(); }) {}
+  ~AsyncRecordingWriter() {
+    try {
+      Close();
+    } catch (const std::exception&) {
+      // Close() already reported through the normal path when it was called explicitly.
+    }
+  }
+  void Push(sim::DriveFrame frame, std::vector<core::ReceivedLine> lines) {
+    std::unique_lock lock(mutex_);
+    space_.wait(lock, [this] { return queue_.size() < kCapacity || failed_; });
+    if (failed_) throw std::runtime_error("recording: " + error_);
+    queue_.push_back({std::move(frame), std::move(lines)});
+    ready_.notify_one();
+  }
+  void Close() {
+    {
+      std::lock_guard lock(mutex_);
+      if (closed_) return;
+      closed_ = true;
+    }
+    ready_.notify_one();
+    thread_.join();
+    writer_.Close();
+    if (failed_) throw std::runtime_error("recording: " + error_);
+  }
+
+ private:
+  static constexpr std::size_t kCapacity = 16;
+  struct Item {
+    sim::DriveFrame frame;
+    std::vector<core::ReceivedLine> lines;
+  };
+  void Work() {
+    while (true) {
+      Item item;
+      {
+        std::unique_lock lock(mutex_);
+        ready_.wait(lock, [this] { return !queue_.empty() || closed_; });
+        if (queue_.empty()) return;
+        item = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      space_.notify_one();
+      try {
+        Write(item);
+      } catch (const std::exception& e) {
+        std::lock_guard lock(mutex_);
+        failed_ = true;
+        error_ = e.what();
+        space_.notify_all();
+        return;
+      }
+    }
+  }
+  void Write(const Item& item) {
+    const sim::DriveFrame& f = item.frame;
+    if (!f.image.empty()) {
+      const std::int64_t index = writer_.AddFrame(f.image, f.t_s, f.exposure_s);
+      core::TruthRow row;
+      row.frame = index;
+      row.t_s = f.t_s;
+      row.x_mm = 1000.0 * f.true_pose.x_m;
+      row.y_mm = 1000.0 * f.true_pose.y_m;
+      row.theta_rad = f.true_pose.theta_rad;
+      if (f.led_pixel) {
+        row.led_px = f.led_pixel->x;
+        row.led_py = f.led_pixel->y;
+      }
+      writer_.AddTruth(row);
+    }
+    for (const auto& line : item.lines) writer_.AddTelemetry(line);
+  }
+
+  core::RecordingWriter writer_;
+  std::mutex mutex_;
+  std::condition_variable ready_, space_;
+  std::deque<Item> queue_;
+  bool closed_ = false;
+  bool failed_ = false;
+  std::string error_;
+  std::thread thread_;
+};
+
+sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera& camera, const std::string& dir,
+                                    const std::function<void(const sim::DriveFrame&)>& on_frame) {
   core::RecordingMeta meta;
   meta.camera = fmt::format("simulated {}x{}", s.camera.width_px, s.camera.height_px);
   meta.scenario = s.name;
@@ -114,26 +208,20 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
                 {"odometry_right_radius_m", fmt::format("{}", w.radius_m)},
                 {"odometry_track_m", fmt::format("{}", w.track_m)},
                 {"odometry_counts_per_rev", std::to_string(s.robot.encoder.counts_per_rev)}};
-  core::RecordingWriter writer(dir, meta);
+  AsyncRecordingWriter writer(dir, meta);
+  // Lines are handed over with the frame after which they arrived, so the log keeps its order.
+  std::vector<core::ReceivedLine> pending;
   sim::DriveSink sink;
-  sink.frame = [&writer](const sim::DriveFrame& f) {
-    const std::int64_t index = writer.AddFrame(f.image, f.t_s, f.exposure_s);
-    core::TruthRow row;
-    row.frame = index;
-    row.t_s = f.t_s;
-    row.x_mm = 1000.0 * f.true_pose.x_m;
-    row.y_mm = 1000.0 * f.true_pose.y_m;
-    row.theta_rad = f.true_pose.theta_rad;
-    if (f.led_pixel) {
-      row.led_px = f.led_pixel->x;
-      row.led_py = f.led_pixel->y;
-    }
-    writer.AddTruth(row);
+  sink.lines = [&pending](const std::vector<core::ReceivedLine>& lines) {
+    pending.insert(pending.end(), lines.begin(), lines.end());
   };
-  sink.lines = [&writer](const std::vector<core::ReceivedLine>& lines) {
-    for (const auto& line : lines) writer.AddTelemetry(line);
+  sink.frame = [&](const sim::DriveFrame& f) {
+    if (on_frame) on_frame(f);
+    writer.Push(f, std::move(pending));
+    pending.clear();
   };
   sim::DriveSession session = sim::RunDriveSession(s, camera, sink);
+  if (!pending.empty()) writer.Push(sim::DriveFrame{}, std::move(pending));
   writer.Close();
   return session;
 }
@@ -173,16 +261,25 @@ nlohmann::json RunExperiment(const sim::Scenario& s, const std::string& out, boo
 
   // 4. The drives, recorded as a real capture would be.
   progress.Say("drive: route and operator drive");
-  sim::SimulatedCamera drive_camera(s.camera, s.scene, s.sensor, DriveCameraSeed(s));
-  const std::string recording = out + "/recording";
-  const sim::DriveSession drive = SimulateRecording(s, drive_camera, recording);
-
-  // 5. The same analysis `navcal evaluate` does, on what was written.
-  progress.Say("evaluation");
+  // The camera track is measured as the frames are made, with the calibration as written: the
+  // same code and the same (losslessly recorded) pixels as `navcal evaluate` on the recording.
   const CalibrationFile calib = ReadCalibrationFile(out + "/calib.yaml");
   core::CameraTrackConfig track;
   track.detector = s.detector;
-  const RecordingEvaluation evaluation = EvaluateRecordingDir(recording, calib, track, core::EvaluationConfig{});
+  core::CameraTracker tracker(calib.model, calib.hull_px, track);
+  sim::SimulatedCamera drive_camera(s.camera, s.scene, s.sensor, DriveCameraSeed(s));
+  const std::string recording = out + "/recording";
+  const sim::DriveSession drive = SimulateRecording(s, drive_camera, recording, [&tracker](const sim::DriveFrame& f) {
+    tracker.Process(core::Frame{f.image, f.t_s, f.index});
+  });
+
+  // 5. The same analysis `navcal evaluate` does; telemetry and odometry parameters as written.
+  progress.Say("evaluation");
+  const core::RecordingReader written(recording);
+  core::EvaluationConfig evaluation_config;
+  evaluation_config.nominal_odometry = OdometryFromMeta(written.meta_text());
+  const RecordingEvaluation evaluation =
+      EvaluateTrackAndTelemetry(tracker.Finish(), written.ReadTelemetry(), evaluation_config);
 
   nlohmann::json report = evaluation.report;
   report["scenario_name"] = s.name;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -11,8 +12,10 @@ namespace navcal::tools {
 
 /// Drives the scenario and writes its recording to `dir` (video.mkv, frames.csv, telemetry.log,
 /// meta.yaml, truth.csv). `camera` must be fresh (its frame clock starts at 0 with the robot's).
-sim::DriveSession SimulateRecording(const sim::Scenario& scenario, sim::SimulatedCamera& camera,
-                                    const std::string& dir);
+/// `on_frame`, if set, sees every frame too (on the simulation thread; the video is encoded on a
+/// second thread).
+sim::DriveSession SimulateRecording(const sim::Scenario& scenario, sim::SimulatedCamera& camera, const std::string& dir,
+                                    const std::function<void(const sim::DriveFrame&)>& on_frame = {});
 
 /// The seed the drive's camera uses: distinct from the calibration session's, so that their
 /// sensor noise is independent.
