@@ -82,17 +82,11 @@ void ReadSceneConfig(ConfigNode& node, SceneConfig& c) {
   node.Number("window_width_mm", c.window_width_mm, 1.0, 1e5);
   node.Number("window_irradiance", c.window_irradiance, 0.0, 1e3);
   node.Integer("robots", c.robots, 0, 64);
-  node.Number("body_length_m", c.body_length_m, 0.01, 2.0);
-  node.Number("body_width_m", c.body_width_m, 0.01, 2.0);
-  node.Number("body_height_m", c.body_height_m, 0.0, 2.0);
-  node.Number("axle_offset_x_m", c.axle_offset_x_m, -1.0, 1.0);
+  // The body and LED geometry are the robot's (robot.body.*): LoadScenario copies them here.
   node.Number("top_albedo", c.top_albedo, 0.0, 1.0);
   node.Number("side_albedo", c.side_albedo, 0.0, 1.0);
   node.Number("top_glare", c.top_glare, 0.0, 1e3);
   node.Number("top_glare_spread_rad", c.top_glare_spread_rad, 1e-3, 1.0);
-  node.Number("led_offset_x_m", c.led_offset_x_m, -1.0, 1.0);
-  node.Number("led_offset_y_m", c.led_offset_y_m, -1.0, 1.0);
-  node.Number("led_height_m", c.led_height_m, 0.0, 2.0);
   node.Number("led_diameter_mm", c.led_diameter_mm, 0.1, 100.0);
   node.Number("led_radiance", c.led_radiance, 0.0, 1e9);
   node.Number("led_beam_deg", c.led_beam_deg, 1.0, 179.0);
