@@ -63,3 +63,7 @@ navcal_add_test(core_recording_test
 navcal_add_test(tools_report_html_test
   SOURCES tools/report_html_test.cpp
   LIBS navcal_tools)
+navcal_add_test(tools_track_test
+  SOURCES tools/track_test.cpp core/synthetic_led.cpp
+  LIBS navcal_tools)
+add_dependencies(tools_track_test navcal)

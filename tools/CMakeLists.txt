@@ -8,6 +8,7 @@ target_sources(navcal_tools PRIVATE
   simulation_run.cpp
   evaluation_json.cpp
   telemetry_sources.cpp
+  live_tracking.cpp
   plots.cpp
   report_html.cpp
 )
@@ -29,6 +30,8 @@ target_sources(navcal PRIVATE
   cmd_bench.cpp
   ${PROJECT_SOURCE_DIR}/tests/core/synthetic_led.cpp  # bench frames: the tests' LED generator
   cmd_replay_telemetry.cpp
+  cmd_track.cpp
+  cmd_capture_points.cpp
   cmd_render_frame.cpp
 )
 target_link_libraries(navcal PRIVATE navcal_tools CLI11::CLI11 Threads::Threads)

@@ -19,6 +19,8 @@ void AddDetectCommand(CLI::App& app, CommandRun* run);
 void AddEvaluateCommand(CLI::App& app, CommandRun* run);
 void AddBenchCommand(CLI::App& app, CommandRun* run);
 void AddReplayTelemetryCommand(CLI::App& app, CommandRun* run);
+void AddTrackCommand(CLI::App& app, CommandRun* run);
+void AddCapturePointsCommand(CLI::App& app, CommandRun* run);
 void AddRenderFrameCommand(CLI::App& app, CommandRun* run);
 
 }  // namespace navcal::tools

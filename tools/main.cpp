@@ -21,7 +21,9 @@ int main(int argc, char** argv) {
   navcal::tools::AddMapCommand(app, &run);
   navcal::tools::AddDetectCommand(app, &run);
   navcal::tools::AddEvaluateCommand(app, &run);
+  navcal::tools::AddTrackCommand(app, &run);
   navcal::tools::AddReplayTelemetryCommand(app, &run);
+  navcal::tools::AddCapturePointsCommand(app, &run);
   navcal::tools::AddBenchCommand(app, &run);
   navcal::tools::AddRenderFrameCommand(app, &run);
 

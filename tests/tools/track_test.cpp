@@ -1,0 +1,452 @@
+// End-to-end tests of `navcal track` and `navcal capture-points`: they run the navcal binary on a
+// small recording made once per test binary by `navcal run scenarios/quick.yaml`, and on a
+// synthetic calibration video built here.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "core/csv.hpp"
+#include "core/recording.hpp"
+#include "tests/core/synthetic_led.hpp"
+#include "tools/calibration_file.hpp"
+#include "tools/live_tracking.hpp"
+
+namespace navcal::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kNavcal = std::string(NAVCAL_BINARY_DIR) + "/tools/navcal";
+
+fs::path TestRoot() {
+  static const fs::path root = [] {
+    const auto dir = fs::temp_directory_path() / ("navcal_track_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+  }();
+  return root;
+}
+
+std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+/// Runs a shell command line; returns its exit status.
+int Shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// Starts navcal with `args`, stdout and stderr into `log`; returns the child's pid.
+pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(kNavcal.c_str()));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(kNavcal.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int Wait(pid_t pid, bool* signalled = nullptr) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (signalled) *signalled = WIFSIGNALED(status);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+nlohmann::json ReadJson(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::string Tail(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  const std::string text = s.str();
+  return text.size() > 2000 ? text.substr(text.size() - 2000) : text;
+}
+
+/// The quick scenario's run, made once per test binary (30-60 s on a loaded machine).
+struct QuickRun {
+  fs::path dir;
+  fs::path recording;
+  fs::path video;
+  fs::path calib;
+  bool ok = false;
+};
+
+const QuickRun& Quick() {
+  static const QuickRun run = [] {
+    QuickRun r;
+    r.dir = TestRoot() / "run";
+    r.recording = r.dir / "recording";
+    r.video = r.recording / "video.mkv";
+    r.calib = r.dir / "calib.yaml";
+    const fs::path log = TestRoot() / "run.log";
+    r.ok = Shell(Quote(kNavcal) + " run " + Quote(std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml") +
+                 " --out " + Quote(r.dir) + " > " + Quote(log) + " 2>&1") == 0;
+    if (!r.ok) ADD_FAILURE() << "navcal run failed:\n" << Tail(log);
+    return r;
+  }();
+  return run;
+}
+
+std::vector<std::string> TrackArgs(const QuickRun& q, const fs::path& out, bool realtime) {
+  std::vector<std::string> args = {
+      "track",   "--video",        q.video.string(), "--telemetry", "file:" + (q.recording / "telemetry.log").string(),
+      "--calib", q.calib.string(), "--out",          out.string()};
+  if (realtime) args.push_back("--realtime");
+  return args;
+}
+
+double RelativeDifference(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-9); }
+
+/// `track --video V --telemetry file:LOG` (the live code path, at full speed): the run's figures,
+/// the overlay image written with --view-out, and a recording `evaluate` reads the same way.
+class TrackVideoTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const QuickRun& q = Quick();
+    if (!q.ok) return;
+    out_ = TestRoot() / "track";
+    auto args = TrackArgs(q, out_, false);
+    args.push_back("--view-out");
+    args.push_back((out_ / "view.png").string());
+    const fs::path log = TestRoot() / "track.log";
+    status_ = Wait(Spawn(args, log));
+    if (status_ != 0) ADD_FAILURE() << "navcal track failed:\n" << Tail(log);
+  }
+  static fs::path out_;
+  static int status_;
+};
+fs::path TrackVideoTest::out_;
+int TrackVideoTest::status_ = -1;
+
+TEST_F(TrackVideoTest, ReproducesTheRunsDriftWithinTwoPercent) {
+  ASSERT_TRUE(Quick().ok);
+  ASSERT_EQ(status_, 0);
+  const auto run = ReadJson(Quick().dir / "report.json")["drift"];
+  const auto track = ReadJson(out_ / "report.json");
+  // 2%: the bound. The path is the same code on the same frames and lines, so the
+  // difference should be 0; any drift here means track and evaluate diverged.
+  for (const char* key : {"rate_mm_per_m", "max_error_mm", "final_error_mm"}) {
+    ASSERT_TRUE(track["drift"][key].is_number()) << key;
+    EXPECT_LE(RelativeDifference(track["drift"][key].get<double>(), run[key].get<double>()), 0.02)
+        << key << ": track " << track["drift"][key] << ", run " << run[key];
+  }
+  EXPECT_EQ(track["live"]["stopped_by"], "end");
+  EXPECT_EQ(track["telemetry"]["bad_lines"], ReadJson(Quick().dir / "report.json")["telemetry"]["bad_lines"]);
+  EXPECT_TRUE(fs::is_regular_file(out_ / "report.html"));
+}
+
+TEST_F(TrackVideoTest, ItsRecordingEvaluatesToTheSameReport) {
+  ASSERT_TRUE(Quick().ok);
+  ASSERT_EQ(status_, 0);
+  const fs::path out = TestRoot() / "track_eval";
+  ASSERT_EQ(Shell(Quote(kNavcal) + " evaluate --recording " + Quote(out_ / "recording") + " --calib " +
+                  Quote(Quick().calib) + " --out " + Quote(out) + " > /dev/null 2>&1"),
+            0);
+  const auto a = ReadJson(out_ / "report.json");
+  const auto e = ReadJson(out / "report.json");
+  // The same frames (lossless FFV1), times (microseconds) and lines: identical figures.
+  EXPECT_EQ(a["drift"], e["drift"]);
+  EXPECT_EQ(a["telemetry"], e["telemetry"]);
+  EXPECT_EQ(a["camera"], e["camera"]);
+}
+
+bool IsColour(const cv::Vec3b& p, int b, int g, int r) {
+  // Pure overlay colours (lines are drawn without anti-aliasing): each channel within 40 levels.
+  return std::abs(p[0] - b) <= 40 && std::abs(p[1] - g) <= 40 && std::abs(p[2] - r) <= 40;
+}
+
+/// Fraction of `expected` points with a pixel of the colour within `radius` px.
+double Covered(const cv::Mat& image, const std::vector<Eigen::Vector2d>& expected, int radius, int b, int g, int r) {
+  int hits = 0;
+  for (const auto& e : expected) {
+    bool hit = false;
+    for (int dy = -radius; dy <= radius && !hit; ++dy) {
+      for (int dx = -radius; dx <= radius && !hit; ++dx) {
+        const int x = static_cast<int>(std::lround(e.x())) + dx, y = static_cast<int>(std::lround(e.y())) + dy;
+        if (x >= 0 && y >= 0 && x < image.cols && y < image.rows && IsColour(image.at<cv::Vec3b>(y, x), b, g, r))
+          hit = true;
+      }
+    }
+    hits += hit ? 1 : 0;
+  }
+  return expected.empty() ? 0.0 : static_cast<double>(hits) / static_cast<double>(expected.size());
+}
+
+double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double u = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (a + u * ab - p).norm();
+}
+
+/// Fraction of the pixels of a colour that lie within `radius` px of the polyline `expected`.
+double Explained(const cv::Mat& image, const std::vector<Eigen::Vector2d>& expected, double radius, int b, int g, int r,
+                 int* count) {
+  int total = 0, near = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      if (!IsColour(image.at<cv::Vec3b>(y, x), b, g, r)) continue;
+      ++total;
+      const Eigen::Vector2d p(x, y);
+      for (std::size_t i = 0; i + 1 < expected.size(); ++i) {
+        if (SegmentDistance(p, expected[i], expected[i + 1]) <= radius) {
+          ++near;
+          break;
+        }
+      }
+    }
+  }
+  *count = total;
+  return total == 0 ? 0.0 : static_cast<double>(near) / static_cast<double>(total);
+}
+
+TEST_F(TrackVideoTest, ViewOutShowsMarkerAndTrailsWhereTheDataSays) {
+  ASSERT_TRUE(Quick().ok);
+  ASSERT_EQ(status_, 0);
+  const cv::Mat view = cv::imread((out_ / "view.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(view.empty());
+  // Camera trail: the exact LED pixels of the simulation (truth.csv); detection is within
+  // ~0.1 px of them and the trail is 3 px wide, so each lies within 2 px of a blue pixel.
+  const core::RecordingReader recording(Quick().recording.string());
+  std::vector<Eigen::Vector2d> led_px;
+  for (const auto& row : recording.truth()) {
+    if (row.led_px) led_px.emplace_back(*row.led_px, *row.led_py);
+  }
+  ASSERT_GT(led_px.size(), 100u);
+  // 0.9: the trail starts at the first lock and the last frames may be covered by the marker ring.
+  EXPECT_GE(Covered(view, led_px, 2, 255, 0, 0), 0.9);
+  int blue = 0;
+  // 3 px: half the trail width plus the detection error; text and outline are other colours.
+  EXPECT_GE(Explained(view, led_px, 3.0, 255, 0, 0, &blue), 0.99);
+  EXPECT_GT(blue, 300);
+
+  // Odometry trail: the report's aligned odometry mapped back to pixels. The live alignment
+  // (no latency correction) differs from the report's by a few mm along the path and about a
+  // millimetre across it (~0.3 px at ~3 mm/px), so 3 px.
+  const CalibrationFile calib = ReadCalibrationFile(Quick().calib.string());
+  const auto odom = core::CsvTable::Read((out_ / "trajectory_odometry.csv").string());
+  std::vector<Eigen::Vector2d> odom_px;
+  Eigen::Vector2d guess = led_px.front();
+  for (std::size_t row = 0; row < odom.rows(); ++row) {
+    const Eigen::Vector2d floor(odom.Number(row, odom.RequireColumn("x_mm")) / 1000.0,
+                                odom.Number(row, odom.RequireColumn("y_mm")) / 1000.0);
+    const auto px = FloorToPixel(calib.model, floor, guess);
+    ASSERT_TRUE(px) << "row " << row;
+    odom_px.push_back(*px);
+    guess = *px;
+  }
+  ASSERT_GT(odom_px.size(), 20u);
+  EXPECT_GE(Covered(view, odom_px, 3, 0, 0, 255), 0.9);
+  int red = 0;
+  EXPECT_GE(Explained(view, odom_px, 4.0, 0, 0, 255, &red), 0.95);
+  EXPECT_GT(red, 100);
+
+  // The marker ring (radius 8 px) around the LED of the last frame.
+  const Eigen::Vector2d last = led_px.back();
+  int ring = 0, elsewhere = 0;
+  for (int y = 0; y < view.rows; ++y) {
+    for (int x = 0; x < view.cols; ++x) {
+      if (!IsColour(view.at<cv::Vec3b>(y, x), 0, 255, 0)) continue;
+      const double d = (Eigen::Vector2d(x, y) - last).norm();
+      (d >= 6.0 && d <= 10.5 ? ring : elsewhere)++;
+    }
+  }
+  EXPECT_GT(ring, 40);  // a 2 px ring of radius 8 has ~100 pixels; trails cover part of it
+  EXPECT_EQ(elsewhere, 0);
+}
+
+TEST(FloorToPixel, InvertsTheCalibration) {
+  ASSERT_TRUE(Quick().ok);
+  const CalibrationFile calib = ReadCalibrationFile(Quick().calib.string());
+  for (double x = 100; x < 600; x += 97) {
+    for (double y = 80; y < 420; y += 83) {
+      const Eigen::Vector2d pixel(x, y);
+      const auto back = FloorToPixel(calib.model, calib.model.Map(pixel), Eigen::Vector2d(320, 240));
+      ASSERT_TRUE(back);
+      EXPECT_NEAR((*back - pixel).norm(), 0.0, 0.02);  // Newton stops below 0.01 px steps
+    }
+  }
+}
+
+TEST(Track, SigintProducesACompleteReport) {
+  const QuickRun& q = Quick();
+  ASSERT_TRUE(q.ok);
+  const fs::path out = TestRoot() / "sigint";
+  const fs::path log = TestRoot() / "sigint.log";
+  const pid_t pid = Spawn(TrackArgs(q, out, true), log);
+  // 7 s of the ~10 s drive at its recorded pace: enough path for a drift rate (0.5 m) and a
+  // latency estimate (5 s of overlap), and the run is still going when the signal comes.
+  std::this_thread::sleep_for(7500ms);
+  ::kill(pid, SIGINT);
+  ASSERT_EQ(Wait(pid), 0) << Tail(log);
+  const auto report = ReadJson(out / "report.json");
+  EXPECT_EQ(report["live"]["stopped_by"], "signal");
+  EXPECT_TRUE(report["drift"]["rate_mm_per_m"].is_number()) << report["drift"];
+  EXPECT_GT(report["drift"]["distance_m"].get<double>(), 1.0);
+  EXPECT_TRUE(fs::is_regular_file(out / "report.html"));
+  EXPECT_TRUE(fs::is_regular_file(out / "recording" / "meta.yaml"));
+  const std::string meta = Tail(out / "recording" / "meta.yaml");
+  EXPECT_NE(meta.find("finished: true"), std::string::npos);
+}
+
+TEST(Track, SigkilledRunLeavesARecordingThatEvaluates) {
+  const QuickRun& q = Quick();
+  ASSERT_TRUE(q.ok);
+  const fs::path out = TestRoot() / "sigkill";
+  const fs::path log = TestRoot() / "sigkill.log";
+  const pid_t pid = Spawn(TrackArgs(q, out, true), log);
+  std::this_thread::sleep_for(7500ms);
+  ::kill(pid, SIGKILL);
+  bool signalled = false;
+  Wait(pid, &signalled);
+  ASSERT_TRUE(signalled);
+  EXPECT_FALSE(fs::exists(out / "report.json"));
+  const fs::path eval = TestRoot() / "sigkill_eval";
+  const fs::path eval_log = TestRoot() / "sigkill_eval.log";
+  ASSERT_EQ(Shell(Quote(kNavcal) + " evaluate --recording " + Quote(out / "recording") + " --calib " + Quote(q.calib) +
+                  " --out " + Quote(eval) + " > " + Quote(eval_log) + " 2>&1"),
+            0)
+      << Tail(eval_log);
+  const auto report = ReadJson(eval / "report.json");
+  // Frames reach the recording as they are tracked; the video container may hold back its last
+  // cluster, so "up to its last second" is checked as: more than 4 of the 7 s were evaluated.
+  EXPECT_GT(report["camera"]["frames"].get<int>(), 4 * 25) << report["camera"];
+  EXPECT_GT(report["telemetry"]["samples"].get<int>(), 4 * 50) << report["telemetry"];
+}
+
+// ---------------------------------------------------------------------------------------------
+// capture-points on a synthetic calibration video: a marker holding still at known pixels.
+
+struct CalibrationVideo {
+  fs::path video;
+  fs::path floor;
+  std::vector<Eigen::Vector2d> still_px;
+};
+
+const CalibrationVideo& MakeCalibrationVideo() {
+  static const CalibrationVideo v = [] {
+    CalibrationVideo c;
+    const fs::path dir = TestRoot() / "capture";
+    fs::create_directories(dir);
+    c.video = dir / "calibration.mkv";
+    c.floor = dir / "floor.csv";
+    // Sub-pixel positions, 5 still periods of 1 s (25 frames) joined by 0.5 s moves (12 frames).
+    c.still_px = {{100.3, 80.7}, {520.25, 90.4}, {310.6, 240.15}, {110.45, 400.8}, {530.7, 390.35}};
+    cv::VideoWriter writer(c.video.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 25.0,
+                           cv::Size(640, 480), false);
+    if (!writer.isOpened()) {
+      ADD_FAILURE() << "cannot open an FFV1 writer";
+      return c;
+    }
+    std::uint64_t seed = 1;
+    auto frame = [&](const Eigen::Vector2d& p) {
+      testing::SyntheticScene scene;
+      scene.leds.push_back({p.x(), p.y(), 4.0, 200.0, testing::LedProfile::kGaussian});
+      scene.seed = seed++;
+      writer.write(testing::RenderScene(scene));
+    };
+    for (std::size_t i = 0; i < c.still_px.size(); ++i) {
+      for (int k = 0; k < 25; ++k) frame(c.still_px[i]);
+      if (i + 1 < c.still_px.size()) {
+        for (int k = 1; k <= 12; ++k) frame(c.still_px[i] + (c.still_px[i + 1] - c.still_px[i]) * (k / 13.0));
+      }
+    }
+    writer.release();
+    std::ofstream floor(c.floor);
+    floor << "x_mm,y_mm,id\n0,0,A\n1000,0,B\n500,500,C\n0,1000,D\n1000,1000,E\n";
+    return c;
+  }();
+  return v;
+}
+
+TEST(CapturePoints, AutoAfterReproducesTheStillPixels) {
+  const CalibrationVideo& v = MakeCalibrationVideo();
+  const fs::path out = TestRoot() / "capture" / "table_auto.csv";
+  const fs::path log = TestRoot() / "capture" / "auto.log";
+  ASSERT_EQ(Shell(Quote(kNavcal) + " capture-points --video " + Quote(v.video) + " --floor " + Quote(v.floor) +
+                  " --out " + Quote(out) + " --frames 50 --auto-after 0.8 > " + Quote(log) + " 2>&1"),
+            0)
+      << Tail(log);
+  const auto table = core::CsvTable::Read(out.string());
+  ASSERT_EQ(table.header(), (std::vector<std::string>{"px", "py", "x_mm", "y_mm", "id", "pixel_sd_px"}));
+  ASSERT_EQ(table.rows(), v.still_px.size());
+  const std::vector<std::string> ids = {"A", "B", "C", "D", "E"};
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    // 0.1 px: the bound. A 4 px Gaussian LED with noise sigma 2 has a per-frame centroid
+    // error of a few hundredths of a pixel, averaged over ~20 frames.
+    EXPECT_NEAR(table.Number(i, 0), v.still_px[i].x(), 0.1) << ids[i];
+    EXPECT_NEAR(table.Number(i, 1), v.still_px[i].y(), 0.1) << ids[i];
+    EXPECT_EQ(table.Field(i, 4), ids[i]);
+    EXPECT_LT(table.Number(i, 5), 0.2) << ids[i];  // a still marker: sd of a few hundredths
+  }
+  EXPECT_EQ(table.Number(2, 2), 500.0);
+  EXPECT_EQ(table.Number(3, 3), 1000.0);
+}
+
+TEST(CapturePoints, InteractiveRefusesAMovingMarkerAndAsksAgain) {
+  const CalibrationVideo& v = MakeCalibrationVideo();
+  const fs::path dir = TestRoot() / "capture";
+  std::ofstream(dir / "floor2.csv") << "x_mm,y_mm\n0,0\n1000,0\n";
+  std::ofstream(dir / "enter.txt") << "\n\n\n";
+  const fs::path out = dir / "table_interactive.csv";
+  const fs::path log = dir / "interactive.log";
+  // --frames 20: Enter 1 takes frames 0-19 (still at point 1), Enter 2 frames 20-39 (the move:
+  // refused), Enter 3 frames 40-59 (still at point 2).
+  ASSERT_EQ(
+      Shell(Quote(kNavcal) + " capture-points --video " + Quote(v.video) + " --floor " + Quote(dir / "floor2.csv") +
+            " --out " + Quote(out) + " --frames 20 < " + Quote(dir / "enter.txt") + " > " + Quote(log) + " 2>&1"),
+      0)
+      << Tail(log);
+  EXPECT_NE(Tail(log).find("refused: marker moving"), std::string::npos) << Tail(log);
+  const auto table = core::CsvTable::Read(out.string());
+  ASSERT_EQ(table.rows(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_NEAR(table.Number(i, 0), v.still_px[i].x(), 0.1);
+    EXPECT_NEAR(table.Number(i, 1), v.still_px[i].y(), 0.1);
+    EXPECT_EQ(table.Field(i, 4), std::to_string(i + 1));  // no id column: the row number
+  }
+}
+
+TEST(CapturePoints, TooFewStillPeriodsIsBadInputAndWritesNothing) {
+  const CalibrationVideo& v = MakeCalibrationVideo();
+  const fs::path dir = TestRoot() / "capture";
+  std::ofstream(dir / "floor7.csv") << "x_mm,y_mm\n0,0\n1,0\n2,0\n3,0\n4,0\n5,0\n6,0\n";
+  const fs::path out = dir / "table_seven.csv";
+  EXPECT_EQ(Shell(Quote(kNavcal) + " capture-points --video " + Quote(v.video) + " --floor " +
+                  Quote(dir / "floor7.csv") + " --out " + Quote(out) + " --auto-after 0.8 > /dev/null 2>&1"),
+            2);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace navcal::tools
