@@ -2,6 +2,9 @@
 # grid, fewer frames per point, a 3 m loop instead of the 10 m route and no operator drive.
 name: quick
 seed: 7
+robot:
+  radio:
+    corrupt_probability: 0   # a clean link, so that tests can count the bad lines they inject
 calibration:
   control_points: 4
   frames: 3
