@@ -65,5 +65,5 @@ navcal_add_test(tools_report_html_test
   LIBS navcal_tools)
 navcal_add_test(tools_track_test
   SOURCES tools/track_test.cpp core/synthetic_led.cpp
-  LIBS navcal_tools)
+  LIBS navcal_tools util)
 add_dependencies(tools_track_test navcal)

@@ -4,8 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <pty.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,6 +17,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -28,6 +32,7 @@
 #include "tests/core/synthetic_led.hpp"
 #include "tools/calibration_file.hpp"
 #include "tools/live_tracking.hpp"
+#include "tools/telemetry_sources.hpp"
 
 namespace navcal::tools {
 namespace {
@@ -46,6 +51,16 @@ fs::path TestRoot() {
   }();
   return root;
 }
+
+/// Removes the test folder at the end (the runs write ~150 MB of video), unless
+/// NAVCAL_KEEP_TEST_OUTPUT is set for a look at the files.
+class CleanUp : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (std::getenv("NAVCAL_KEEP_TEST_OUTPUT") == nullptr) fs::remove_all(TestRoot());
+  }
+};
+const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
 
 std::string Quote(const std::string& s) { return "'" + s + "'"; }
 
@@ -101,17 +116,47 @@ struct QuickRun {
   bool ok = false;
 };
 
+/// Runs `make(dir)` once for all test processes (CTest runs every test in a process of its
+/// own): the output is kept in the build tree under `name`, stamped with the navcal binary's
+/// time, and made under a file lock so that parallel tests wait for one another.
+bool Cached(const std::string& name, const std::function<bool(const fs::path&)>& make, fs::path* dir) {
+  const fs::path base = fs::path(NAVCAL_BINARY_DIR) / "tests" / "track_test_cache";
+  fs::create_directories(base);
+  *dir = base / name;
+  const int lock = ::open((base / (name + ".lock")).c_str(), O_RDWR | O_CREAT, 0644);
+  ::flock(lock, LOCK_EX);
+  const std::string stamp = std::to_string(fs::last_write_time(kNavcal).time_since_epoch().count()) + " " +
+                            std::to_string(fs::file_size(kNavcal));
+  std::string old;
+  std::getline(std::ifstream(*dir / "cache.stamp"), old);
+  bool ok = old == stamp;
+  if (!ok) {
+    fs::remove_all(*dir);
+    ok = make(*dir);
+    if (ok) std::ofstream(*dir / "cache.stamp") << stamp << "\n";
+  }
+  ::flock(lock, LOCK_UN);
+  ::close(lock);
+  return ok;
+}
+
 const QuickRun& Quick() {
   static const QuickRun run = [] {
     QuickRun r;
-    r.dir = TestRoot() / "run";
+    r.ok = Cached(
+        "quick_run",
+        [](const fs::path& dir) {
+          const fs::path log = TestRoot() / "run.log";
+          const bool ok =
+              Shell(Quote(kNavcal) + " run " + Quote(std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml") +
+                    " --out " + Quote(dir) + " > " + Quote(log) + " 2>&1") == 0;
+          if (!ok) ADD_FAILURE() << "navcal run failed:\n" << Tail(log);
+          return ok;
+        },
+        &r.dir);
     r.recording = r.dir / "recording";
     r.video = r.recording / "video.mkv";
     r.calib = r.dir / "calib.yaml";
-    const fs::path log = TestRoot() / "run.log";
-    r.ok = Shell(Quote(kNavcal) + " run " + Quote(std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml") +
-                 " --out " + Quote(r.dir) + " > " + Quote(log) + " 2>&1") == 0;
-    if (!r.ok) ADD_FAILURE() << "navcal run failed:\n" << Tail(log);
     return r;
   }();
   return run;
@@ -134,13 +179,19 @@ class TrackVideoTest : public ::testing::Test {
   static void SetUpTestSuite() {
     const QuickRun& q = Quick();
     if (!q.ok) return;
-    out_ = TestRoot() / "track";
-    auto args = TrackArgs(q, out_, false);
-    args.push_back("--view-out");
-    args.push_back((out_ / "view.png").string());
-    const fs::path log = TestRoot() / "track.log";
-    status_ = Wait(Spawn(args, log));
-    if (status_ != 0) ADD_FAILURE() << "navcal track failed:\n" << Tail(log);
+    const bool ok = Cached(
+        "track_video",
+        [&q](const fs::path& dir) {
+          auto args = TrackArgs(q, dir, false);
+          args.push_back("--view-out");
+          args.push_back((dir / "view.png").string());
+          const fs::path log = TestRoot() / "track.log";
+          const int status = Wait(Spawn(args, log));
+          if (status != 0) ADD_FAILURE() << "navcal track failed:\n" << Tail(log);
+          return status == 0;
+        },
+        &out_);
+    status_ = ok ? 0 : 1;
   }
   static fs::path out_;
   static int status_;
@@ -344,6 +395,52 @@ TEST(Track, SigkilledRunLeavesARecordingThatEvaluates) {
   EXPECT_GT(report["telemetry"]["samples"].get<int>(), 4 * 50) << report["telemetry"];
 }
 
+TEST(Track, RealtimeVideoWithASerialLinkMatchesTheRun) {
+  const QuickRun& q = Quick();
+  ASSERT_TRUE(q.ok);
+  // A pseudo-terminal pair opened here: the master plays the radio modem, track reads the slave.
+  int master = -1, slave = -1;
+  char name[256] = {};
+  ASSERT_EQ(::openpty(&master, &slave, name, nullptr, nullptr), 0);
+  termios tio{};
+  ::tcgetattr(slave, &tio);
+  ::cfmakeraw(&tio);
+  ::tcsetattr(slave, TCSANOW, &tio);
+  const fs::path out = TestRoot() / "serial";
+  const fs::path log = TestRoot() / "serial.log";
+  const pid_t pid =
+      Spawn({"track", "--realtime", "--video", q.video.string(), "--telemetry",
+             std::string("serial:") + name + ":115200", "--calib", q.calib.string(), "--out", out.string()},
+            log);
+  std::this_thread::sleep_for(500ms);
+  // The recorded lines at their recorded pace, as replay-telemetry sends them.
+  TelemetrySourceConfig pace;
+  pace.file_realtime = true;
+  FileTelemetrySource replay(ParseTelemetryUri("file:" + (q.recording / "telemetry.log").string()), pace);
+  while (!replay.finished()) {
+    const auto line = replay.Next(1000ms);
+    if (!line || line->text.empty()) continue;
+    const std::string bytes = line->text + "\n";
+    ASSERT_EQ(::write(master, bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
+  }
+  const int status = Wait(pid);
+  ::close(master);
+  ::close(slave);
+  ASSERT_EQ(status, 0) << Tail(log);
+  const auto run = ReadJson(q.dir / "report.json");
+  const auto track = ReadJson(out / "report.json");
+  // 5%: the acceptance bound of the live serial check. Frames and lines are stamped with the
+  // host clock as they come, so the clock fit and the latency differ slightly from the run's.
+  EXPECT_LE(
+      RelativeDifference(track["drift"]["rate_mm_per_m"].get<double>(), run["drift"]["rate_mm_per_m"].get<double>()),
+      0.05)
+      << track["drift"] << " vs " << run["drift"];
+  // Every line crossed the link: the same count and the same bad lines as the recording.
+  EXPECT_EQ(track["telemetry"]["lines"], run["telemetry"]["lines"]);
+  EXPECT_EQ(track["telemetry"]["bad_lines"], run["telemetry"]["bad_lines"]);
+  EXPECT_EQ(track["live"]["stopped_by"], "end");
+}
+
 // ---------------------------------------------------------------------------------------------
 // capture-points on a synthetic calibration video: a marker holding still at known pixels.
 
@@ -356,34 +453,38 @@ struct CalibrationVideo {
 const CalibrationVideo& MakeCalibrationVideo() {
   static const CalibrationVideo v = [] {
     CalibrationVideo c;
-    const fs::path dir = TestRoot() / "capture";
-    fs::create_directories(dir);
-    c.video = dir / "calibration.mkv";
-    c.floor = dir / "floor.csv";
+    fs::create_directories(TestRoot() / "capture");  // the tests' outputs
     // Sub-pixel positions, 5 still periods of 1 s (25 frames) joined by 0.5 s moves (12 frames).
     c.still_px = {{100.3, 80.7}, {520.25, 90.4}, {310.6, 240.15}, {110.45, 400.8}, {530.7, 390.35}};
-    cv::VideoWriter writer(c.video.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 25.0,
-                           cv::Size(640, 480), false);
-    if (!writer.isOpened()) {
-      ADD_FAILURE() << "cannot open an FFV1 writer";
-      return c;
-    }
-    std::uint64_t seed = 1;
-    auto frame = [&](const Eigen::Vector2d& p) {
-      testing::SyntheticScene scene;
-      scene.leds.push_back({p.x(), p.y(), 4.0, 200.0, testing::LedProfile::kGaussian});
-      scene.seed = seed++;
-      writer.write(testing::RenderScene(scene));
-    };
-    for (std::size_t i = 0; i < c.still_px.size(); ++i) {
-      for (int k = 0; k < 25; ++k) frame(c.still_px[i]);
-      if (i + 1 < c.still_px.size()) {
-        for (int k = 1; k <= 12; ++k) frame(c.still_px[i] + (c.still_px[i + 1] - c.still_px[i]) * (k / 13.0));
-      }
-    }
-    writer.release();
-    std::ofstream floor(c.floor);
-    floor << "x_mm,y_mm,id\n0,0,A\n1000,0,B\n500,500,C\n0,1000,D\n1000,1000,E\n";
+    fs::path dir;
+    const bool ok = Cached(
+        "calibration_video",
+        [&c](const fs::path& d) {
+          fs::create_directories(d);
+          cv::VideoWriter writer((d / "calibration.mkv").string(), cv::CAP_FFMPEG,
+                                 cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 25.0, cv::Size(640, 480), false);
+          if (!writer.isOpened()) return false;
+          std::uint64_t seed = 1;
+          auto frame = [&](const Eigen::Vector2d& p) {
+            testing::SyntheticScene scene;
+            scene.leds.push_back({p.x(), p.y(), 4.0, 200.0, testing::LedProfile::kGaussian});
+            scene.seed = seed++;
+            writer.write(testing::RenderScene(scene));
+          };
+          for (std::size_t i = 0; i < c.still_px.size(); ++i) {
+            for (int k = 0; k < 25; ++k) frame(c.still_px[i]);
+            if (i + 1 < c.still_px.size()) {
+              for (int k = 1; k <= 12; ++k) frame(c.still_px[i] + (c.still_px[i + 1] - c.still_px[i]) * (k / 13.0));
+            }
+          }
+          writer.release();
+          std::ofstream(d / "floor.csv") << "x_mm,y_mm,id\n0,0,A\n1000,0,B\n500,500,C\n0,1000,D\n1000,1000,E\n";
+          return true;
+        },
+        &dir);
+    if (!ok) ADD_FAILURE() << "cannot write the calibration video (FFV1)";
+    c.video = dir / "calibration.mkv";
+    c.floor = dir / "floor.csv";
     return c;
   }();
   return v;
