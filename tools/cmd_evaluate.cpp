@@ -22,8 +22,7 @@ struct EvaluateOptions {
   double max_gap_s = 0.25;
 };
 
-int RunEvaluateRecording(const EvaluateOptions& o) {
-  const CalibrationFile calibration = ReadCalibrationFile(o.calib);
+core::EvaluationConfig MakeConfig(const EvaluateOptions& o) {
   core::EvaluationConfig config;
   config.alignment.method = ParseAlignmentMethod(o.align);
   config.reference_smoothing_s = o.smooth_s;
@@ -32,6 +31,12 @@ int RunEvaluateRecording(const EvaluateOptions& o) {
     config.estimate_latency = false;
     config.latency_s = *o.latency_s;
   }
+  return config;
+}
+
+int RunEvaluateRecording(const EvaluateOptions& o) {
+  const CalibrationFile calibration = ReadCalibrationFile(o.calib);
+  const core::EvaluationConfig config = MakeConfig(o);
   const RecordingEvaluation evaluation =
       EvaluateRecordingDir(o.recording, calibration, core::CameraTrackConfig{}, config);
   nlohmann::json report = evaluation.report;
@@ -44,14 +49,7 @@ int RunEvaluateRecording(const EvaluateOptions& o) {
 int RunEvaluateTrajectories(const EvaluateOptions& o) {
   const core::Trajectory truth = core::ReadTrajectory(o.truth);
   const core::Trajectory estimate = core::ReadTrajectory(o.estimate);
-  core::EvaluationConfig config;
-  config.alignment.method = ParseAlignmentMethod(o.align);
-  config.reference_smoothing_s = o.smooth_s;
-  config.max_gap_s = o.max_gap_s;
-  if (o.latency_s) {
-    config.estimate_latency = false;
-    config.latency_s = *o.latency_s;
-  }
+  const core::EvaluationConfig config = MakeConfig(o);
   const core::EvaluationResult result = core::EvaluateTrajectories(truth, estimate, config);
   nlohmann::json report = EvaluationReportJson(result, config);
   report["inputs"] = {{"truth", o.truth}, {"estimate", o.estimate}};
