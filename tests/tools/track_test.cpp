@@ -580,6 +580,40 @@ TEST(CapturePoints, InteractiveRefusesAMovingMarkerAndAsksAgain) {
   }
 }
 
+TEST(CapturePoints, InteractiveRefusesAMissingMarker) {
+  const fs::path dir = TestRoot() / "capture_missing";
+  fs::create_directories(dir);
+  // 10 frames with the marker, 10 without (covered), 10 with it again at the same place.
+  const Eigen::Vector2d led(200.4, 150.6);
+  {
+    cv::VideoWriter writer((dir / "covered.mkv").string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'),
+                           25.0, cv::Size(320, 240), false);
+    ASSERT_TRUE(writer.isOpened());
+    for (int i = 0; i < 30; ++i) {
+      testing::SyntheticScene scene;
+      scene.width = 320;
+      scene.height = 240;
+      if (i < 10 || i >= 20) scene.leds.push_back({led.x(), led.y(), 4.0, 200.0, testing::LedProfile::kGaussian});
+      scene.seed = static_cast<std::uint64_t>(i + 1);
+      writer.write(testing::RenderScene(scene));
+    }
+  }
+  std::ofstream(dir / "floor.csv") << "x_mm,y_mm,id\n0,0,P\n100,0,Q\n";
+  std::ofstream(dir / "enter.txt") << "\n\n\n";
+  const fs::path log = dir / "log.txt";
+  ASSERT_EQ(Shell(Quote(kNavcal) + " capture-points --video " + Quote(dir / "covered.mkv") + " --floor " +
+                  Quote(dir / "floor.csv") + " --out " + Quote(dir / "table.csv") + " --frames 10 < " +
+                  Quote(dir / "enter.txt") + " > " + Quote(log) + " 2>&1"),
+            0)
+      << Tail(log);
+  EXPECT_NE(Tail(log).find("refused: marker missing in 10 of 10 frames"), std::string::npos) << Tail(log);
+  const auto table = core::CsvTable::Read((dir / "table.csv").string());
+  ASSERT_EQ(table.rows(), 2u);
+  EXPECT_EQ(table.Field(1, 4), "Q");
+  EXPECT_NEAR(table.Number(1, 0), led.x(), 0.1);  // frames 20-29, after the refusal
+  EXPECT_NEAR(table.Number(1, 1), led.y(), 0.1);
+}
+
 TEST(CapturePoints, TooFewStillPeriodsIsBadInputAndWritesNothing) {
   const CalibrationVideo& v = MakeCalibrationVideo();
   const fs::path dir = TestRoot() / "capture";
