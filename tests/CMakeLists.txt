@@ -67,3 +67,9 @@ navcal_add_test(tools_track_test
   SOURCES tools/track_test.cpp core/synthetic_led.cpp
   LIBS navcal_tools util)
 add_dependencies(tools_track_test navcal)
+
+# End to end: navcal run on the quick scenario, then evaluate on its recording.
+navcal_add_test(tools_run_test
+  SOURCES tools/run_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(tools_run_test navcal)
