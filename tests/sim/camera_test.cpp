@@ -195,7 +195,7 @@ TEST(FrameClock, JitterAndDrops) {
   }
   // Drops ~ Binomial(slots, 0.1): about 222 of 2222 slots, sigma 14; allow 5 sigma.
   EXPECT_NEAR(static_cast<double>(clock.dropped()), 222.0, 70.0);
-  EXPECT_NEAR(t_last, (n + clock.dropped() - 1) / sensor.fps, 0.01);  // jitter does not accumulate
+  EXPECT_NEAR(t_last, static_cast<double>(n + clock.dropped() - 1) / sensor.fps, 0.01);  // jitter does not accumulate
 }
 
 }  // namespace
