@@ -7,24 +7,15 @@
 
 #include "core/error.hpp"
 #include "sim/scenario.hpp"
+#include "tests/sim/scenario_text.hpp"
 
 namespace navcal::sim {
 namespace {
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("navcal_robot_config_test_" + name);
-  std::ofstream(path) << text;
-  return path.string();
+  return test::WriteScenario("robot_config_test", name, text);
 }
-
-std::string LoadError(const std::string& text) {
-  try {
-    LoadScenario(WriteTemp("bad.yaml", text));
-  } catch (const core::InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string LoadError(const std::string& text) { return test::ScenarioError("robot_config_test", text); }
 
 TEST(RobotConfig, NestedSectionsOverrideOnlyWhatTheyState) {
   const Scenario s =

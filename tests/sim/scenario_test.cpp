@@ -6,24 +6,15 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "tests/sim/scenario_text.hpp"
 
 namespace navcal::sim {
 namespace {
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("navcal_scenario_test_" + name);
-  std::ofstream(path) << text;
-  return path.string();
+  return test::WriteScenario("scenario_test", name, text);
 }
-
-std::string LoadError(const std::string& text) {
-  try {
-    LoadScenario(WriteTemp("bad.yaml", text));
-  } catch (const core::InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string LoadError(const std::string& text) { return test::ScenarioError("scenario_test", text); }
 
 TEST(Scenario, DefaultsHoldForAnEmptyFile) {
   const Scenario s = LoadScenario(WriteTemp("empty.yaml", "name: x\n"));

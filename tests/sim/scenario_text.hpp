@@ -1,0 +1,29 @@
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/error.hpp"
+#include "sim/scenario.hpp"
+
+namespace navcal::test {
+
+/// Writes scenario text to a file in the temp folder (names prefixed by `tag`); returns its path.
+inline std::string WriteScenario(const std::string& tag, const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("navcal_" + tag + "_" + name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+/// The InputError message LoadScenario gives for `text`, or "" when it loads.
+inline std::string ScenarioError(const std::string& tag, const std::string& text) {
+  try {
+    sim::LoadScenario(WriteScenario(tag, "bad.yaml", text));
+  } catch (const core::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace navcal::test
