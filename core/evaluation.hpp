@@ -9,16 +9,14 @@
 #include "core/clock_sync.hpp"
 #include "core/drift.hpp"
 #include "core/odometry_calibration.hpp"
+#include "core/telemetry_log.hpp"
 #include "core/telemetry_protocol.hpp"
 #include "core/trajectory.hpp"
 
 namespace navcal::core {
 
-/// One received telemetry sample with the host time it arrived.
-struct TelemetryRecord {
-  double host_time_s = 0.0;  ///< host receive time, seconds (same clock as the camera frames)
-  TelemetrySample sample;
-};
+/// One received telemetry sample with the host time it arrived (what the telemetry log reader gives).
+using TelemetryRecord = TimedSample;
 
 /// Everything the evaluation can be told; the defaults are the report's.
 struct EvaluationConfig {

@@ -88,10 +88,7 @@ RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::Te
   if (e.camera.track.size() < 2)
     throw core::InputError("the marker was seen in fewer than 2 frames: nothing to evaluate");
   if (e.telemetry.samples.empty()) throw core::InputError("no valid telemetry lines: nothing to evaluate");
-  std::vector<core::TelemetryRecord> records;
-  records.reserve(e.telemetry.samples.size());
-  for (const auto& s : e.telemetry.samples) records.push_back({s.host_time_s, s.sample});
-  e.result = core::EvaluateRecording(e.camera.track, records, config);
+  e.result = core::EvaluateRecording(e.camera.track, e.telemetry.samples, config);
   e.report = EvaluationReportJson(e.result, config);
   e.report["telemetry"] = TelemetryJson(e.telemetry.stats);
   e.report["camera"] = CameraJson(e.camera);
