@@ -73,3 +73,11 @@ navcal_add_test(tools_run_test
   SOURCES tools/run_test.cpp
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(tools_run_test navcal)
+
+# The Slurm round trip (tests/slurm/round_trip.sh): a private single-node Slurm cluster (own munged,
+# slurmctld, slurmd, ports and state in a temporary folder) runs an emitted sweep; the merged
+# results must equal a local run's. Exit 77 (skipped) only where slurmd cannot run.
+add_test(NAME slurm_round_trip
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/round_trip.sh --smoke-only)
+set_tests_properties(slurm_round_trip PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK navcal_slurm LABELS slurm)
