@@ -1,4 +1,5 @@
-# navcal_core: everything that also runs on real hardware. Eigen and OpenCV only.
+# navcal_core: everything that also runs on real hardware. Eigen and OpenCV, and FFmpeg's libraries
+# (which OpenCV's video I/O uses anyway) for writing lossless recordings.
 add_library(navcal_core STATIC)
 target_sources(navcal_core PRIVATE
   # foundation
@@ -36,9 +37,11 @@ target_sources(navcal_core PRIVATE
 target_sources(navcal_core PRIVATE
   # recordings and telemetry sources
   line_assembler.cpp
+  lossless_video.cpp
   recording.cpp
   telemetry_log.cpp
 )
 target_include_directories(navcal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(navcal_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
+target_link_libraries(navcal_core PRIVATE PkgConfig::FFmpeg)  # lossless_video.cpp only
 navcal_set_warnings(navcal_core)

@@ -108,10 +108,9 @@ class RecordingFrames final : public FrameSource {
 
 RecordingWriter::RecordingWriter(const std::string& dir, const RecordingMeta& meta) : dir_(dir), meta_(meta) {
   std::filesystem::create_directories(dir);
-  // FFV1 is lossless; grey frames go in as GRAY8 (isColor = false), so they read back exactly.
-  video_.open(dir + "/video.mkv", cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), meta.fps,
-              cv::Size(meta.width_px, meta.height_px), false);
-  if (!video_.isOpened()) throw std::runtime_error(dir + "/video.mkv: cannot open an FFV1 video writer");
+  // Both codecs are lossless and keep GRAY8, so frames read back exactly.
+  video_ = std::make_unique<LosslessVideoWriter>(dir + "/video.mkv", meta.width_px, meta.height_px, meta.fps,
+                                                 meta.video_codec);
   frames_csv_ = OpenText(dir + "/frames.csv", "frame,t_s,exposure_s\n");
   if (meta.simulated) truth_csv_ = OpenText(dir + "/truth.csv", "frame,t_s,robot,x_mm,y_mm,theta_rad,led_px,led_py\n");
   TelemetryLogWriterConfig log_config;
@@ -139,7 +138,8 @@ void RecordingWriter::WriteMeta(bool finished) const {
   out << "width_px: " << meta_.width_px << "\n";
   out << "height_px: " << meta_.height_px << "\n";
   out << "fps: " << meta_.fps << "\n";
-  out << "video: \"video.mkv\"  # FFV1, lossless, 8-bit grey\n";
+  out << "video: \"video.mkv\"  # lossless, 8-bit grey\n";
+  out << "video_codec: " << Quote(VideoCodecName(meta_.video_codec)) << "\n";
   for (const auto& [key, value] : meta_.extra) out << key << ": " << Quote(value) << "\n";
   out << "finished: " << (finished ? "true" : "false") << "\n";
   if (finished) out << "frames: " << frames_ << "\n";
@@ -154,7 +154,7 @@ std::int64_t RecordingWriter::AddFrame(const cv::Mat& image, double t_s, double 
   cv::Mat grey = image;
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   if (grey.type() != CV_8UC1) throw std::runtime_error("RecordingWriter: frames must be 8-bit");
-  video_.write(grey);
+  video_->Write(grey);
   std::fprintf(frames_csv_, "%lld,%.6f,%.6f\n", static_cast<long long>(frames_), t_s, exposure_s);
   FlushIfDue();
   return frames_++;
@@ -182,6 +182,7 @@ void RecordingWriter::FlushIfDue() {
 }
 
 void RecordingWriter::Flush() {
+  if (video_) video_->Flush();
   if (frames_csv_ != nullptr) std::fflush(frames_csv_);
   if (truth_csv_ != nullptr) std::fflush(truth_csv_);
   if (telemetry_) telemetry_->Flush();
@@ -191,7 +192,7 @@ void RecordingWriter::Flush() {
 void RecordingWriter::Close() {
   if (closed_) return;
   closed_ = true;
-  video_.release();
+  video_->Close();
   Flush();
   const bool ok = std::fclose(frames_csv_) == 0 && (truth_csv_ == nullptr || std::fclose(truth_csv_) == 0);
   frames_csv_ = truth_csv_ = nullptr;

@@ -12,13 +12,14 @@
 #include <opencv2/videoio.hpp>
 
 #include "core/frame_source.hpp"
+#include "core/lossless_video.hpp"
 #include "core/telemetry_log.hpp"
 #include "core/telemetry_source.hpp"
 
 namespace navcal::core {
 
 /// A recording directory (DESIGN.md), what a capture writes and `navcal evaluate` reads:
-///   video.mkv      lossless FFV1, 8-bit grey frames, in frame order
+///   video.mkv      lossless (FFV1 or FFVHUFF), 8-bit grey frames, in frame order
 ///   frames.csv     frame,t_s,exposure_s (host time of each frame, seconds)
 ///   telemetry.log  "<host time, 6 decimals> <raw line>" per received line (core/telemetry_log.hpp)
 ///   meta.yaml      camera, scenario, versions (plain text, written at the start and at the end)
@@ -31,6 +32,7 @@ struct RecordingMeta {
   int height_px = 480;
   double fps = 25.0;                                       ///< nominal frame rate, Hz (for the video container)
   bool simulated = false;                                  ///< true: truth.csv is written
+  VideoCodec video_codec = VideoCodec::kFfv1;              ///< lossless either way; FFVHUFF encodes faster
   std::vector<std::pair<std::string, std::string>> extra;  ///< more "key: value" lines (values quoted)
 };
 
@@ -84,7 +86,7 @@ class RecordingWriter {
 
   std::string dir_;
   RecordingMeta meta_;
-  cv::VideoWriter video_;
+  std::unique_ptr<LosslessVideoWriter> video_;
   std::FILE* frames_csv_ = nullptr;
   std::FILE* truth_csv_ = nullptr;
   std::unique_ptr<TelemetryLogWriter> telemetry_;

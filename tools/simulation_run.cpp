@@ -104,8 +104,8 @@ class Progress {
 
 std::uint64_t DriveCameraSeed(const sim::Scenario& scenario) { return scenario.seed ^ sim::StableHash("drive.camera"); }
 
-// The recording writer on its own thread: FFV1 encoding costs more than rendering a frame, so
-// the two run on the two cores. A bounded queue keeps memory constant.
+// The recording writer on its own thread, so that encoding and disk writes run beside the
+// rendering. A bounded queue keeps memory constant.
 class AsyncRecordingWriter {
  public:
   AsyncRecordingWriter(const std::string& dir, const core::RecordingMeta& meta)
@@ -202,6 +202,9 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
   meta.height_px = s.camera.height_px;
   meta.fps = s.sensor.fps;
   meta.simulated = true;
+  // Lossless either way; FFVHUFF encodes ~8x faster than FFV1, which alone held a simulated run
+  // to ~8x real time (the files are ~20% larger).
+  meta.video_codec = core::VideoCodec::kFfvhuff;
   const auto& w = s.robot.wheels;
   meta.extra = {{"seed", std::to_string(s.seed)},
                 {"odometry_left_radius_m", fmt::format("{}", w.radius_m)},

@@ -2,11 +2,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "core/error.hpp"
+#include "core/lossless_video.hpp"
 
 namespace navcal::core {
 namespace {
@@ -107,6 +110,57 @@ TEST(Recording, PrefixReadableWhileWriting) {
   int lines = 0;
   for (std::string line; std::getline(in, line);) ++lines;
   EXPECT_EQ(lines, 4);  // header + 3 frames, before Close()
+}
+
+TEST(Recording, FfvhuffReadsBackFrameExactly) {
+  const std::string dir = TempDir("ffvhuff");
+  RecordingMeta meta = SmallMeta(false);
+  meta.video_codec = VideoCodec::kFfvhuff;
+  {
+    RecordingWriter writer(dir, meta);
+    for (int k = 0; k < 6; ++k) writer.AddFrame(TestFrame(k), 0.04 * k, 0.01);
+  }
+  RecordingReader reader(dir);
+  EXPECT_NE(reader.meta_text().find("video_codec: \"ffvhuff\""), std::string::npos);
+  const auto source = reader.OpenFrames();
+  for (int k = 0; k < 6; ++k) {
+    const auto frame = source->Next();
+    ASSERT_TRUE(frame.has_value()) << "frame " << k;
+    EXPECT_EQ(cv::norm(frame->image, TestFrame(k), cv::NORM_INF), 0.0) << "frame " << k << " is not lossless";
+  }
+}
+
+std::string FileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(LosslessVideo, SameFramesGiveTheSameFile) {
+  const std::string dir = TempDir("bitexact");
+  std::filesystem::create_directories(dir);
+  for (const char* name : {"a.mkv", "b.mkv"}) {
+    LosslessVideoWriter writer(dir + "/" + name, 64, 48, 25.0, VideoCodec::kFfv1);
+    for (int k = 0; k < 4; ++k) writer.Write(TestFrame(k));
+    writer.Close();
+  }
+  EXPECT_EQ(FileBytes(dir + "/a.mkv"), FileBytes(dir + "/b.mkv"));
+}
+
+TEST(LosslessVideo, KilledWriterLeavesAReadablePrefix) {
+  const std::string dir = TempDir("killed");
+  std::filesystem::create_directories(dir);
+  const int n = 100;  // 4 s of video: clusters close every second of video time
+  LosslessVideoWriter writer(dir + "/live.mkv", 64, 48, 25.0, VideoCodec::kFfvhuff);
+  for (int k = 0; k < n; ++k) writer.Write(TestFrame(k));
+  writer.Flush();
+  // What a kill leaves on disk: the file as it is now, without the index Close() writes.
+  std::filesystem::copy_file(dir + "/live.mkv", dir + "/killed.mkv");
+  cv::VideoCapture capture(dir + "/killed.mkv", cv::CAP_FFMPEG);
+  ASSERT_TRUE(capture.isOpened());
+  int read = 0;
+  for (cv::Mat image; capture.read(image);) ++read;
+  EXPECT_GE(read, n - 25) << "more than the last second was lost";
+  EXPECT_LE(read, n);
 }
 
 TEST(Recording, MissingDirectoryIsInputError) { EXPECT_THROW(RecordingReader(TempDir("missing")), InputError); }
