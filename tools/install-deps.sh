@@ -7,7 +7,7 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 PACKAGES=(
   build-essential cmake g++ git pkg-config ca-certificates python3
-  libopencv-dev libeigen3-dev libbox2d-dev libosmesa6-dev
+  libopencv-dev libeigen3-dev libbox2d-dev libosmesa6-dev libavformat-dev libavcodec-dev libavutil-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libasio-dev libfmt-dev
   gnuplot-nox clang-format socat
