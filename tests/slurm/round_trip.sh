@@ -30,16 +30,18 @@ skip() {
   exit 77
 }
 [ "$(id -u)" -eq 0 ] || skip "not root (slurmd must run as root to start job steps)"
-for tool in munged mungekey slurmctld slurmd sbatch squeue sinfo scontrol scancel python3; do
+export PATH=$PATH:/usr/sbin:/sbin
+for tool in munged mungekey munge unmunge slurmctld slurmd sbatch squeue sinfo scontrol scancel python3; do
   command -v "$tool" >/dev/null 2>&1 ||
-    PATH=$PATH:/usr/sbin:/sbin command -v "$tool" >/dev/null 2>&1 ||
     skip "$tool not installed (tools/install-deps.sh installs slurmctld slurmd slurm-client munge)"
 done
-export PATH=$PATH:/usr/sbin:/sbin
 if [ $smoke_only -eq 0 ]; then
   [ -x "$navcal" ] || { echo "FAIL: $navcal is not an executable" >&2; exit 1; }
   [ -f "$sweep" ] || { echo "FAIL: $sweep does not exist" >&2; exit 1; }
 fi
+
+# Nothing of a surrounding Slurm (this test may itself run inside a job) reaches the private one.
+while read -r var; do unset "$var"; done < <(compgen -e | grep -E '^(SLURM|SBATCH|SALLOC|SRUN|SQUEUE|SINFO|SCONTROL)_' || true)
 
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/navcal-slurm.XXXXXX")
 chmod 0700 "$tmp"
@@ -47,11 +49,11 @@ mkdir -p "$tmp"/munge "$tmp"/ctld "$tmp"/spool "$tmp"/log "$tmp"/run
 munged_pid="" ctld_pid="" slurmd_pid=""
 
 stop_pid() { # stop_pid PID: SIGTERM, up to 10 s, then SIGKILL; only a process this script started
-  local pid=$1 i
+  local pid=$1
   [ -n "$pid" ] || return 0
   kill -0 "$pid" 2>/dev/null || return 0
   kill -TERM "$pid" 2>/dev/null || true
-  for i in $(seq 100); do
+  for _ in $(seq 100); do
     kill -0 "$pid" 2>/dev/null || break
     sleep 0.1
   done
@@ -59,14 +61,14 @@ stop_pid() { # stop_pid PID: SIGTERM, up to 10 s, then SIGKILL; only a process t
   wait "$pid" 2>/dev/null || true
 }
 cleanup() {
-  local rc=$? i
+  local rc=$?
   set +e
   if [ -n "$ctld_pid" ] && kill -0 "$ctld_pid" 2>/dev/null; then
     # Jobs of this private cluster still queued or running: cancel them so that no slurmstepd
     # outlives the cluster.
     if [ -n "$(squeue -h -o %i 2>/dev/null)" ]; then
       scancel --full -u root 2>/dev/null
-      for i in $(seq 100); do
+      for _ in $(seq 100); do
         [ -z "$(squeue -h -o %i 2>/dev/null)" ] && break
         sleep 0.1
       done
@@ -86,12 +88,16 @@ trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
 
-logs_tail() {
-  local f
-  for f in "$tmp"/log/*.log; do
-    [ -s "$f" ] || continue
-    echo "--- tail of $(basename "$f") ---" >&2
-    tail -n 25 "$f" >&2
+logs_tail() { # the daemons' logs (their stderr only where the log file is empty: a failed start)
+  local name
+  for name in munged slurmctld slurmd; do
+    if [ -s "$tmp/log/$name.log" ]; then
+      echo "--- tail of $name.log ---" >&2
+      tail -n 15 "$tmp/log/$name.log" >&2
+    elif [ -s "$tmp/log/$name.stderr" ]; then
+      echo "--- tail of $name's stderr ---" >&2
+      grep -v "Unauthorized credential for client" "$tmp/log/$name.stderr" | tail -n 15 >&2
+    fi
   done
 }
 fail() {
@@ -112,9 +118,9 @@ socket=$tmp/munge/munge.socket
 # --force: munged refuses root and a socket folder under a world-writable /tmp otherwise.
 munged --foreground --force --socket="$socket" --key-file="$tmp/munge/munge.key" \
   --pid-file="$tmp/munge/munged.pid" --log-file="$tmp/log/munged.log" \
-  --seed-file="$tmp/munge/munged.seed" >>"$tmp/log/munged.log" 2>&1 &
+  --seed-file="$tmp/munge/munged.seed" >"$tmp/log/munged.stderr" 2>&1 &
 munged_pid=$!
-for i in $(seq 100); do
+for _ in $(seq 100); do
   [ -S "$socket" ] && break
   kill -0 "$munged_pid" 2>/dev/null || fail "munged exited at start"
   sleep 0.1
@@ -175,18 +181,18 @@ PartitionName=debug Nodes=$node Default=YES MaxTime=INFINITE State=UP
 EOF
 
 # --- slurmctld and slurmd in the foreground of background jobs, so their PIDs are ours ---------
-slurmctld -D -i -f "$SLURM_CONF" >>"$tmp/log/slurmctld.stderr.log" 2>&1 &
+slurmctld -D -i -f "$SLURM_CONF" >"$tmp/log/slurmctld.stderr" 2>&1 &
 ctld_pid=$!
-for i in $(seq 100); do
+for _ in $(seq 100); do
   scontrol ping 2>/dev/null | grep -q UP && break
   kill -0 "$ctld_pid" 2>/dev/null || fail "slurmctld exited at start"
   sleep 0.1
 done
 scontrol ping 2>/dev/null | grep -q UP || fail "slurmctld did not answer scontrol ping in 10 s"
-slurmd -D -f "$SLURM_CONF" -N "$node" >>"$tmp/log/slurmd.stderr.log" 2>&1 &
+slurmd -D -f "$SLURM_CONF" -N "$node" >"$tmp/log/slurmd.stderr" 2>&1 &
 slurmd_pid=$!
 state=""
-for i in $(seq 300); do
+for _ in $(seq 300); do
   state=$(sinfo -h -N -n "$node" -o %T 2>/dev/null || true)
   [ "$state" = idle ] && break
   kill -0 "$slurmd_pid" 2>/dev/null || fail "slurmd exited at start"
@@ -198,17 +204,28 @@ echo "cluster up: node $node ($cpus CPUs) idle, slurmctld port $ctld_port, slurm
 # wait_array JOBID: polls until no task of the array is queued or running, then checks that every
 # task completed with exit code 0.
 wait_array() {
-  local job=$1 start=$SECONDS states bad
+  local job=$1 start=$SECONDS records bad task state code output
   while [ -n "$(squeue -h -j "$job" -o %i 2>/dev/null)" ]; do
-    [ $((SECONDS - start)) -lt "$wait_s" ] || fail "job $job still queued or running after $wait_s s: $(squeue -j "$job" 2>&1)"
+    [ $((SECONDS - start)) -lt "$wait_s" ] ||
+      fail "job $job still queued or running after $wait_s s: $(squeue -j "$job" 2>&1 | tr '\n' ';')"
     kill -0 "$slurmd_pid" 2>/dev/null || fail "slurmd died while job $job ran"
     sleep 0.5
   done
-  states=$(scontrol -o show job "$job" 2>/dev/null | sed -n 's/.* JobState=\([A-Z_]*\) .* ExitCode=\([0-9:]*\) .*/\1 \2/p')
-  [ -n "$states" ] || fail "scontrol knows no job $job after it left the queue"
-  bad=$(echo "$states" | grep -v '^COMPLETED 0:0$' || true)
-  [ -z "$bad" ] || fail "job $job: tasks not COMPLETED with exit 0: $(echo "$bad" | sort | uniq -c | tr '\n' ';')"
-  echo "job $job: $(echo "$states" | wc -l) tasks COMPLETED in $((SECONDS - start)) s"
+  # One "TASK STATE EXIT STDOUT" line per array task.
+  records=$(scontrol -o show job "$job" 2>/dev/null | tr ' ' '\n' | awk -F= '
+    $1 == "JobId" { if (n++) print t, s, e, o; t = "-"; s = e = o = "?" }
+    $1 == "ArrayTaskId" { t = $2 } $1 == "JobState" { s = $2 } $1 == "ExitCode" { e = $2 }
+    $1 == "StdOut" { o = $2 } END { if (n) print t, s, e, o }')
+  [ -n "$records" ] || fail "scontrol knows no job $job after it left the queue"
+  bad=$(echo "$records" | awk '$2 != "COMPLETED" || $3 != "0:0"')
+  if [ -n "$bad" ]; then
+    while read -r task state code output; do
+      echo "task $task of job $job: $state, exit code $code; its output $output:" >&2
+      tail -n 10 "$output" 2>/dev/null | sed 's/^/  /' >&2
+    done <<<"$bad"
+    fail "job $job: $(echo "$bad" | wc -l) of $(echo "$records" | wc -l) array tasks did not complete with exit code 0"
+  fi
+  echo "job $job: $(echo "$records" | wc -l) array tasks COMPLETED in $((SECONDS - start)) s"
 }
 
 # --- a stand-in job array of trivial tasks: proves the cluster runs arrays ---------------------
@@ -219,6 +236,7 @@ cat >"$tmp/smoke/array.sbatch" <<EOF
 #SBATCH --array=0-3
 #SBATCH --output=$tmp/smoke/task-%a.log
 echo "task \$SLURM_ARRAY_TASK_ID on \$(hostname -s)" >"$tmp/smoke/out-\$SLURM_ARRAY_TASK_ID.txt"
+env >"$tmp/smoke/env-\$SLURM_ARRAY_TASK_ID.txt"
 EOF
 out=$(sbatch "$tmp/smoke/array.sbatch" 2>&1) || fail "sbatch of the stand-in array failed: $out"
 job=$(echo "$out" | sed -n 's/^Submitted batch job \([0-9]*\).*/\1/p')
@@ -227,6 +245,12 @@ wait_array "$job"
 for t in 0 1 2 3; do
   grep -qx "task $t on $node" "$tmp/smoke/out-$t.txt" 2>/dev/null ||
     fail "stand-in task $t wrote no output ($tmp/smoke/out-$t.txt)"
+done
+# The submitting shell's environment reaches the tasks (sbatch's default --export=ALL): the
+# sanitizer options of an ASan build among it, so that its tasks use tools/lsan.supp too.
+for var in ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS MESA_SHADER_CACHE_DIR; do
+  [ -n "${!var+set}" ] || continue
+  grep -qxF "$var=${!var}" "$tmp/smoke/env-0.txt" || fail "$var did not reach the array tasks"
 done
 echo "stand-in array: 4 tasks ran on $node"
 if [ $smoke_only -eq 1 ]; then
@@ -253,6 +277,12 @@ wait_array "$job"
 ntasks=$(scontrol -o show job "$job" | wc -l)
 [ "$ntasks" -eq "$njobs" ] || fail "job $job ran $ntasks tasks for $njobs lines of jobs.txt"
 
+# Every task wrote its own result and log, before anything merged them.
+nresults=$(find "$D/jobs" -name '*.json' 2>/dev/null | wc -l)
+nlogs=$(find "$D/logs" -name "${job}_*.log" 2>/dev/null | wc -l)
+[ "$nresults" -eq "$njobs" ] || fail "the array left $nresults result files in $D/jobs for $njobs jobs"
+[ "$nlogs" -eq "$njobs" ] || fail "the array left $nlogs logs in $D/logs for $njobs jobs"
+[ ! -e "$D/results.csv" ] || fail "$D/results.csv exists before sweep-merge"
 merge_out=$("$navcal" sweep-merge "$D" 2>&1) || fail "navcal sweep-merge failed: $merge_out"
 [ -s "$D/results.csv" ] || fail "sweep-merge wrote no $D/results.csv"
 
