@@ -179,13 +179,21 @@ std::optional<cv::Point2d> SimulatedCamera::LedPixel(const core::Pose2& pose) co
 }
 
 cv::Mat SimulatedCamera::Render(double t_start_s, const PoseAt& pose_at) {
-  static_electrons_.copyTo(electrons_);
+  // The electrons before read-out depend on the poses only. A still scene (the calibration
+  // procedure: frame after frame of a robot placed by hand) reuses the last frame's; only the
+  // read-out noise differs. Poses are asked for in a fixed order, so equal lists mean equal frames.
+  std::vector<double> poses;
+  const PoseAt recorded = [&pose_at, &poses](int robot, double t) {
+    const core::Pose2 p = pose_at(robot, t);
+    poses.insert(poses.end(), {static_cast<double>(robot), p.x_m, p.y_m, p.theta_rad});
+    return p;
+  };
   const double exposure = sensor_config_.exposure_s;
   const cv::Rect frame(0, 0, model_.width(), model_.height());
   std::vector<RobotSamples> robots;
   for (int i = 0; i < scene_.robots; ++i) {
-    const RobotPlacement a = robot_.Place(pose_at(i, t_start_s));
-    const RobotPlacement b = robot_.Place(pose_at(i, t_start_s + exposure));
+    const RobotPlacement a = robot_.Place(recorded(i, t_start_s));
+    const RobotPlacement b = robot_.Place(recorded(i, t_start_s + exposure));
     // Enough samples that the box corners and the LED move at most kMotionStepPx between them.
     cv::Vec3d ca[8], cb[8];
     robot_.Corners(a, ca);
@@ -202,7 +210,7 @@ cv::Mat SimulatedCamera::Render(double t_start_s, const PoseAt& pose_at) {
     double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
     bool visible = true;
     for (int k = 0; k < n; ++k) {
-      rs.at.push_back(robot_.Place(pose_at(i, t_start_s + (k + 0.5) / n * exposure)));
+      rs.at.push_back(robot_.Place(recorded(i, t_start_s + (k + 0.5) / n * exposure)));
       cv::Vec3d corners[8];
       robot_.Corners(rs.at.back(), corners);
       for (const cv::Vec3d& c : corners) {
@@ -224,6 +232,13 @@ cv::Mat SimulatedCamera::Render(double t_start_s, const PoseAt& pose_at) {
     if ((rs.footprint & frame).empty()) continue;
     robots.push_back(std::move(rs));
   }
+  cv::Mat out;
+  if (!electrons_.empty() && poses == last_poses_) {
+    sensor_.ReadOut(electrons_, out);
+    return out;
+  }
+  last_poses_ = std::move(poses);
+  static_electrons_.copyTo(electrons_);
   // Regions to write (footprint plus the optics' reach) and to compute (plus that again);
   // robots whose regions overlap are composited together.
   const int m = sensor_.BlurMarginPx();
@@ -253,7 +268,6 @@ cv::Mat SimulatedCamera::Render(double t_start_s, const PoseAt& pose_at) {
     const cv::Rect compute = cv::Rect(wr.x - m, wr.y - m, wr.width + 2 * m, wr.height + 2 * m) & frame;
     CompositeGroup(members, compute, wr);
   }
-  cv::Mat out;
   sensor_.ReadOut(electrons_, out);
   return out;
 }

@@ -71,6 +71,8 @@ class SimulatedCamera {
   cv::Mat static_radiance_;   ///< CV_32FC1, sharp
   cv::Mat static_electrons_;  ///< CV_32FC1, after optics and exposure
   cv::Mat electrons_;         ///< per-frame work buffer
+  /// Every pose the last frame asked pose_at for: the same poses give the same electrons_.
+  std::vector<double> last_poses_;
 };
 
 }  // namespace navcal::sim

@@ -1,5 +1,8 @@
 #include "sim/camera_config.hpp"
 
+#include <cmath>
+#include <numbers>
+
 namespace navcal::sim {
 namespace {
 
@@ -32,6 +35,21 @@ void ReadLamp(ConfigNode& n, LampConfig& c) {
   n.Finish();
 }
 
+// The tilt as one angle t between the optical axis and the vertical and its direction a in the
+// camera frame (0: about the camera x axis, like pitch_deg). The axis of rz * down * rx(p) * ry(r)
+// (sim/camera_model.cpp) is (sin r, sin p cos r, -cos p cos r), so sin r = sin t sin a and
+// tan p = sin t cos a / cos t give exactly that tilt.
+void ReadTilt(ConfigNode& n, CameraConfig& c) {
+  if (n.Has("pitch_deg") || n.Has("roll_deg")) n.Fail("tilt_deg", "give tilt_deg or pitch_deg and roll_deg, not both");
+  if (!n.Has("tilt_deg")) n.Fail("tilt_azimuth_deg", "needs tilt_deg");
+  double tilt_deg = 0.0, azimuth_deg = 0.0;
+  n.Number("tilt_deg", tilt_deg, 0.0, 30.0);
+  n.Number("tilt_azimuth_deg", azimuth_deg, -180.0, 180.0);
+  const double t = tilt_deg * std::numbers::pi / 180.0, a = azimuth_deg * std::numbers::pi / 180.0;
+  c.roll_deg = std::asin(std::sin(t) * std::sin(a)) * 180.0 / std::numbers::pi;
+  c.pitch_deg = std::atan2(std::sin(t) * std::cos(a), std::cos(t)) * 180.0 / std::numbers::pi;
+}
+
 }  // namespace
 
 void ReadCameraConfig(ConfigNode& node, CameraConfig& config) {
@@ -43,6 +61,7 @@ void ReadCameraConfig(ConfigNode& node, CameraConfig& config) {
   node.Number("yaw_deg", config.yaw_deg, -180.0, 180.0);
   node.Number("pitch_deg", config.pitch_deg, -30.0, 30.0);
   node.Number("roll_deg", config.roll_deg, -30.0, 30.0);
+  if (node.Has("tilt_deg") || node.Has("tilt_azimuth_deg")) ReadTilt(node, config);
   // The lens fields sit directly in `camera:` (fx_px, k1, ...): one flat section to override.
   LensConfig& lens = config.lens;
   const bool centre_given = node.Has("cx_px") || node.Has("cy_px");
@@ -75,6 +94,10 @@ void ReadSceneConfig(ConfigNode& node, SceneConfig& c) {
     }
     c.lamps = std::move(lamps);
   }
+  // One knob for every lamp's glare (listed or default), on the floor and on the robot's top alike.
+  double glare_level = 1.0;
+  node.Number("glare_level", glare_level, 0.0, 100.0);
+  for (LampConfig& lamp : c.lamps) lamp.glare *= glare_level;
   node.Bool("window", c.window);
   node.Number("window_x_mm", c.window_x_mm, -1e5, 1e5);
   node.Number("window_y_mm", c.window_y_mm, -1e5, 1e5);

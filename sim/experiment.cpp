@@ -55,15 +55,24 @@ PointObservation Observe(const Scenario& s, SimulatedCamera& camera, core::Marke
                          const Eigen::Vector2d& measured_m, std::int64_t& frames, double& t_s) {
   const core::Pose2 pose = PoseForLed(s, led_m, heading_rad);
   const PoseAt still = [&pose](int, double) { return pose; };
+  const std::optional<cv::Point2d> led = camera.LedPixel(pose);
   std::vector<Eigen::Vector2d> centres;
+  PointObservation o;
   for (int k = 0; k < s.calibration.frames; ++k) {
     const auto tick = camera.NextFrameTime();
     t_s = tick.t_s;
     const cv::Mat image = camera.Render(tick.t_s, still);
     ++frames;
-    if (auto m = Brightest(detector.Detect(image))) centres.emplace_back(m->px, m->py);
+    const core::DetectionResult found = detector.Detect(image);
+    bool led_seen = false;
+    for (const auto& m : found.markers) {
+      const bool is_led = led && std::hypot(m.px - led->x, m.py - led->y) <= kLedMatchPx;
+      led_seen = led_seen || is_led;
+      o.false_markers += is_led ? 0 : 1;
+    }
+    o.frames_led += led_seen ? 1 : 0;
+    if (auto m = Brightest(found)) centres.emplace_back(m->px, m->py);
   }
-  PointObservation o;
   o.id = id;
   o.true_in_floor_m = led_m;
   o.measured_in_floor_m = measured_m;
@@ -94,6 +103,8 @@ CalibrationSession RunCalibrationSession(const Scenario& s, SimulatedCamera& cam
     // A person places the robot by hand: its heading is arbitrary.
     const double theta = heading.Uniform(-std::numbers::pi, std::numbers::pi);
     PointObservation o = Observe(s, camera, detector, id, led_m, theta, measured, session.frames, t_s);
+    session.led_frames += o.frames_led;
+    session.false_markers += o.false_markers;
     if (o.frames_seen == 0) {
       session.missing.push_back(id);
     } else {

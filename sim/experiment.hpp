@@ -23,7 +23,13 @@ struct PointObservation {
   Eigen::Vector2d measured_in_floor_m;  ///< what the tape or rangefinder says (truth plus its error), metres
   Eigen::Vector2d true_in_floor_m;      ///< exact floor position of the LED, metres
   int frames_seen = 0;                  ///< frames in which the marker was detected
+  int frames_led = 0;                   ///< frames with a detection within kLedMatchPx of the exact LED pixel
+  int false_markers = 0;                ///< detections farther than that from the LED, summed over the frames
 };
+
+/// A detection this close to the exact LED pixel is the LED, pixels (blur and noise move the
+/// centroid by tenths of a pixel; glare spots lie tens of pixels away).
+inline constexpr double kLedMatchPx = 3.0;
 
 /// What the calibration procedure recorded.
 struct CalibrationSession {
@@ -31,6 +37,8 @@ struct CalibrationSession {
   std::vector<PointObservation> control;    ///< the arbitrary validation points
   std::vector<std::string> missing;         ///< ids of points where no marker was detected
   std::int64_t frames = 0;                  ///< frames rendered
+  std::int64_t led_frames = 0;              ///< frames in which the LED was detected (all points, missing ones too)
+  std::int64_t false_markers = 0;           ///< detections that are not the LED, over all frames
   double simulated_s = 0.0;
 };
 

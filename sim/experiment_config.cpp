@@ -1,10 +1,41 @@
 #include "sim/experiment_config.hpp"
 
+#include <algorithm>
+#include <cstdio>
+
 namespace navcal::sim {
+namespace {
+
+// `grid: CxR`: C columns and R rows evenly spaced over the box of reference_x_mm x reference_y_mm
+// (the paper's 330..1915 x 472..1259 mm by default), replacing those lists.
+void ReadGrid(ConfigNode& node, CalibrationProcedureConfig& config) {
+  std::string text;
+  node.String("grid", text);
+  int columns = 0, rows = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &columns, &x, &rows, &rest) != 3 || (x != 'x' && x != 'X') || columns < 2 ||
+      rows < 2 || columns > 100 || rows > 100) {
+    node.Fail("grid", "'" + text + "' is not COLUMNSxROWS with 2..100 each, e.g. 6x3");
+  }
+  const auto spread = [](std::vector<double>& values, int n) {
+    const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+    const double a = *lo, b = *hi;
+    values.clear();
+    for (int i = 0; i < n; ++i) values.push_back(a + (b - a) * i / (n - 1));
+  };
+  if (config.reference_x_mm.size() < 2 || config.reference_y_mm.size() < 2) {
+    node.Fail("grid", "needs reference_x_mm and reference_y_mm to span a box");
+  }
+  spread(config.reference_x_mm, columns);
+  spread(config.reference_y_mm, rows);
+}
+
+}  // namespace
 
 void ReadCalibrationProcedureConfig(ConfigNode& node, CalibrationProcedureConfig& config) {
   node.Numbers("reference_x_mm", config.reference_x_mm, 0, -1e5, 1e5);
   node.Numbers("reference_y_mm", config.reference_y_mm, 0, -1e5, 1e5);
+  if (node.Has("grid")) ReadGrid(node, config);
   if (config.reference_x_mm.size() * config.reference_y_mm.size() < 4) {
     node.Fail("reference_x_mm", "the grid needs at least 4 points");
   }

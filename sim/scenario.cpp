@@ -14,9 +14,11 @@ void ReadSection(ConfigNode& root, const char* key, Config& config, void (*read)
 
 }  // namespace
 
-Scenario LoadScenario(const std::string& path) {
+Scenario LoadScenario(const std::string& path) { return LoadScenario(LoadYamlFile(path), path); }
+
+Scenario LoadScenario(const YAML::Node& yaml, const std::string& file) {
   Scenario scenario;
-  ConfigNode root(LoadYamlFile(path), path, "");
+  ConfigNode root(yaml, file, "");
   root.String("name", scenario.name);
   root.Unsigned("seed", scenario.seed);
   ReadSection(root, "robot", scenario.robot, &ReadRobotConfig);

@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <string>
 
+#include <yaml-cpp/yaml.h>
+
 #include "core/marker_detector.hpp"
 #include "sim/camera_config.hpp"
 #include "sim/experiment_config.hpp"
@@ -27,5 +29,9 @@ struct Scenario {
 /// Loads and checks a scenario file. Unknown keys, bad values and syntax errors are
 /// core::InputError naming the file, line and key.
 Scenario LoadScenario(const std::string& path);
+
+/// The same checks on a scenario already parsed (a sweep's base with its axis values applied);
+/// `file` names the source in error messages.
+Scenario LoadScenario(const YAML::Node& root, const std::string& file);
 
 }  // namespace navcal::sim

@@ -18,7 +18,7 @@ navcal_add_test(core_calibration_test
   SOURCES core/floor_calibration_test.cpp
   LIBS navcal_core)
 navcal_add_test(sim_scenario_test
-  SOURCES sim/scenario_test.cpp sim/random_test.cpp
+  SOURCES sim/scenario_test.cpp sim/random_test.cpp sim/scenario_sweep_keys_test.cpp
   LIBS navcal_sim)
 navcal_add_test(core_telemetry_log_test
   SOURCES core/telemetry_log_test.cpp
@@ -81,3 +81,9 @@ add_test(NAME slurm_round_trip
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/round_trip.sh --smoke-only)
 set_tests_properties(slurm_round_trip PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK navcal_slurm LABELS slurm)
+
+# Tuning sweeps: the sweep file, then navcal sweep / sweep-job / sweep-merge end to end.
+navcal_add_test(tools_sweep_test
+  SOURCES tools/sweep_spec_test.cpp tools/sweep_test.cpp
+  LIBS navcal_tools)
+add_dependencies(tools_sweep_test navcal)

@@ -11,6 +11,13 @@ target_sources(navcal_tools PRIVATE
   live_tracking.cpp
   plots.cpp
   report_html.cpp
+  # tuning sweeps
+  sweep_spec.cpp
+  sweep_job.cpp
+  sweep_runner.cpp
+  sweep_results.cpp
+  sweep_summary.cpp
+  sweep_slurm.cpp
 )
 target_include_directories(navcal_tools PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(navcal_tools PUBLIC navcal_core navcal_sim yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
@@ -33,6 +40,7 @@ target_sources(navcal PRIVATE
   cmd_track.cpp
   cmd_capture_points.cpp
   cmd_render_frame.cpp
+  cmd_sweep.cpp
 )
 target_link_libraries(navcal PRIVATE navcal_tools CLI11::CLI11 Threads::Threads)
 navcal_set_warnings(navcal)

@@ -22,5 +22,7 @@ void AddReplayTelemetryCommand(CLI::App& app, CommandRun* run);
 void AddTrackCommand(CLI::App& app, CommandRun* run);
 void AddCapturePointsCommand(CLI::App& app, CommandRun* run);
 void AddRenderFrameCommand(CLI::App& app, CommandRun* run);
+/// `sweep`, `sweep-job` and `sweep-merge` (cmd_sweep.cpp).
+void AddSweepCommands(CLI::App& app, CommandRun* run);
 
 }  // namespace navcal::tools

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   navcal::tools::AddTrackCommand(app, &run);
   navcal::tools::AddReplayTelemetryCommand(app, &run);
   navcal::tools::AddCapturePointsCommand(app, &run);
+  navcal::tools::AddSweepCommands(app, &run);
   navcal::tools::AddBenchCommand(app, &run);
   navcal::tools::AddRenderFrameCommand(app, &run);
 

@@ -261,6 +261,8 @@ nlohmann::json RunExperiment(const sim::Scenario& s, const std::string& out, boo
   calibration["reference_points"] = session.reference.size();
   calibration["control_points"] = session.control.size();
   calibration["missing_points"] = session.missing;
+  calibration["detection"] = {
+      {"frames", session.frames}, {"led_frames", session.led_frames}, {"false_markers", session.false_markers}};
 
   // 4. The drives, recorded as a real capture would be.
   progress.Say("drive: route and operator drive");
