@@ -32,6 +32,10 @@ class SimulatedCamera {
  public:
   /// Throws std::runtime_error if no GL context can be created. Prints the GL renderer once.
   SimulatedCamera(const CameraConfig& camera, const SceneConfig& scene, const SensorConfig& sensor, std::uint64_t seed);
+  /// The same fixed camera in the same room as `scene_from` (its static render shared, not
+  /// repeated), with a fresh sensor noise stream and frame clock seeded by `seed`: another
+  /// session of the same rig.
+  SimulatedCamera(const SimulatedCamera& scene_from, std::uint64_t seed);
   ~SimulatedCamera();
   SimulatedCamera(const SimulatedCamera&) = delete;
   SimulatedCamera& operator=(const SimulatedCamera&) = delete;

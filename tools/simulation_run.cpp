@@ -272,7 +272,8 @@ nlohmann::json RunExperiment(const sim::Scenario& s, const std::string& out, boo
   core::CameraTrackConfig track;
   track.detector = s.detector;
   core::CameraTracker tracker(calib.model, calib.hull_px, track);
-  sim::SimulatedCamera drive_camera(s.camera, s.scene, s.sensor, DriveCameraSeed(s));
+  // The same camera in the same room (one static render), with its own sensor noise.
+  sim::SimulatedCamera drive_camera(calibration_camera, DriveCameraSeed(s));
   const std::string recording = out + "/recording";
   const sim::DriveSession drive = SimulateRecording(s, drive_camera, recording, [&tracker](const sim::DriveFrame& f) {
     tracker.Process(core::Frame{f.image, f.t_s, f.index});
