@@ -47,7 +47,8 @@ navcal_add_test(sim_camera_test
   LIBS navcal_sim)
 navcal_add_test(core_evaluation_test
   SOURCES core/trajectory_test.cpp core/clock_sync_test.cpp core/alignment_test.cpp core/drift_test.cpp
-          core/odometry_calibration_test.cpp core/allan_test.cpp core/evaluation_test.cpp
+          core/odometry_calibration_test.cpp core/odometry_position_calibration_test.cpp core/allan_test.cpp
+          core/evaluation_test.cpp
   LIBS navcal_core)
 navcal_add_test(sim_robot_test
   SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp sim/firmware_test.cpp
@@ -78,7 +79,8 @@ add_dependencies(tools_run_test navcal)
 # slurmctld, slurmd, ports and state in a temporary folder) runs an emitted sweep; the merged
 # results must equal a local run's. Exit 77 (skipped) only where slurmd cannot run.
 add_test(NAME slurm_round_trip
-  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/round_trip.sh --smoke-only)
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/round_trip.sh $<TARGET_FILE:navcal>
+          ${PROJECT_SOURCE_DIR}/tests/slurm/round_trip_sweep.yaml)
 set_tests_properties(slurm_round_trip PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK navcal_slurm LABELS slurm)
 
