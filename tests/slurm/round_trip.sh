@@ -283,8 +283,25 @@ nlogs=$(find "$D/logs" -name "${job}_*.log" 2>/dev/null | wc -l)
 [ "$nresults" -eq "$njobs" ] || fail "the array left $nresults result files in $D/jobs for $njobs jobs"
 [ "$nlogs" -eq "$njobs" ] || fail "the array left $nlogs logs in $D/logs for $njobs jobs"
 [ ! -e "$D/results.csv" ] || fail "$D/results.csv exists before sweep-merge"
+
+# A lost job: the merge names it and fails, a resubmission of that one array task (as
+# docs/sweeps.md advises) brings it back.
+lost=$(find "$D/jobs" -name '*.json' | sort | sed -n 2p)
+lost_id=$(basename "$lost" .json)
+rm "$lost"
+if merge_out=$("$navcal" sweep-merge "$D" 2>&1); then
+  fail "sweep-merge exited 0 with job $lost_id missing: $merge_out"
+fi
+grep -q "$lost_id" <<<"$merge_out" || fail "sweep-merge did not name the missing job $lost_id: $merge_out"
+out=$(cd "$tmp" && sbatch --array=1 "$D/sweep.sbatch" 2>&1) || fail "resubmitting task 1 failed: $out"
+job2=$(echo "$out" | sed -n 's/^Submitted batch job \([0-9]*\).*/\1/p')
+[ -n "$job2" ] || fail "sbatch printed no job id: $out"
+wait_array "$job2"
+[ -s "$lost" ] || fail "the resubmitted task 1 did not write $lost"
+
 merge_out=$("$navcal" sweep-merge "$D" 2>&1) || fail "navcal sweep-merge failed: $merge_out"
 [ -s "$D/results.csv" ] || fail "sweep-merge wrote no $D/results.csv"
+[ -s "$D/summary.html" ] || fail "sweep-merge wrote no $D/summary.html"
 
 start=$SECONDS
 local_out=$("$navcal" sweep "$sweep" --out "$L" --jobs 2 2>&1) || fail "local navcal sweep failed: $local_out"
@@ -294,4 +311,4 @@ if ! cmp "$D/results.csv" "$L/results.csv"; then
   fail "merged results.csv differs from the local run's"
 fi
 rows=$(($(wc -l <"$D/results.csv") - 1))
-echo "passed: $njobs jobs through Slurm, merged results.csv ($rows rows) equals the local run's"
+echo "passed: $njobs jobs through Slurm (job $lost_id lost and resubmitted), merged results.csv ($rows rows) equals the local run's"
