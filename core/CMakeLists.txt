@@ -32,6 +32,7 @@ target_sources(navcal_core PRIVATE
   drift.cpp
   evaluation.cpp
   odometry_calibration.cpp
+  odometry_position_calibration.cpp
   trajectory.cpp
 )
 target_sources(navcal_core PRIVATE

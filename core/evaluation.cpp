@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/odometry_position_calibration.hpp"
 
 namespace navcal::core {
 
@@ -328,20 +329,28 @@ EvaluationResult EvaluateRecording(const Trajectory& reference, const std::vecto
   for (const auto i : pairing.index) odom.push_back(est.pose[i]), paired_enc.push_back(enc[i]);
   Fill(out, pairing, AlignAndMeasure(pairing, odom, true_heading, config));
 
-  // Odometry calibration (needs a heading: measured, or from motion for a single marker).
-  out.odometry.calibration = CalibrateOdometry(paired_enc, pairing.reference_position, pairing.reference_heading,
-                                               config.nominal_odometry, config.odometry_calibration);
+  // Odometry calibration: the linear two-step fit when the reference measures a heading; with
+  // one marker the position-only fit (a heading derived from motion is noise in a spin).
+  out.odometry.calibration = true_heading
+                                 ? CalibrateOdometry(paired_enc, pairing.reference_position, pairing.reference_heading,
+                                                     config.nominal_odometry, config.odometry_calibration)
+                                 : CalibrateOdometryFromPositions(paired_enc, pairing.reference_position,
+                                                                  config.nominal_odometry, config.odometry_calibration);
   auto before = AlignAndMeasure(pairing, IntegrateEncoders(paired_enc, config.nominal_odometry), true_heading, config);
   if (before.alignment) out.odometry.before = std::move(before.drift);
-  if (out.odometry.calibration.calibration) {
+  if (const auto& fitted = out.odometry.calibration.calibration) {
+    // The fitted marker offset is part of the calibrated model (zero for the linear fit).
     auto after = AlignAndMeasure(
-        pairing, IntegrateEncoders(paired_enc, out.odometry.calibration.calibration->parameters), true_heading, config);
+        pairing, MarkerPoses(IntegrateEncoders(paired_enc, fitted->parameters), fitted->marker_offset_m), true_heading,
+        config);
     if (after.alignment) out.odometry.after = std::move(after.drift);
     out.odometry.note = "in-sample: calibrated and evaluated on the same run";
   }
   if (!true_heading)
-    out.odometry.note +=
-        std::string(out.odometry.note.empty() ? "" : "; ") + "reference heading derived from motion (single marker)";
+    out.odometry.note += std::string(out.odometry.note.empty() ? "" : "; ") +
+                         (config.odometry_calibration.fit_marker_offset
+                              ? "single marker: fitted to positions only (no heading), marker offset fitted"
+                              : "single marker: fitted to positions only (no heading)");
 
   GyroFigures(est, pairing, enc, ref, true_heading, out.drift, config, out.gyro);
   return out;

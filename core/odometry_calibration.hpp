@@ -38,6 +38,11 @@ struct OdometryCalibrationConfig {
   double max_condition = 1e4;             ///< heading system refused above this condition number
   double min_distance_m = 0.5;            ///< the reference must travel at least this far, metres
   std::size_t min_intervals = 6;          ///< fewer intervals are refused
+  // Position-only fit (one marker, no measured heading: CalibrateOdometryFromPositions).
+  double window_s = 5.0;                ///< length of one re-anchored window, seconds (a few legs and turns)
+  double min_window_extent_m = 0.1;     ///< windows whose marker path spans less are skipped, metres
+  bool fit_marker_offset = true;        ///< also fit where the marker sits on the robot (seen in spins)
+  double max_position_condition = 1e4;  ///< position system refused above this condition number
 };
 
 /// Wheel radii and track with their covariance.
@@ -54,6 +59,10 @@ struct OdometryCalibration {
   double condition_number = 0.0;    ///< of the heading system (columns scaled)
   double heading_rms_rad = 0.0;     ///< heading residual RMS per interval
   double translation_rms_m = 0.0;   ///< displacement residual RMS per interval
+  std::string method = "heading";   ///< "heading" (linear, needs a heading) or "positions" (one marker)
+  Eigen::Vector2d marker_offset_m = Eigen::Vector2d::Zero();      ///< marker in the robot frame, metres
+  Eigen::Vector2d marker_offset_std_m = Eigen::Vector2d::Zero();  ///< its standard deviation, metres
+  double position_rms_m = 0.0;  ///< "positions": marker residual RMS after the per-window fit, metres
 };
 
 /// A calibration or the reason there is none (valid data can be unsuitable: no exception).

@@ -47,7 +47,8 @@ navcal_add_test(sim_camera_test
   LIBS navcal_sim)
 navcal_add_test(core_evaluation_test
   SOURCES core/trajectory_test.cpp core/clock_sync_test.cpp core/alignment_test.cpp core/drift_test.cpp
-          core/odometry_calibration_test.cpp core/allan_test.cpp core/evaluation_test.cpp
+          core/odometry_calibration_test.cpp core/odometry_position_calibration_test.cpp core/allan_test.cpp
+          core/evaluation_test.cpp
   LIBS navcal_core)
 navcal_add_test(sim_robot_test
   SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp sim/firmware_test.cpp

@@ -146,6 +146,12 @@ nlohmann::json EvaluationReportJson(const core::EvaluationResult& r, const core:
   odo["intervals"] = cal ? nlohmann::json(cal->intervals) : nlohmann::json(nullptr);
   odo["total_rotation_deg"] = cal ? nlohmann::json(cal->total_rotation_rad * kDeg) : nlohmann::json(nullptr);
   odo["condition_number"] = cal ? nlohmann::json(cal->condition_number) : nlohmann::json(nullptr);
+  odo["method"] = cal ? nlohmann::json(cal->method) : nlohmann::json(nullptr);
+  odo["marker_offset_x_mm"] = mm(cal ? cal->marker_offset_m.x() : 0.0);
+  odo["marker_offset_y_mm"] = mm(cal ? cal->marker_offset_m.y() : 0.0);
+  odo["marker_offset_x_std_mm"] = mm(cal ? cal->marker_offset_std_m.x() : 0.0);
+  odo["marker_offset_y_std_mm"] = mm(cal ? cal->marker_offset_std_m.y() : 0.0);
+  odo["position_rms_mm"] = cal && cal->method == "positions" ? mm(cal->position_rms_m) : nlohmann::json(nullptr);
   const auto rate = [](const std::optional<core::DriftResult>& d) {
     return d ? Or(d->rate, 1000.0) : nlohmann::json(nullptr);
   };

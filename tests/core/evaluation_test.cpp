@@ -188,9 +188,22 @@ TEST(Evaluation, SingleMarkerRecordingUsesMotionHeading) {
   ASSERT_TRUE(result.drift.rate);
   EXPECT_FALSE(result.drift.heading_rate_rad_per_m);  // no measured heading: null, not a guess
   EXPECT_FALSE(result.gyro.heading_drift_rad_per_s);
-  std::printf("single marker: offset %.2f ms, drift %.4f mm/m, calibration: %s\n", -result.sync.time_offset_s * 1e3,
-              *result.drift.rate * 1e3,
-              result.odometry.calibration.calibration ? "fitted" : result.odometry.calibration.message.c_str());
+  // Odometry calibration from positions alone: the true wheels to 0.1%, as with a heading, and
+  // the marker found on the axle midpoint (to 1 mm); the drift shrinks as with a heading.
+  const auto& cal = result.odometry.calibration;
+  ASSERT_TRUE(cal.calibration) << cal.message;
+  EXPECT_EQ(cal.calibration->method, "positions");
+  EXPECT_NEAR(cal.calibration->parameters.left_radius_m, rec.truth_params.left_radius_m, 0.001 * 0.035);
+  EXPECT_NEAR(cal.calibration->parameters.right_radius_m, rec.truth_params.right_radius_m, 0.001 * 0.035);
+  EXPECT_NEAR(cal.calibration->parameters.track_m, rec.truth_params.track_m, 0.001 * 0.17);
+  EXPECT_LT(cal.calibration->marker_offset_m.norm(), 1e-3);
+  ASSERT_TRUE(result.odometry.before && result.odometry.after);
+  ASSERT_TRUE(result.odometry.before->rate && result.odometry.after->rate);
+  EXPECT_LT(*result.odometry.after->rate, 0.5 * *result.odometry.before->rate);
+  std::printf("single marker: offset %.2f ms, drift %.4f mm/m, r_L %.4f r_R %.4f b %.4f mm, drift after %.4f mm/m\n",
+              -result.sync.time_offset_s * 1e3, *result.drift.rate * 1e3,
+              cal.calibration->parameters.left_radius_m * 1e3, cal.calibration->parameters.right_radius_m * 1e3,
+              cal.calibration->parameters.track_m * 1e3, *result.odometry.after->rate * 1e3);
 }
 
 TEST(Evaluation, TrajectoriesWithAnOffsetAndNoHeading) {
