@@ -49,6 +49,11 @@ double Metric(const nlohmann::json& job, const std::string& metric) {
     const auto& r = m.value("detection_rate", nlohmann::json(nullptr));
     return r.is_number() ? 1.0 - r.get<double>() : kNaN;
   }
+  if (metric == "false_markers_per_frame") {
+    const auto& f = m.value("false_markers", nlohmann::json(nullptr));
+    const auto& n = m.value("frames", nlohmann::json(nullptr));
+    return f.is_number() && n.is_number() && n.get<double>() > 0 ? f.get<double>() / n.get<double>() : kNaN;
+  }
   if (metric == "abs_drift_error_mm_per_m") {
     const auto& r = m.value("drift_error_mm_per_m", nlohmann::json(nullptr));
     return r.is_number() ? std::abs(r.get<double>()) : kNaN;
@@ -202,21 +207,40 @@ std::string Recommendation(const SweepSpec& spec, const SweepResults& results) {
     }
     return best;
   };
+  // A tuning choice is scored by the median over the other axes' values of its mean error there
+  // (a cell where a job did not calibrate counts as infinite): one hopeless condition (glare
+  // nothing survives) does not decide, and a choice must work in most conditions.
+  const auto median_score = [&](const Key& key) -> double {
+    std::vector<double> means;
+    for (const auto& [k, s] : cells) {
+      if (!std::equal(key.begin(), key.end(), k.begin())) continue;
+      means.push_back(s.failed > 0 || s.values.empty() ? INFINITY : s.Mean());
+    }
+    if (means.empty()) return INFINITY;
+    std::sort(means.begin(), means.end());
+    const std::size_t n = means.size();
+    return n % 2 ? means[n / 2] : 0.5 * (means[n / 2 - 1] + means[n / 2]);
+  };
   std::string html = "<h2>Recommendation</h2>\n";
-  const Key* best = best_of(pooled, [](const Key&) { return true; });
-  if (!best)
-    return html + "<p>No setting of " + HtmlEscape(Values(spec, tuning, Key(tuning.size(), 0))) +
-           "… calibrated in every job: see the table.</p>\n";
+  const Key* best = nullptr;
+  double best_score = INFINITY;
+  for (const auto& [k, s] : pooled) {
+    const double score = median_score(k);
+    if (score < best_score) best_score = score, best = &k;
+  }
+  if (!best) return html + "<p>No setting calibrated in most conditions: see the table.</p>\n";
   const Stats& b = pooled.at(*best);
   html += fmt::format(
-      "<p class=\"best\"><b>{}</b>: control error against truth {} mm (mean over {} jobs; seed-to-seed spread "
-      "{} mm; range {}–{} mm), every job calibrated.</p>\n",
-      HtmlEscape(Values(spec, tuning, *best)), Number(b.Mean()), b.values.size(), Number(seed_sd(*best)),
+      "<p class=\"best\"><b>{}</b>: control error against truth {} mm (median over the other axes' values of the "
+      "mean there; seed-to-seed spread {} mm; {} of {} jobs calibrated, range {}–{} mm).</p>\n",
+      HtmlEscape(Values(spec, tuning, *best)), Number(best_score), Number(seed_sd(*best)), b.values.size(), b.jobs,
       Number(b.Min()), Number(b.Max()));
   if (!other.empty()) {
-    html += "<table><tr><th>" + HtmlEscape(Values(spec, other, Key(other.size(), 0)).empty() ? "" : "where") +
-            "</th><th>best setting</th><th>control error, mean ± seed sd (mm)</th><th>the overall choice there "
-            "(mm)</th></tr>\n";
+    std::string where;
+    for (std::size_t a : other) where += (where.empty() ? "" : ", ") + spec.axes[a].path;
+    html += "<table><tr><th>" + HtmlEscape(where) +
+            "</th><th>best setting there</th><th>its control error, mean ± seed sd (mm)</th><th>the overall "
+            "choice there (mm)</th></tr>\n";
     const auto by_other = Group(spec, results, other, metric);
     for (const auto& [ok, os] : by_other) {
       std::map<Key, Stats> here;
@@ -309,6 +333,10 @@ void WriteSweepSummary(const SweepSpec& spec, const SweepResults& results, const
     html += DrawPlot(spec, results,
                      {"detection_failure", "Detection failure rate (frames without the LED)",
                       "share of frames without the LED", "detection_failure", x2, s2, false},
+                     out_dir);
+    html += DrawPlot(spec, results,
+                     {"false_markers", "False markers per frame (glare detected as markers)", "false markers per frame",
+                      "false_markers_per_frame", x2, s2, false},
                      out_dir);
     if (spec.metrics == SweepMetrics::kDrift) {
       html += DrawPlot(spec, results,
