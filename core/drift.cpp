@@ -108,9 +108,33 @@ DriftResult EvaluateDrift(const std::vector<double>& t_s, const std::vector<Pose
     if (has_heading) out.heading_rate_rad_per_m = SlopeThroughOrigin(s, h);
   }
 
-  // Without headings the segment error is the displacement error in the floor frame.
-  const auto pose = [&](const Pose2& p) { return has_heading ? p : Pose2{p.x_m, p.y_m, 0.0}; };
-  // KITTI segments: E = (Xr_i^-1 Xr_j)^-1 (Xe_i^-1 Xe_j), j the first sample L further along.
+  // KITTI segments: E = (Xr_i^-1 Xr_j)^-1 (Xe_i^-1 Xe_j), j the first sample L further along;
+  // |t_E| = |dp_ref - R_ref,i R_est,i^T dp_est|. Without a reference heading R_ref,i R_est,i^T is
+  // the estimate's local heading error at i: the rotation that best maps the estimate's positions
+  // onto the reference's within +-segment_heading_window_m of path around i (centred 2-D fit).
+  // Comparing the displacements in the floor frame instead would charge every segment with the
+  // heading error accumulated before it (on the paper run 6% at 0.5 m against 0.3% exact).
+  std::vector<double> local_rotation(n, 0.0);
+  if (!has_heading) {
+    std::size_t lo = 0, hi = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      while (s[lo] < s[i] - config.segment_heading_window_m) ++lo;
+      while (hi + 1 < n && s[hi + 1] <= s[i] + config.segment_heading_window_m) ++hi;
+      double mex = 0, mey = 0, mrx = 0, mry = 0;
+      for (std::size_t k = lo; k <= hi; ++k)
+        mex += estimate[k].x_m, mey += estimate[k].y_m, mrx += reference[k].x_m, mry += reference[k].y_m;
+      const double count = static_cast<double>(hi - lo + 1);
+      mex /= count, mey /= count, mrx /= count, mry /= count;
+      double dot = 0.0, cross = 0.0;
+      for (std::size_t k = lo; k <= hi; ++k) {
+        const double ax = estimate[k].x_m - mex, ay = estimate[k].y_m - mey;
+        const double bx = reference[k].x_m - mrx, by = reference[k].y_m - mry;
+        dot += ax * bx + ay * by;
+        cross += ax * by - ay * bx;
+      }
+      local_rotation[i] = std::atan2(cross, dot);
+    }
+  }
   for (const double length : config.segment_lengths_m) {
     SegmentError seg;
     seg.length_m = length;
@@ -123,11 +147,18 @@ DriftResult EvaluateDrift(const std::vector<double>& t_s, const std::vector<Pose
       j = std::max(j, i);
       while (j < n && s[j] < s[i] + length) ++j;
       if (j >= n) break;
-      const Pose2 rr = pose(reference[i]).Inverse() * pose(reference[j]);
-      const Pose2 ee = pose(estimate[i]).Inverse() * pose(estimate[j]);
-      const Pose2 err = rr.Inverse() * ee;
-      sum_t += std::hypot(err.x_m, err.y_m) / length;
-      sum_r += std::abs(err.theta_rad) / length;
+      if (has_heading) {
+        const Pose2 rr = reference[i].Inverse() * reference[j];
+        const Pose2 ee = estimate[i].Inverse() * estimate[j];
+        const Pose2 err = rr.Inverse() * ee;
+        sum_t += std::hypot(err.x_m, err.y_m) / length;
+        sum_r += std::abs(err.theta_rad) / length;
+      } else {
+        const double c = std::cos(local_rotation[i]), sn = std::sin(local_rotation[i]);
+        const double ex = estimate[j].x_m - estimate[i].x_m, ey = estimate[j].y_m - estimate[i].y_m;
+        const double rx = reference[j].x_m - reference[i].x_m, ry = reference[j].y_m - reference[i].y_m;
+        sum_t += std::hypot(rx - (c * ex - sn * ey), ry - (sn * ex + c * ey)) / length;
+      }
       ++seg.count;
     }
     if (seg.count > 0) {

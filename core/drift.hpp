@@ -11,7 +11,8 @@ namespace navcal::core {
 
 struct DriftConfig {
   std::vector<double> segment_lengths_m = {0.5, 1.0, 2.0, 3.0, 5.0, 7.5, 10.0};  ///< KITTI-style lengths, metres
-  double segment_step_m = 0.1;                                        ///< distance between segment starts, metres
+  double segment_step_m = 0.1;             ///< distance between segment starts, metres
+  double segment_heading_window_m = 0.25;  ///< no heading: rotation at a segment start fitted over +-this path, metres
   std::vector<double> reanchor_thresholds_m = {0.010, 0.020, 0.050};  ///< error bounds, metres
   int bootstrap_replicates = 1000;                                    ///< block-bootstrap resamples of the drift slope
   int bootstrap_blocks = 20;                ///< the path is resampled as this many blocks (circular blocks)

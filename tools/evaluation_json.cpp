@@ -109,8 +109,8 @@ nlohmann::json EvaluationReportJson(const core::EvaluationResult& r, const core:
                         {"rotation_deg_per_m",
                          ok && r.drift.has_heading ? nlohmann::json(s.rotation_deg_per_m) : nlohmann::json(nullptr)},
                         {"note", ok ? (r.drift.has_heading ? nlohmann::json(nullptr)
-                                                           : nlohmann::json("no reference heading: displacement "
-                                                                            "error in the floor frame"))
+                                                           : nlohmann::json("no reference heading: the start "
+                                                                            "rotation fitted to nearby positions"))
                                     : nlohmann::json("the path is shorter than the segment")}});
   }
   j["segments"] = segments;

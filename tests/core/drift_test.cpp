@@ -47,12 +47,50 @@ TEST(Drift, LinearErrorGrowthIsRecovered) {
   EXPECT_NEAR(*r.reanchor[1].distance_m, 8.0, 0.006 + 1e-9);
   EXPECT_FALSE(r.reanchor[2].distance_m);
   EXPECT_NEAR(*r.reanchor[2].predicted_distance_m, 20.0, 1e-6);
-  // Segments: the relative displacement error over L is k L sideways: 0.25 % at every length.
+  // Segments without a heading: the estimate is the reference line turned by atan k, a constant
+  // heading offset that KITTI segments (taken in each segment's start frame) do not count; what
+  // remains is its stretch sqrt(1 + k^2) - 1 = 0.0003 %.
   for (const auto& seg : r.segments) {
     if (seg.length_m <= 10.0) {
       ASSERT_GT(seg.count, 0u) << seg.length_m;
-      EXPECT_NEAR(seg.translation_pct, 0.25, 0.25 * 0.01) << seg.length_m;  // L rounded to a 6 mm step
+      EXPECT_NEAR(seg.translation_pct, 0.0, 1e-3) << seg.length_m;
     }
+  }
+  // With headings (both 0) the estimate moves sideways of its own heading: k L over L, 0.25 %.
+  const auto h = EvaluateDrift(d.t, d.ref, d.est, true);
+  for (const auto& seg : h.segments)
+    if (seg.length_m <= 10.0) EXPECT_NEAR(seg.translation_pct, 0.25, 0.25 * 0.01) << seg.length_m;  // 6 mm steps
+}
+
+TEST(Drift, SegmentsWithoutHeadingMatchKittiOnACurvingEstimate) {
+  // The estimate curves away (its heading error grows by 0.3 deg/m, its positions follow it)
+  // after it has already turned by 2 degrees: the floor-frame displacements would charge every
+  // segment with those 2 degrees (3.5%); the segment's own start frame charges only kappa L / 2.
+  const double kappa = 0.3 * kDeg, offset = 2.0 * kDeg;
+  Synthetic d;
+  double ex = 0.0, ey = 1.0;
+  for (int i = 0; i <= 2000; ++i) {
+    const double t = i * 0.02, s = 0.3 * t;
+    if (i > 0) {
+      const double mid = offset + kappa * (s - 0.003);
+      ex += 0.006 * std::cos(mid), ey += 0.006 * std::sin(mid);
+    }
+    d.t.push_back(t);
+    d.ref.push_back({s, 1.0, 0.0});
+    d.est.push_back({ex, ey, offset + kappa * s});
+  }
+  const auto with = EvaluateDrift(d.t, d.ref, d.est, true);
+  const auto without = EvaluateDrift(d.t, d.ref, d.est, false);
+  ASSERT_EQ(with.segments.size(), without.segments.size());
+  for (std::size_t k = 0; k < with.segments.size(); ++k) {
+    if (with.segments[k].count == 0) continue;
+    const double expected = 100.0 * kappa * with.segments[k].length_m / 2.0;
+    EXPECT_NEAR(with.segments[k].translation_pct, expected, 0.02 * expected) << with.segments[k].length_m;
+    // The fitted start rotation of a centred window on an arc is the tangent at its centre
+    // (up to the path's ends, where the window is one-sided): within 2% of the exact figure.
+    EXPECT_NEAR(without.segments[k].translation_pct, with.segments[k].translation_pct,
+                0.02 * with.segments[k].translation_pct)
+        << with.segments[k].length_m;
   }
 }
 
