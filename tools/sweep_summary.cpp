@@ -186,17 +186,17 @@ std::string Recommendation(const SweepSpec& spec, const SweepResults& results) {
   const std::string metric = "control_rms_truth_mm";
   const auto pooled = Group(spec, results, tuning, metric);
   const auto cells = Group(spec, results, all, metric);
-  // Seed-to-seed spread of a tuning choice: the RMS of the per-cell standard deviations over
-  // the cells (values of the other axes) it covers.
-  const auto seed_sd = [&](const Key& key) {
-    double sum = 0.0;
-    int n = 0;
+  // Seed-to-seed spread of a tuning choice: the median of its standard deviations over the seeds
+  // in the cells (values of the other axes) it covers.
+  const auto seed_sd = [&](const Key& key) -> double {
+    std::vector<double> sds;
     for (const auto& [k, s] : cells) {
-      if (!std::equal(key.begin(), key.end(), k.begin()) || s.values.size() < 2) continue;
-      sum += s.Sd() * s.Sd();
-      ++n;
+      if (std::equal(key.begin(), key.end(), k.begin()) && s.values.size() >= 2) sds.push_back(s.Sd());
     }
-    return n > 0 ? std::sqrt(sum / n) : kNaN;
+    if (sds.empty()) return kNaN;
+    std::sort(sds.begin(), sds.end());
+    const std::size_t n = sds.size();
+    return n % 2 ? sds[n / 2] : 0.5 * (sds[n / 2 - 1] + sds[n / 2]);
   };
   const auto best_of = [](const std::map<Key, Stats>& groups, auto&& accept) {
     const Key* best = nullptr;
