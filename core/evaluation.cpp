@@ -344,7 +344,9 @@ EvaluationResult EvaluateRecording(const Trajectory& reference, const std::vecto
         pairing, MarkerPoses(IntegrateEncoders(paired_enc, fitted->parameters), fitted->marker_offset_m), true_heading,
         config);
     if (after.alignment) out.odometry.after = std::move(after.drift);
-    out.odometry.note = "in-sample: calibrated and evaluated on the same run";
+    out.odometry.note =
+        "in-sample: calibrated and evaluated on the same run; radii and track in the camera's length scale (a floor "
+        "calibration scale error is not in the *_std_mm)";
   }
   if (!true_heading)
     out.odometry.note += std::string(out.odometry.note.empty() ? "" : "; ") +
