@@ -35,3 +35,5 @@ target_sources(navcal_sim PRIVATE
 )
 target_link_libraries(navcal_sim PUBLIC navcal_core yaml-cpp PRIVATE box2d::box2d PkgConfig::OSMesa)
 navcal_set_warnings(navcal_sim)
+# The sensor's read-out loop vectorises only if sqrt need not set errno (nothing reads it).
+set_source_files_properties(sensor.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

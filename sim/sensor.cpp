@@ -12,7 +12,21 @@ namespace {
 
 constexpr int kDnMax = 4095;                    // 12-bit raw
 constexpr std::size_t kNormalTable = 1u << 20;  // 4 MB of N(0, 1); rows start at random offsets
-constexpr int kSigmaBins = 4096;
+
+// One row of electrons plus noise -> 12-bit DN, before the tone curve. Noise sigma in electrons:
+// sqrt(shot * signal + read^2) (Poisson shot noise in its Gaussian limit). Written so that it
+// vectorises: restrict pointers, scalars by value, no table look-ups (the file is built with
+// -fno-math-errno so that sqrt does too).
+void RowToDn(const float* __restrict electrons, const float* __restrict normal, int* __restrict dn, int cols,
+             float shot, float read_variance, float full_well, float dn_per_e) {
+  for (int u = 0; u < cols; ++u) {
+    const float ev = std::max(electrons[u], 0.0f);
+    const float noisy = std::min(ev + std::sqrt(shot * ev + read_variance) * normal[u], full_well);
+    // Rounded, then clamped as an integer: a float clamp to known bounds makes GCC 12 pick an
+    // unsigned conversion that SSE2 lacks, and the loop stays scalar.
+    dn[u] = std::clamp(static_cast<int>(noisy * dn_per_e + 0.5f), 0, kDnMax);
+  }
+}
 
 }  // namespace
 
@@ -37,15 +51,7 @@ Sensor::Sensor(const SensorConfig& config, int width, int height, double cx, dou
   for (int dn = 0; dn <= kDnMax; ++dn) {
     const double x = dn / static_cast<double>(kDnMax);
     const double y = (std::pow(x, 1.0 / config.gamma) - 0.5) * config.contrast + 0.5 + config.brightness;
-    tone_lut_[dn] = static_cast<float>(std::clamp(y, 0.0, 1.0) * 255.0);
-  }
-  // Noise sigma in electrons: sqrt(shot + read^2), binned over 0..2 full wells.
-  sigma_bin_e_ = static_cast<float>(2.0 * config.full_well_e / kSigmaBins);
-  sigma_lut_.resize(kSigmaBins);
-  for (int i = 0; i < kSigmaBins; ++i) {
-    const double e = (i + 0.5) * sigma_bin_e_;
-    sigma_lut_[i] =
-        static_cast<float>(std::sqrt((config.shot_noise ? e : 0.0) + config.read_noise_e * config.read_noise_e));
+    tone_lut_[dn] = static_cast<unsigned char>(std::lround(std::clamp(y, 0.0, 1.0) * 255.0));
   }
   RandomStream table_rng(seed, "camera.noise.table");
   normal_table_.resize(kNormalTable + static_cast<std::size_t>(width));
@@ -92,19 +98,16 @@ void Sensor::ReadOut(const cv::Mat& electrons, cv::Mat& frame) {
   for (auto& o : offsets) o = static_cast<std::size_t>(row_rng_.NextU64() % kNormalTable);
   const float full_well = static_cast<float>(config_.full_well_e);
   const float dn_per_e = static_cast<float>(config_.gain * kDnMax / config_.full_well_e);
-  const float inv_bin = 1.0f / sigma_bin_e_;
+  const float shot = config_.shot_noise ? 1.0f : 0.0f;
+  const float read_variance = static_cast<float>(config_.read_noise_e * config_.read_noise_e);
+  const int cols = electrons.cols;
   cv::parallel_for_(cv::Range(0, electrons.rows), [&](const cv::Range& rows) {
+    std::vector<int> dn(static_cast<std::size_t>(cols));
     for (int v = rows.start; v < rows.end; ++v) {
-      const float* e = electrons.ptr<float>(v);
-      const float* n = normal_table_.data() + offsets[v];
+      RowToDn(electrons.ptr<float>(v), normal_table_.data() + offsets[v], dn.data(), cols, shot, read_variance,
+              full_well, dn_per_e);
       unsigned char* out = frame.ptr<unsigned char>(v);
-      for (int u = 0; u < electrons.cols; ++u) {
-        const float ev = std::max(e[u], 0.0f);
-        const int bin = std::min(static_cast<int>(ev * inv_bin), kSigmaBins - 1);
-        const float noisy = std::min(ev + sigma_lut_[bin] * n[u], full_well);
-        const float dn = std::clamp(noisy * dn_per_e, 0.0f, static_cast<float>(kDnMax));
-        out[u] = static_cast<unsigned char>(tone_lut_[static_cast<int>(dn + 0.5f)] + 0.5f);
-      }
+      for (int u = 0; u < cols; ++u) out[u] = tone_lut_[static_cast<std::size_t>(dn[u])];
     }
   });
   if (config_.jpeg_quality > 0) {

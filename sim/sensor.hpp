@@ -42,10 +42,8 @@ class Sensor {
   SensorConfig config_;
   double electrons_per_radiance_;
   cv::Mat vignetting_;
-  std::vector<float> tone_lut_;      ///< 12-bit DN -> 8-bit grey
-  std::vector<float> sigma_lut_;     ///< electrons (binned) -> noise sigma
-  float sigma_bin_e_ = 1.0f;         ///< electrons per sigma_lut_ bin
-  std::vector<float> normal_table_;  ///< N(0, 1) samples; each row reads from a random offset
+  std::vector<unsigned char> tone_lut_;  ///< 12-bit DN -> 8-bit grey
+  std::vector<float> normal_table_;      ///< N(0, 1) samples; each row reads from a random offset
   RandomStream row_rng_;
 };
 
