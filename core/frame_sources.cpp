@@ -51,7 +51,7 @@ VideoFileSource::VideoFileSource(VideoFileConfig config) : config_(std::move(con
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file(config_.path, ec)) throw InputError("video " + config_.path + ": no such file");
-  // FFmpeg only: the same decoder everywhere (recordings are FFV1), and no GStreamer fallback,
+  // FFmpeg only: the same decoder everywhere (recordings are FFV1 or FFVHUFF), and no GStreamer fallback,
   // which probes an unreadable file with pipelines that leak.
   if (!capture_.open(config_.path, cv::CAP_FFMPEG) || !capture_.isOpened()) {
     throw InputError("video " + config_.path + ": cannot open (not a video, or no decoder for it)");
