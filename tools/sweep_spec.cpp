@@ -188,6 +188,7 @@ SweepSpec LoadSweepSpec(const std::string& path, bool check_combinations) {
   if (!scenario.empty()) {
     const fs::path file = (fs::absolute(path).parent_path() / scenario).lexically_normal();
     spec.base_file = file.string();
+    if (!fs::is_regular_file(file)) root.Fail("scenario", "no such file " + spec.base_file);
     spec.base = sim::LoadYamlFile(spec.base_file);
     if (spec.base.IsNull()) spec.base = YAML::Node(YAML::NodeType::Map);
     sim::LoadScenario(spec.base, spec.base_file);

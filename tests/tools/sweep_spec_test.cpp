@@ -103,7 +103,9 @@ TEST(SweepSpec, TheSweepFileItselfIsChecked) {
   EXPECT_NE(SweepError(kQuick + "seeds: 0\n").find("seeds"), std::string::npos);
   EXPECT_NE(SweepError(kQuick + "metrics: speed\n").find("metrics"), std::string::npos);
   EXPECT_NE(SweepError("seeds: 2\n").find("scenario"), std::string::npos);
-  EXPECT_NE(SweepError("scenario: nope.yaml\n").find("nope.yaml: no such file"), std::string::npos);
+  // The line of the sweep file that names the missing scenario, then the file it looked for.
+  EXPECT_NE(SweepError("scenario: nope.yaml\n").find(":1: scenario: no such file "), std::string::npos);
+  EXPECT_NE(SweepError("scenario: nope.yaml\n").find("nope.yaml"), std::string::npos);
   EXPECT_NE(SweepError(kQuick + "axes:\n  camera.k1: []\n").find("non-empty list"), std::string::npos);
   EXPECT_NE(SweepError(kQuick + "axes:\n  camera.k1: [-0.1, -0.1]\n").find("twice"), std::string::npos);
   EXPECT_NE(SweepError(kQuick + "axes:\n  seed: [1, 2]\n").find("seed"), std::string::npos);
