@@ -27,6 +27,7 @@ target_sources(navcal_sim PRIVATE
   renderer.cpp
   scene.cpp
   sensor.cpp
+  static_render_file.cpp
 )
 target_sources(navcal_sim PRIVATE
   # experiment: the simulated procedure end to end

@@ -46,6 +46,24 @@ SimulatedCamera::SimulatedCamera(const SimulatedCamera& scene_from, std::uint64_
       static_radiance_(scene_from.static_radiance_),
       static_electrons_(scene_from.static_electrons_) {}
 
+SimulatedCamera::SimulatedCamera(const CameraConfig& camera, const SceneConfig& scene, const SensorConfig& sensor,
+                                 std::uint64_t seed, const StaticRender& rendered)
+    : model_(camera),
+      scene_(scene),
+      sensor_config_(sensor),
+      sensor_(sensor, camera.width_px, camera.height_px, camera.lens.cx_px, camera.lens.cy_px, seed),
+      clock_(sensor, seed),
+      robot_(scene, model_.centre_in_floor()),
+      renderer_name_(rendered.renderer_name),
+      rays_(rendered.rays),
+      static_radiance_(rendered.radiance),
+      static_electrons_(rendered.electrons) {
+  const cv::Size size(camera.width_px, camera.height_px);
+  if (rays_.size() != size || rays_.type() != CV_32FC3 || static_radiance_.size() != size ||
+      static_radiance_.type() != CV_32FC1 || static_electrons_.size() != size || static_electrons_.type() != CV_32FC1)
+    throw std::runtime_error("camera: the static render does not fit this camera's image");
+}
+
 // The static scene through the lens: for every output pixel, four sub-pixel samples are
 // undistorted into a pinhole render with twice the resolution and a field of view wide enough
 // for all of them (the barrel lens sees more than the pinhole of the same focal length); the

@@ -22,6 +22,15 @@ namespace navcal::sim {
 /// in the floor frame. Called at sub-frame times for motion blur.
 using PoseAt = std::function<core::Pose2(int robot_index, double t_s)>;
 
+/// What a camera renders once when it is built: it depends on the camera, the scene (floor,
+/// lamps, window), the sensor and the seed, and on nothing that moves.
+struct StaticRender {
+  cv::Mat rays;       ///< CV_32FC3: ray direction (floor frame) of each pixel centre
+  cv::Mat radiance;   ///< CV_32FC1: the static scene radiance in the distorted image, sharp
+  cv::Mat electrons;  ///< CV_32FC1: the same after optics and exposure
+  std::string renderer_name;
+};
+
 /// The simulated overhead camera. The camera is fixed, so the static scene (floor, tiles, stains,
 /// boundary, lamp glare, window) is rendered ONCE with OpenGL as a supersampled pinhole view with
 /// a wider field of view and remapped through the lens (a table built by inverting the
@@ -36,6 +45,11 @@ class SimulatedCamera {
   /// repeated), with a fresh sensor noise stream and frame clock seeded by `seed`: another
   /// session of the same rig.
   SimulatedCamera(const SimulatedCamera& scene_from, std::uint64_t seed);
+  /// The camera `camera, scene, sensor, seed` from its static render made before (by
+  /// static_render() of a camera built from the same four): no GL context, no rendering.
+  /// Throws std::runtime_error if `rendered` does not fit the camera's image.
+  SimulatedCamera(const CameraConfig& camera, const SceneConfig& scene, const SensorConfig& sensor, std::uint64_t seed,
+                  const StaticRender& rendered);
   ~SimulatedCamera();
   SimulatedCamera(const SimulatedCamera&) = delete;
   SimulatedCamera& operator=(const SimulatedCamera&) = delete;
@@ -58,6 +72,8 @@ class SimulatedCamera {
   /// The static scene radiance in the distorted image (before optics and sensor), CV_32FC1.
   const cv::Mat& static_radiance() const { return static_radiance_; }
   const std::string& renderer_name() const { return renderer_name_; }
+  /// What the constructor rendered (shared, not copied: treat as read-only).
+  StaticRender static_render() const { return {rays_, static_radiance_, static_electrons_, renderer_name_}; }
 
  private:
   struct RobotSamples;

@@ -3,11 +3,14 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <memory>
+#include <optional>
 
 #include "core/error.hpp"
 #include "core/floor_calibration.hpp"
 #include "sim/camera.hpp"
 #include "sim/experiment.hpp"
+#include "sim/static_render_file.hpp"
 #include "tools/calibration_report.hpp"
 #include "tools/simulation_run.hpp"
 
@@ -53,10 +56,55 @@ void DetectionFigures(std::int64_t frames, std::int64_t led_frames, std::int64_t
   metrics["false_markers"] = false_markers;
 }
 
+// The static render depends on the camera, scene and sensor sections and the seed only (and,
+// to be safe, the robot's: its body is copied into the scene). Jobs that differ in nothing else
+// (the same replicate, the same values of such axes) share it.
+bool AffectsStaticRender(const std::string& path) {
+  for (const char* section : {"camera.", "scene.", "sensor.", "robot."})
+    if (path.rfind(section, 0) == 0) return true;
+  return false;
+}
+
+// DIR/cache/static-rR-V1-V2...bin when another job of the sweep shares this job's static
+// render, else nothing (a render nobody reuses is not worth its 6 MB).
+std::optional<std::string> StaticRenderCacheFile(const SweepSpec& spec, const SweepJob& job,
+                                                 const std::string& out_dir) {
+  std::string name = "static-r" + std::to_string(job.replicate);
+  bool shared = false;
+  for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+    if (AffectsStaticRender(spec.axes[a].path)) {
+      name += "-" + std::to_string(job.value_index[a]);
+    } else if (spec.axes[a].values.size() > 1) {
+      shared = true;
+    }
+  }
+  if (!shared) return std::nullopt;
+  return (std::filesystem::path(out_dir) / "cache" / (name + ".bin")).string();
+}
+
+// The camera of a calibration job, from the sweep's cache when another job rendered it already.
+std::unique_ptr<sim::SimulatedCamera> CalibrationCamera(const sim::Scenario& s,
+                                                        const std::optional<std::string>& cache_file) {
+  if (cache_file) {
+    if (const auto rendered = sim::ReadStaticRender(*cache_file))
+      return std::make_unique<sim::SimulatedCamera>(s.camera, s.scene, s.sensor, s.seed, *rendered);
+  }
+  auto camera = std::make_unique<sim::SimulatedCamera>(s.camera, s.scene, s.sensor, s.seed);
+  if (cache_file) {
+    try {
+      std::filesystem::create_directories(std::filesystem::path(*cache_file).parent_path());
+      sim::WriteStaticRender(*cache_file, camera->static_render());
+    } catch (const std::exception&) {
+      // The cache only saves time: a job that cannot write it renders, as every job could.
+    }
+  }
+  return camera;
+}
+
 // The calibration procedure and the fit, as `navcal run` does them (the same camera seed).
-void RunCalibrationJob(const sim::Scenario& s, nlohmann::json& result) {
-  sim::SimulatedCamera camera(s.camera, s.scene, s.sensor, s.seed);
-  const sim::CalibrationSession session = sim::RunCalibrationSession(s, camera);
+void RunCalibrationJob(const sim::Scenario& s, const std::optional<std::string>& cache_file, nlohmann::json& result) {
+  const std::unique_ptr<sim::SimulatedCamera> camera = CalibrationCamera(s, cache_file);
+  const sim::CalibrationSession session = sim::RunCalibrationSession(s, *camera);
   nlohmann::json& metrics = result["metrics"];
   metrics["reference_points"] = session.reference.size();
   metrics["control_points"] = session.control.size();
@@ -137,7 +185,7 @@ nlohmann::json RunSweepJob(const SweepSpec& spec, const SweepJob& job, const std
   if (spec.metrics == SweepMetrics::kDrift) {
     RunDriftJob(scenario, (std::filesystem::path(out_dir) / "work" / job.id).string(), result);
   } else {
-    RunCalibrationJob(scenario, result);
+    RunCalibrationJob(scenario, StaticRenderCacheFile(spec, job, out_dir), result);
   }
   result["timing"]["wall_s"] = std::chrono::duration<double>(Clock::now() - start).count();
   return result;

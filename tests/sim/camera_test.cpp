@@ -1,6 +1,7 @@
 #include "sim/camera.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <numbers>
 
@@ -8,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/marker_detector.hpp"
+#include "sim/static_render_file.hpp"
 
 namespace navcal::sim {
 namespace {
@@ -196,6 +198,34 @@ TEST(FrameClock, JitterAndDrops) {
   // Drops ~ Binomial(slots, 0.1): about 222 of 2222 slots, sigma 14; allow 5 sigma.
   EXPECT_NEAR(static_cast<double>(clock.dropped()), 222.0, 70.0);
   EXPECT_NEAR(t_last, static_cast<double>(n + clock.dropped() - 1) / sensor.fps, 0.01);  // jitter does not accumulate
+}
+
+// A camera built from a saved static render is the same camera: frame for frame, bit for bit.
+TEST(SimulatedCamera, StaticRenderFromFileGivesTheSameFrames) {
+  const auto dir = std::filesystem::temp_directory_path() / "navcal_static_render_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "paper.bin").string();
+  SimulatedCamera fresh(CameraConfig{}, SceneConfig{}, SensorConfig{}, 11);
+  WriteStaticRender(path, fresh.static_render());
+  const auto rendered = ReadStaticRender(path);
+  ASSERT_TRUE(rendered.has_value());
+  // The static render depends on the seed (the floor's stains): another seed's is another floor.
+  EXPECT_GT(cv::norm(PaperCamera().static_render().radiance, rendered->radiance, cv::NORM_INF), 0.0);
+  SimulatedCamera cached(CameraConfig{}, SceneConfig{}, SensorConfig{}, 11, *rendered);
+  EXPECT_EQ(cached.renderer_name(), fresh.renderer_name());
+  const core::Pose2 pose{1.1, 0.8, 0.4};
+  for (int k = 0; k < 3; ++k) {
+    const cv::Mat a = fresh.Render(0.04 * k, Static(pose));
+    const cv::Mat b = cached.Render(0.04 * k, Static(pose));
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << "frame " << k;
+  }
+  // A cut file is no render (the caller renders instead); a render of another size is refused.
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) - 100);
+  EXPECT_FALSE(ReadStaticRender(path).has_value());
+  CameraConfig small;
+  small.width_px = 320;
+  EXPECT_THROW(SimulatedCamera(small, SceneConfig{}, SensorConfig{}, 11, *rendered), std::runtime_error);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
