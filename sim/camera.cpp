@@ -34,17 +34,8 @@ SimulatedCamera::~SimulatedCamera() = default;
 // The static images are shared read-only (cv::Mat copies are references); the per-frame buffer
 // is the new camera's own.
 SimulatedCamera::SimulatedCamera(const SimulatedCamera& scene_from, std::uint64_t seed)
-    : model_(scene_from.model_),
-      scene_(scene_from.scene_),
-      sensor_config_(scene_from.sensor_config_),
-      sensor_(sensor_config_, model_.width(), model_.height(), model_.config().lens.cx_px, model_.config().lens.cy_px,
-              seed),
-      clock_(sensor_config_, seed),
-      robot_(scene_from.robot_),
-      renderer_name_(scene_from.renderer_name_),
-      rays_(scene_from.rays_),
-      static_radiance_(scene_from.static_radiance_),
-      static_electrons_(scene_from.static_electrons_) {}
+    : SimulatedCamera(scene_from.model_.config(), scene_from.scene_, scene_from.sensor_config_, seed,
+                      scene_from.static_render()) {}
 
 SimulatedCamera::SimulatedCamera(const CameraConfig& camera, const SceneConfig& scene, const SensorConfig& sensor,
                                  std::uint64_t seed, const StaticRender& rendered)
