@@ -11,8 +11,8 @@ namespace navcal::core {
 /// The lossless codecs a recording's video.mkv can hold. Both store 8-bit grey (GRAY8) exactly
 /// and are read by any FFmpeg-based player, OpenCV included.
 enum class VideoCodec {
-  kFfv1,     ///< FFV1 (RFC 9043): the smaller file (~2.2:1 on sensor noise), ~5 ms per 640x480 frame
-  kFfvhuff,  ///< FFmpeg's Huffyuv: ~20% larger, ~8x faster to encode (simulated runs)
+  kFfv1,     ///< FFV1 (RFC 9043): the smaller file (~2.2:1 on sensor noise), ~8 ms per 640x480 frame
+  kFfvhuff,  ///< FFmpeg's Huffyuv: ~20% larger, ~10x faster to encode (simulated runs; tests/bench/video_bench)
 };
 
 /// "ffv1" or "ffvhuff".

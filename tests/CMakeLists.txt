@@ -39,6 +39,9 @@ navcal_set_warnings(physics_bench)
 add_executable(camera_bench bench/camera_bench.cpp)
 target_link_libraries(camera_bench PRIVATE navcal_sim benchmark::benchmark)
 navcal_set_warnings(camera_bench)
+add_executable(video_bench bench/video_bench.cpp)
+target_link_libraries(video_bench PRIVATE navcal_sim benchmark::benchmark)
+navcal_set_warnings(video_bench)
 navcal_add_test(sim_lens_test
   SOURCES sim/lens_test.cpp
   LIBS navcal_sim opencv_calib3d)

@@ -202,7 +202,7 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
   meta.height_px = s.camera.height_px;
   meta.fps = s.sensor.fps;
   meta.simulated = true;
-  // Lossless either way; FFVHUFF encodes ~8x faster than FFV1, which alone held a simulated run
+  // Lossless either way; FFVHUFF encodes ~10x faster than FFV1, which alone held a simulated run
   // to ~8x real time (the files are ~20% larger).
   meta.video_codec = core::VideoCodec::kFfvhuff;
   const auto& w = s.robot.wheels;
