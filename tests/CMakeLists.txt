@@ -5,6 +5,7 @@ function(navcal_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # tests/*/ helpers
   target_compile_definitions(${name} PRIVATE NAVCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              NAVCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   navcal_set_warnings(${name})

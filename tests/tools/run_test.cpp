@@ -8,6 +8,8 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/tools/temp_root.hpp"
+
 namespace navcal::tools {
 namespace {
 
@@ -16,12 +18,7 @@ namespace fs = std::filesystem;
 const std::string kNavcal = std::string(NAVCAL_BINARY_DIR) + "/tools/navcal";
 
 fs::path Root() {
-  static const fs::path root = [] {
-    const auto dir = fs::temp_directory_path() / ("navcal_run_test_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-  }();
+  static const fs::path root = test::FreshProcessDir("navcal_run_test");
   return root;
 }
 

@@ -14,6 +14,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "tests/tools/temp_root.hpp"
+
 namespace navcal::tools {
 namespace {
 
@@ -23,12 +25,7 @@ const std::string kNavcal = std::string(NAVCAL_BINARY_DIR) + "/tools/navcal";
 constexpr int kJobs = 4;
 
 fs::path Root() {
-  static const fs::path root = [] {
-    const auto dir = fs::temp_directory_path() / ("navcal_sweep_test_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-  }();
+  static const fs::path root = test::FreshProcessDir("navcal_sweep_test");
   return root;
 }
 

@@ -30,6 +30,7 @@
 #include "core/csv.hpp"
 #include "core/recording.hpp"
 #include "tests/core/synthetic_led.hpp"
+#include "tests/tools/temp_root.hpp"
 #include "tools/calibration_file.hpp"
 #include "tools/live_tracking.hpp"
 #include "tools/telemetry_sources.hpp"
@@ -43,12 +44,7 @@ using namespace std::chrono_literals;
 const std::string kNavcal = std::string(NAVCAL_BINARY_DIR) + "/tools/navcal";
 
 fs::path TestRoot() {
-  static const fs::path root = [] {
-    const auto dir = fs::temp_directory_path() / ("navcal_track_test_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-  }();
+  static const fs::path root = test::FreshProcessDir("navcal_track_test");
   return root;
 }
 
