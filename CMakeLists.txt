@@ -12,7 +12,7 @@ if(PROJECT_IS_TOP_LEVEL)
   option(NAVCAL_SANITIZE "Build with ASan + UBSan (-fno-sanitize-recover=all)" OFF)
 endif()
 
-include(NavcalWarnings)
+include(NavcalTargets)
 include(NavcalDependencies)
 if(NAVCAL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

@@ -1,48 +1,52 @@
-# navcal_core: everything that also runs on real hardware. Eigen and OpenCV, and FFmpeg's libraries
-# (which OpenCV's video I/O uses anyway) for writing lossless recordings.
+# navcal_core: everything that also runs on real hardware, one folder a concept. Eigen and OpenCV;
+# FFmpeg's libraries (which OpenCV's video I/O uses anyway) for writing lossless recordings.
+# Its users include "core/<group>/<file>.hpp"; core itself includes nothing of sim/ or tools/.
 add_library(navcal_core STATIC)
 target_sources(navcal_core PRIVATE
-  # foundation
-  atomic_file.cpp
-  csv.cpp
-  telemetry_protocol.cpp
+  # base: errors, poses, CSV, atomic files, the solver
+  base/atomic_file.cpp
+  base/csv.cpp
+  base/levenberg_marquardt.cpp
 )
 target_sources(navcal_core PRIVATE
   # calibration: pixel -> floor
-  floor_calibration.cpp
-  floor_polynomial.cpp
-  levenberg_marquardt.cpp
-  radial_floor_model.cpp
-  reference_table.cpp
+  calibration/floor_calibration.cpp
+  calibration/floor_polynomial.cpp
+  calibration/radial_floor_model.cpp
+  calibration/reference_table.cpp
 )
 target_sources(navcal_core PRIVATE
-  # detection and tracking
-  glare_mask.cpp
-  marker_detector.cpp
-  frame_sources.cpp
-  marker_tracker.cpp
-  track_csv.cpp
+  # detection: LED markers in a frame, tracks over frames
+  detection/glare_mask.cpp
+  detection/marker_detector.cpp
+  detection/marker_tracker.cpp
 )
 target_sources(navcal_core PRIVATE
-  # evaluation: sync, alignment, drift, odometry calibration
-  camera_track.cpp
-  alignment.cpp
-  allan.cpp
-  clock_sync.cpp
-  drift.cpp
-  evaluation.cpp
-  odometry_calibration.cpp
-  odometry_position_calibration.cpp
-  trajectory.cpp
+  # evaluation: camera track, sync, alignment, drift, odometry calibration
+  evaluation/camera_track.cpp
+  evaluation/alignment.cpp
+  evaluation/allan.cpp
+  evaluation/clock_sync.cpp
+  evaluation/drift.cpp
+  evaluation/evaluation.cpp
+  evaluation/odometry_calibration.cpp
+  evaluation/odometry_position_calibration.cpp
+  evaluation/trajectory.cpp
 )
 target_sources(navcal_core PRIVATE
-  # recordings and telemetry sources
-  line_assembler.cpp
-  lossless_video.cpp
-  recording.cpp
-  telemetry_log.cpp
+  # telemetry: the line protocol, reassembly, the log
+  telemetry/line_assembler.cpp
+  telemetry/telemetry_log.cpp
+  telemetry/telemetry_protocol.cpp
 )
-target_include_directories(navcal_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_sources(navcal_core PRIVATE
+  # io: frame sources, recordings, lossless video, track files
+  io/frame_sources.cpp
+  io/lossless_video.cpp
+  io/recording.cpp
+  io/track_csv.cpp
+)
+navcal_include_root(navcal_core core)
 target_link_libraries(navcal_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
-target_link_libraries(navcal_core PRIVATE PkgConfig::FFmpeg)  # lossless_video.cpp only
+target_link_libraries(navcal_core PRIVATE PkgConfig::FFmpeg)  # io/lossless_video.cpp only
 navcal_set_warnings(navcal_core)

@@ -5,7 +5,7 @@ function(navcal_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # tests/*/ helpers
+  navcal_include_root(${name} tests)  # tests/*/ helpers
   target_compile_definitions(${name} PRIVATE NAVCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              NAVCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   navcal_set_warnings(${name})
@@ -25,14 +25,14 @@ navcal_add_test(core_telemetry_log_test
   SOURCES core/telemetry_log_test.cpp
   LIBS navcal_core)
 navcal_add_test(core_marker_detector_test
-  SOURCES core/marker_detector_test.cpp core/marker_tracker_test.cpp core/synthetic_led.cpp
-  LIBS navcal_core)
+  SOURCES core/marker_detector_test.cpp core/marker_tracker_test.cpp
+  LIBS navcal_core navcal_synthetic)
 navcal_add_test(core_frame_sources_test
   SOURCES core/frame_sources_test.cpp
   LIBS navcal_core)
 # Detection speed (Google Benchmark; not a CTest test): build in Release and run by hand.
-add_executable(detect_bench bench/detect_bench.cpp core/synthetic_led.cpp)
-target_link_libraries(detect_bench PRIVATE navcal_core benchmark::benchmark)
+add_executable(detect_bench bench/detect_bench.cpp)
+target_link_libraries(detect_bench PRIVATE navcal_core navcal_synthetic benchmark::benchmark)
 navcal_set_warnings(detect_bench)
 add_executable(physics_bench bench/physics_bench.cpp)
 target_link_libraries(physics_bench PRIVATE navcal_sim benchmark::benchmark)
@@ -60,17 +60,17 @@ navcal_add_test(sim_robot_test
   LIBS navcal_sim)
 navcal_add_test(tools_telemetry_sources_test
   SOURCES tools/telemetry_sources_test.cpp
-  LIBS navcal_tools util)
+  LIBS navcal_io util)
 add_dependencies(tools_telemetry_sources_test navcal)
 navcal_add_test(core_recording_test
   SOURCES core/recording_test.cpp
   LIBS navcal_core)
 navcal_add_test(tools_report_html_test
   SOURCES tools/report_html_test.cpp
-  LIBS navcal_tools)
+  LIBS navcal_report)
 navcal_add_test(tools_track_test
-  SOURCES tools/track_test.cpp core/synthetic_led.cpp
-  LIBS navcal_tools util)
+  SOURCES tools/track_test.cpp
+  LIBS navcal_pipeline navcal_synthetic util)
 add_dependencies(tools_track_test navcal)
 
 # End to end: navcal run on the quick scenario, then evaluate on its recording.
@@ -91,5 +91,6 @@ set_tests_properties(slurm_round_trip PROPERTIES
 # Tuning sweeps: the sweep file, then navcal sweep / sweep-job / sweep-merge end to end.
 navcal_add_test(tools_sweep_test
   SOURCES tools/sweep_spec_test.cpp tools/sweep_test.cpp
-  LIBS navcal_tools)
+  LIBS navcal_sweep)
 add_dependencies(tools_sweep_test navcal)
+add_subdirectory(layout)

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "sim/camera.hpp"
+#include "sim/camera/camera.hpp"
 
 namespace {
 

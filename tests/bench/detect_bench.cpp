@@ -8,9 +8,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/marker_detector.hpp"
-#include "core/marker_tracker.hpp"
-#include "tests/core/synthetic_led.hpp"
+#include "core/detection/marker_detector.hpp"
+#include "core/detection/marker_tracker.hpp"
+#include "tools/synthetic/synthetic_led.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "sim/robot_simulation.hpp"
+#include "sim/robot/robot_simulation.hpp"
 
 namespace navcal::sim {
 namespace {

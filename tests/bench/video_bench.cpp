@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <vector>
 
-#include "core/lossless_video.hpp"
-#include "sim/camera.hpp"
+#include "core/io/lossless_video.hpp"
+#include "sim/camera/camera.hpp"
 
 namespace {
 

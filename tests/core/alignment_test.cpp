@@ -1,4 +1,4 @@
-#include "core/alignment.hpp"
+#include "core/evaluation/alignment.hpp"
 
 #include <cmath>
 

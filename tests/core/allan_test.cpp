@@ -1,4 +1,4 @@
-#include "core/allan.hpp"
+#include "core/evaluation/allan.hpp"
 
 #include <cmath>
 #include <random>

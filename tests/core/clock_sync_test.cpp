@@ -1,4 +1,4 @@
-#include "core/clock_sync.hpp"
+#include "core/evaluation/clock_sync.hpp"
 
 #include <cmath>
 #include <random>

@@ -1,8 +1,8 @@
-#include "core/csv.hpp"
+#include "core/base/csv.hpp"
 
 #include <gtest/gtest.h>
 
-#include "core/error.hpp"
+#include "core/base/error.hpp"
 
 namespace navcal::core {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/drift.hpp"
+#include "core/evaluation/drift.hpp"
 
 #include <cmath>
 #include <numbers>

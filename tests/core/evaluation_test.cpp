@@ -1,4 +1,4 @@
-#include "core/evaluation.hpp"
+#include "core/evaluation/evaluation.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/error.hpp"
+#include "core/base/error.hpp"
 
 namespace navcal::core {
 namespace {

@@ -1,11 +1,11 @@
-#include "core/floor_calibration.hpp"
+#include "core/calibration/floor_calibration.hpp"
 
 #include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "core/error.hpp"
+#include "core/base/error.hpp"
 #include "tests/core/synthetic_rig.hpp"
 
 namespace navcal::core {

@@ -1,4 +1,4 @@
-#include "core/frame_sources.hpp"
+#include "core/io/frame_sources.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -7,8 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "core/error.hpp"
-#include "core/track_csv.hpp"
+#include "core/base/error.hpp"
+#include "core/io/track_csv.hpp"
 
 namespace navcal::core {
 namespace {

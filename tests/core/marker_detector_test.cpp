@@ -1,4 +1,4 @@
-#include "core/marker_detector.hpp"
+#include "core/detection/marker_detector.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -8,9 +8,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/error.hpp"
-#include "core/glare_mask.hpp"
-#include "tests/core/synthetic_led.hpp"
+#include "core/base/error.hpp"
+#include "core/detection/glare_mask.hpp"
+#include "tools/synthetic/synthetic_led.hpp"
 
 namespace navcal::core {
 namespace {

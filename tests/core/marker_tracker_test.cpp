@@ -1,12 +1,12 @@
-#include "core/marker_tracker.hpp"
+#include "core/detection/marker_tracker.hpp"
 
 #include <cmath>
 #include <map>
 
 #include <gtest/gtest.h>
 
-#include "core/error.hpp"
-#include "tests/core/synthetic_led.hpp"
+#include "core/base/error.hpp"
+#include "tools/synthetic/synthetic_led.hpp"
 
 namespace navcal::core {
 namespace {

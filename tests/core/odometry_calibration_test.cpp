@@ -1,4 +1,4 @@
-#include "core/odometry_calibration.hpp"
+#include "core/evaluation/odometry_calibration.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -1,4 +1,4 @@
-#include "core/odometry_position_calibration.hpp"
+#include "core/evaluation/odometry_position_calibration.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "core/alignment.hpp"
-#include "core/drift.hpp"
+#include "core/evaluation/alignment.hpp"
+#include "core/evaluation/drift.hpp"
 
 namespace navcal::core {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/recording.hpp"
+#include "core/io/recording.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -8,8 +8,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "core/error.hpp"
-#include "core/lossless_video.hpp"
+#include "core/base/error.hpp"
+#include "core/io/lossless_video.hpp"
 
 namespace navcal::core {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/telemetry_log.hpp"
+#include "core/telemetry/telemetry_log.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <random>
 #include <sstream>
 
-#include "core/error.hpp"
-#include "core/line_assembler.hpp"
+#include "core/base/error.hpp"
+#include "core/telemetry/line_assembler.hpp"
 
 namespace navcal::core {
 namespace {

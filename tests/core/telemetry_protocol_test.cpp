@@ -1,4 +1,4 @@
-#include "core/telemetry_protocol.hpp"
+#include "core/telemetry/telemetry_protocol.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "core/trajectory.hpp"
+#include "core/evaluation/trajectory.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/error.hpp"
+#include "core/base/error.hpp"
 
 namespace navcal::core {
 namespace {

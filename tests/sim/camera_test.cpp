@@ -1,4 +1,4 @@
-#include "sim/camera.hpp"
+#include "sim/camera/camera.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "core/marker_detector.hpp"
-#include "sim/static_render_file.hpp"
+#include "core/detection/marker_detector.hpp"
+#include "sim/camera/static_render_file.hpp"
 
 namespace navcal::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/firmware.hpp"
+#include "sim/robot/firmware.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -1,4 +1,4 @@
-#include "sim/imu.hpp"
+#include "sim/robot/imu.hpp"
 
 #include <cmath>
 #include <vector>

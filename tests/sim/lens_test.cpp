@@ -1,4 +1,4 @@
-#include "sim/lens.hpp"
+#include "sim/camera/lens.hpp"
 
 #include <cmath>
 #include <vector>
@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
 
-#include "sim/camera_model.hpp"
+#include "sim/camera/camera_model.hpp"
 
 namespace navcal::sim {
 namespace {

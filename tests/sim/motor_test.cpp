@@ -1,4 +1,4 @@
-#include "sim/motor.hpp"
+#include "sim/robot/motor.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
-#include "sim/radio.hpp"
+#include "sim/robot/radio.hpp"
 
 #include <gtest/gtest.h>
 
-#include "core/telemetry_protocol.hpp"
+#include "core/telemetry/telemetry_protocol.hpp"
 
 namespace navcal::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/random.hpp"
+#include "sim/base/random.hpp"
 
 #include <cmath>
 

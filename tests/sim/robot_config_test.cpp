@@ -1,12 +1,12 @@
-#include "sim/robot_config.hpp"
+#include "sim/robot/robot_config.hpp"
 
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
 
-#include "core/error.hpp"
-#include "sim/scenario.hpp"
+#include "core/base/error.hpp"
+#include "sim/scenario/scenario.hpp"
 #include "tests/sim/scenario_text.hpp"
 
 namespace navcal::sim {

@@ -1,4 +1,4 @@
-#include "sim/robot_simulation.hpp"
+#include "sim/robot/robot_simulation.hpp"
 
 #include <cinttypes>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sim/random.hpp"
+#include "sim/base/random.hpp"
 
 namespace navcal::sim {
 namespace {

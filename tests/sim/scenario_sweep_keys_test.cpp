@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "sim/camera_model.hpp"
-#include "sim/scenario.hpp"
+#include "sim/camera/camera_model.hpp"
+#include "sim/scenario/scenario.hpp"
 #include "tests/sim/scenario_text.hpp"
 
 namespace navcal::sim {

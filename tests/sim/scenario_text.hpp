@@ -6,8 +6,8 @@
 
 #include <unistd.h>
 
-#include "core/error.hpp"
-#include "sim/scenario.hpp"
+#include "core/base/error.hpp"
+#include "sim/scenario/scenario.hpp"
 
 namespace navcal::test {
 

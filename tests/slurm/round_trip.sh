@@ -33,7 +33,7 @@ skip() {
 export PATH=$PATH:/usr/sbin:/sbin
 for tool in munged mungekey munge unmunge slurmctld slurmd sbatch squeue sinfo scontrol scancel python3; do
   command -v "$tool" >/dev/null 2>&1 ||
-    skip "$tool not installed (tools/install-deps.sh installs slurmctld slurmd slurm-client munge)"
+    skip "$tool not installed (scripts/install-deps.sh installs slurmctld slurmd slurm-client munge)"
 done
 if [ $smoke_only -eq 0 ]; then
   [ -x "$navcal" ] || { echo "FAIL: $navcal is not an executable" >&2; exit 1; }
@@ -247,7 +247,7 @@ for t in 0 1 2 3; do
     fail "stand-in task $t wrote no output ($tmp/smoke/out-$t.txt)"
 done
 # The submitting shell's environment reaches the tasks (sbatch's default --export=ALL): the
-# sanitizer options of an ASan build among it, so that its tasks use tools/lsan.supp too.
+# sanitizer options of an ASan build among it, so that its tasks use scripts/lsan.supp too.
 for var in ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS MESA_SHADER_CACHE_DIR; do
   [ -n "${!var+set}" ] || continue
   grep -qxF "$var=${!var}" "$tmp/smoke/env-0.txt" || fail "$var did not reach the array tasks"

@@ -1,4 +1,4 @@
-#include "tools/report_html.hpp"
+#include "tools/report/report_html.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -10,8 +10,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include "core/atomic_file.hpp"
-#include "tools/plots.hpp"
+#include "core/base/atomic_file.hpp"
+#include "tools/report/plots.hpp"
 
 namespace navcal::tools {
 namespace {

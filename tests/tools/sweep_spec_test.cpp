@@ -1,5 +1,5 @@
 // Sweep files: axis expansion, job seeds, path and value validation, the frozen copy.
-#include "tools/sweep_spec.hpp"
+#include "tools/sweep/sweep_spec.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include "core/error.hpp"
+#include "core/base/error.hpp"
 
 namespace navcal::tools {
 namespace {

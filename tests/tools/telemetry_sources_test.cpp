@@ -1,4 +1,4 @@
-#include "tools/telemetry_sources.hpp"
+#include "tools/io/telemetry_sources.hpp"
 
 #include <gtest/gtest.h>
 
@@ -18,8 +18,8 @@
 #include <future>
 #include <thread>
 
-#include "core/error.hpp"
-#include "core/telemetry_log.hpp"
+#include "core/base/error.hpp"
+#include "core/telemetry/telemetry_log.hpp"
 
 namespace navcal::tools {
 namespace {

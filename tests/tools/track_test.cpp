@@ -27,13 +27,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "core/csv.hpp"
-#include "core/recording.hpp"
-#include "tests/core/synthetic_led.hpp"
+#include "core/base/csv.hpp"
+#include "core/io/recording.hpp"
 #include "tests/tools/temp_root.hpp"
-#include "tools/calibration_file.hpp"
-#include "tools/live_tracking.hpp"
-#include "tools/telemetry_sources.hpp"
+#include "tools/io/calibration_file.hpp"
+#include "tools/io/telemetry_sources.hpp"
+#include "tools/pipeline/live_tracking.hpp"
+#include "tools/synthetic/synthetic_led.hpp"
 
 namespace navcal::tools {
 namespace {

@@ -1,0 +1,30 @@
+#include "core/base/atomic_file.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <unistd.h>
+
+namespace navcal::core {
+
+void WriteFileAtomic(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  const fs::path temp = target.string() + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot write file");
+    out << content;
+    out.flush();
+    if (!out) {
+      out.close();
+      fs::remove(temp);
+      throw std::runtime_error(path + ": write failed");
+    }
+  }
+  fs::rename(temp, target);
+}
+
+}  // namespace navcal::core

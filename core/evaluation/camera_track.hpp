@@ -1,0 +1,61 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/calibration/floor_calibration.hpp"
+#include "core/detection/marker_detector.hpp"
+#include "core/detection/marker_tracker.hpp"
+#include "core/evaluation/trajectory.hpp"
+#include "core/io/frame_source.hpp"
+
+namespace navcal::core {
+
+/// How a video becomes a floor track: the detector and tracker settings.
+struct CameraTrackConfig {
+  MarkerDetectorConfig detector;
+  MarkerTrackerConfig tracker;
+};
+
+/// One detection of the robot's marker, in the image and on the floor.
+struct TrackPoint {
+  std::int64_t frame = 0;
+  double t_s = 0.0;
+  Marker marker;
+  Eigen::Vector2d point_in_floor_m;
+  bool extrapolated = false;  ///< outside the hull of the reference pixels
+};
+
+/// The camera's absolute track of one robot, with what it took to get it.
+struct CameraTrack {
+  Trajectory track;                 ///< host time, floor metres (no heading: one LED)
+  std::vector<TrackPoint> points;   ///< the same, one per detected frame, with pixels
+  std::vector<TrackEvent> events;   ///< locks and losses
+  std::int64_t frames = 0;          ///< frames read
+  std::int64_t corrupt_frames = 0;  ///< frames the source could not decode
+  std::int64_t extrapolated = 0;    ///< detections outside the calibrated hull
+};
+
+/// Reads every frame of `source`, tracks the marker (track id 1: the first one locked) and maps
+/// its pixel to the floor. The same code serves a recording, a video and a live camera.
+class CameraTracker {
+ public:
+  CameraTracker(const FloorModel& model, std::vector<Eigen::Vector2d> hull_px, const CameraTrackConfig& config);
+  /// Processes one frame; returns the robot's point when it was seen.
+  std::optional<TrackPoint> Process(const Frame& frame);
+  /// Everything so far as a track (times must increase; repeated times are dropped).
+  CameraTrack Finish();
+
+ private:
+  FloorModel model_;
+  std::vector<Eigen::Vector2d> hull_px_;
+  MarkerTracker tracker_;
+  CameraTrack result_;
+  std::optional<int> robot_id_;
+};
+
+/// Runs a CameraTracker over a whole source.
+CameraTrack MeasureCameraTrack(FrameSource& source, const FloorModel& model,
+                               const std::vector<Eigen::Vector2d>& hull_px, const CameraTrackConfig& config);
+
+}  // namespace navcal::core

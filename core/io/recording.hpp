@@ -1,0 +1,123 @@
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "core/io/frame_source.hpp"
+#include "core/io/lossless_video.hpp"
+#include "core/telemetry/telemetry_log.hpp"
+#include "core/telemetry/telemetry_source.hpp"
+
+namespace navcal::core {
+
+/// A recording directory (DESIGN.md), what a capture writes and `navcal evaluate` reads:
+///   video.mkv      lossless (FFV1 or FFVHUFF), 8-bit grey frames, in frame order
+///   frames.csv     frame,t_s,exposure_s (host time of each frame, seconds)
+///   telemetry.log  "<host time, 6 decimals> <raw line>" per received line (core/telemetry/telemetry_log.hpp)
+///   meta.yaml      camera, scenario, versions (plain text, written at the start and at the end)
+///   truth.csv      simulation only: frame,t_s,robot,x_mm,y_mm,theta_rad,led_px,led_py
+struct RecordingMeta {
+  std::string camera = "unknown";  ///< "simulated 640x480" or the device
+  std::string scenario = "";       ///< scenario name (simulation) or empty
+  std::string navcal_version = "0.1.0";
+  int width_px = 640;  ///< frame size, pixels
+  int height_px = 480;
+  double fps = 25.0;                                       ///< nominal frame rate, Hz (for the video container)
+  bool simulated = false;                                  ///< true: truth.csv is written
+  VideoCodec video_codec = VideoCodec::kFfv1;              ///< lossless either way; FFVHUFF encodes faster
+  std::vector<std::pair<std::string, std::string>> extra;  ///< more "key: value" lines (values quoted)
+};
+
+/// One robot's exact state in one frame (simulation only).
+struct TruthRow {
+  std::int64_t frame = 0;  ///< frame index (as in frames.csv)
+  double t_s = 0.0;        ///< time of the pose, seconds (mid-exposure)
+  int robot = 0;           ///< robot index
+  double x_mm = 0.0;       ///< axle midpoint, floor frame, mm
+  double y_mm = 0.0;
+  double theta_rad = 0.0;        ///< heading, radians
+  std::optional<double> led_px;  ///< exact LED pixel; empty when outside the image
+  std::optional<double> led_py;
+};
+
+/// One row of frames.csv.
+struct FrameTiming {
+  std::int64_t frame = 0;
+  double t_s = 0.0;         ///< host time of the frame, seconds
+  double exposure_s = 0.0;  ///< exposure, seconds (0 when unknown)
+};
+
+/// Writes a recording directory as it streams in, in constant memory. Text files are flushed
+/// to the kernel at least once a second, so a killed run leaves a readable prefix (the reader
+/// drops a truncated last line). Frames must all have the meta's size; colour frames are
+/// converted to grey.
+class RecordingWriter {
+ public:
+  /// Creates `dir` (and parents); throws std::runtime_error if the video cannot be opened.
+  RecordingWriter(const std::string& dir, const RecordingMeta& meta);
+  ~RecordingWriter();
+  RecordingWriter(const RecordingWriter&) = delete;
+  RecordingWriter& operator=(const RecordingWriter&) = delete;
+
+  /// Appends a frame; returns its index.
+  std::int64_t AddFrame(const cv::Mat& image, double t_s, double exposure_s);
+  /// Appends a received telemetry line.
+  void AddTelemetry(const ReceivedLine& line);
+  /// Appends a truth row (simulated recordings only; otherwise throws std::logic_error).
+  void AddTruth(const TruthRow& row);
+  /// Flushes the text files now.
+  void Flush();
+  /// Finishes the video and rewrites meta.yaml with the frame count. Idempotent.
+  void Close();
+
+  std::int64_t frames() const { return frames_; }
+
+ private:
+  void FlushIfDue();
+  void WriteMeta(bool finished) const;
+
+  std::string dir_;
+  RecordingMeta meta_;
+  std::unique_ptr<LosslessVideoWriter> video_;
+  std::FILE* frames_csv_ = nullptr;
+  std::FILE* truth_csv_ = nullptr;
+  std::unique_ptr<TelemetryLogWriter> telemetry_;
+  std::int64_t frames_ = 0;
+  double last_flush_s_ = 0.0;
+  bool closed_ = false;
+};
+
+/// A recording directory read back. Tolerates a run that was killed: a truncated last line of
+/// frames.csv or truth.csv is dropped, and frames are those present in both the video and
+/// frames.csv.
+class RecordingReader {
+ public:
+  /// Throws InputError if `dir` has no frames.csv or video.mkv, or a complete line is malformed.
+  explicit RecordingReader(const std::string& dir);
+
+  const std::vector<FrameTiming>& frames() const { return frames_; }
+  /// truth.csv rows (empty for a real recording).
+  const std::vector<TruthRow>& truth() const { return truth_; }
+  /// The raw text of meta.yaml.
+  const std::string& meta_text() const { return meta_text_; }
+  /// telemetry.log parsed and checked (empty if absent).
+  TelemetryLog ReadTelemetry(const TelemetryCheckerConfig& config = {}) const;
+  /// The frames as a FrameSource (grey CV_8UC1, t_s from frames.csv).
+  std::unique_ptr<FrameSource> OpenFrames() const;
+
+ private:
+  std::string dir_;
+  std::vector<FrameTiming> frames_;
+  std::vector<TruthRow> truth_;
+  std::string meta_text_;
+};
+
+}  // namespace navcal::core

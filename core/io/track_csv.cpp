@@ -1,0 +1,76 @@
+#include "core/io/track_csv.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/base/atomic_file.hpp"
+#include "core/base/csv.hpp"
+#include "core/base/error.hpp"
+
+namespace navcal::core {
+
+void TrackCsvWriter::Add(const TrackRow& r) {
+  char line[256];
+  const int n =
+      std::snprintf(line, sizeof(line), "%lld,%.6f,%d,%.4f,%.4f,%d,%d,%d,%d,", static_cast<long long>(r.frame), r.t_s,
+                    r.marker, r.px, r.py, r.width_px, r.height_px, r.area_px, r.peak);
+  body_.append(line, static_cast<std::size_t>(n));
+  if (r.heading_deg) {
+    const int m = std::snprintf(line, sizeof(line), "%.3f", *r.heading_deg);
+    body_.append(line, static_cast<std::size_t>(m));
+  }
+  body_ += '\n';
+  ++rows_;
+}
+
+void TrackCsvWriter::Add(std::int64_t frame, double t_s, const TrackedMarker& m) {
+  TrackRow row;
+  row.frame = frame;
+  row.t_s = t_s;
+  row.marker = m.id;
+  row.px = m.led.px;
+  row.py = m.led.py;
+  row.width_px = m.led.width_px;
+  row.height_px = m.led.height_px;
+  row.area_px = m.led.area_px;
+  row.peak = m.led.peak;
+  if (m.heading_rad) row.heading_deg = *m.heading_rad * 180.0 / M_PI;
+  Add(row);
+}
+
+std::string TrackCsvWriter::Text() const { return std::string(kTrackCsvHeader) + "\n" + body_; }
+
+void TrackCsvWriter::Write(const std::string& path) const { WriteFileAtomic(path, Text()); }
+
+std::vector<TrackRow> ReadTrackCsv(const std::string& path) {
+  const auto t = CsvTable::Read(path);
+  const auto c_frame = t.RequireColumn("frame");
+  const auto c_t = t.RequireColumn("t_s");
+  const auto c_marker = t.RequireColumn("marker");
+  const auto c_px = t.RequireColumn("px");
+  const auto c_py = t.RequireColumn("py");
+  const auto c_w = t.RequireColumn("width_px");
+  const auto c_h = t.RequireColumn("height_px");
+  const auto c_a = t.RequireColumn("area_px");
+  const auto c_peak = t.FindColumn("peak");
+  const auto c_heading = t.FindColumn("heading_deg");
+  std::vector<TrackRow> rows;
+  rows.reserve(t.rows());
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    TrackRow r;
+    r.frame = static_cast<std::int64_t>(t.Number(i, c_frame));
+    r.t_s = t.Number(i, c_t);
+    r.marker = static_cast<int>(t.Number(i, c_marker));
+    r.px = t.Number(i, c_px);
+    r.py = t.Number(i, c_py);
+    r.width_px = static_cast<int>(t.Number(i, c_w));
+    r.height_px = static_cast<int>(t.Number(i, c_h));
+    r.area_px = static_cast<int>(t.Number(i, c_a));
+    if (c_peak) r.peak = static_cast<int>(t.Number(i, *c_peak));
+    if (c_heading && !t.Field(i, *c_heading).empty()) r.heading_deg = t.Number(i, *c_heading);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace navcal::core

@@ -1,0 +1,98 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "core/base/pose2.hpp"
+#include "sim/camera/camera_config.hpp"
+#include "sim/camera/camera_model.hpp"
+#include "sim/camera/renderer.hpp"
+#include "sim/camera/scene.hpp"
+#include "sim/camera/sensor.hpp"
+
+namespace navcal::sim {
+
+/// The pose of robot `robot_index` (0..scene.robots-1) at time `t_s`: axle midpoint and heading
+/// in the floor frame. Called at sub-frame times for motion blur.
+using PoseAt = std::function<core::Pose2(int robot_index, double t_s)>;
+
+/// What a camera renders once when it is built: it depends on the camera, the scene (floor,
+/// lamps, window), the sensor and the seed, and on nothing that moves.
+struct StaticRender {
+  cv::Mat rays;       ///< CV_32FC3: ray direction (floor frame) of each pixel centre
+  cv::Mat radiance;   ///< CV_32FC1: the static scene radiance in the distorted image, sharp
+  cv::Mat electrons;  ///< CV_32FC1: the same after optics and exposure
+  std::string renderer_name;
+};
+
+/// The simulated overhead camera. The camera is fixed, so the static scene (floor, tiles, stains,
+/// boundary, lamp glare, window) is rendered ONCE with OpenGL as a supersampled pinhole view with
+/// a wider field of view and remapped through the lens (a table built by inverting the
+/// distortion). Each frame then starts from that image and composites only what moves, in the
+/// region it covers: the robots' boxes and LEDs, ray cast through a per-pixel ray table of the
+/// same lens at sub-frame times (motion blur), then the optics and sensor effects.
+class SimulatedCamera {
+ public:
+  /// Throws std::runtime_error if no GL context can be created. Prints the GL renderer once.
+  SimulatedCamera(const CameraConfig& camera, const SceneConfig& scene, const SensorConfig& sensor, std::uint64_t seed);
+  /// The same fixed camera in the same room as `scene_from` (its static render shared, not
+  /// repeated), with a fresh sensor noise stream and frame clock seeded by `seed`: another
+  /// session of the same rig.
+  SimulatedCamera(const SimulatedCamera& scene_from, std::uint64_t seed);
+  /// The camera `camera, scene, sensor, seed` from its static render made before (by
+  /// static_render() of a camera built from the same four): no GL context, no rendering.
+  /// Throws std::runtime_error if `rendered` does not fit the camera's image.
+  SimulatedCamera(const CameraConfig& camera, const SceneConfig& scene, const SensorConfig& sensor, std::uint64_t seed,
+                  const StaticRender& rendered);
+  ~SimulatedCamera();
+  SimulatedCamera(const SimulatedCamera&) = delete;
+  SimulatedCamera& operator=(const SimulatedCamera&) = delete;
+
+  /// The finished CV_8UC1 frame whose exposure starts at `t_start_s` and lasts exposure_s().
+  cv::Mat Render(double t_start_s, const PoseAt& pose_at);
+  /// The next delivered frame time (jitter, dropped frames skipped) and its exposure.
+  FrameClock::Tick NextFrameTime() { return clock_.Next(); }
+  std::int64_t dropped_frames() const { return clock_.dropped(); }
+  double exposure_s() const { return sensor_config_.exposure_s; }
+
+  /// Exact pixel of a point at `height_m` above `point_in_floor_m` (the ground truth).
+  std::optional<cv::Point2d> ProjectToImage(const cv::Point2d& point_in_floor_m, double height_m) const {
+    return model_.ProjectToImage(point_in_floor_m, height_m);
+  }
+  /// Exact pixel of the LED of a robot at `pose_in_floor` (use the pose at mid-exposure for truth).
+  std::optional<cv::Point2d> LedPixel(const core::Pose2& pose_in_floor) const;
+
+  const CameraModel& model() const { return model_; }
+  /// The static scene radiance in the distorted image (before optics and sensor), CV_32FC1.
+  const cv::Mat& static_radiance() const { return static_radiance_; }
+  const std::string& renderer_name() const { return renderer_name_; }
+  /// What the constructor rendered (shared, not copied: treat as read-only).
+  StaticRender static_render() const { return {rays_, static_radiance_, static_electrons_, renderer_name_}; }
+
+ private:
+  struct RobotSamples;
+  cv::Vec3d RayAt(double u, double v) const;
+  void CompositeGroup(const std::vector<RobotSamples>& robots, cv::Rect compute, cv::Rect write);
+
+  CameraModel model_;
+  SceneConfig scene_;
+  SensorConfig sensor_config_;
+  Sensor sensor_;
+  FrameClock clock_;
+  RobotAppearance robot_;
+  std::string renderer_name_;
+  cv::Mat rays_;              ///< CV_32FC3: ray direction (floor frame) of each pixel centre
+  cv::Mat static_radiance_;   ///< CV_32FC1, sharp
+  cv::Mat static_electrons_;  ///< CV_32FC1, after optics and exposure
+  cv::Mat electrons_;         ///< per-frame work buffer
+  /// Every pose the last frame asked pose_at for: the same poses give the same electrons_.
+  std::vector<double> last_poses_;
+};
+
+}  // namespace navcal::sim

@@ -1,0 +1,130 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "core/base/pose2.hpp"
+#include "core/telemetry/telemetry_protocol.hpp"
+#include "core/telemetry/telemetry_source.hpp"
+#include "sim/robot/drivers.hpp"
+#include "sim/robot/encoder.hpp"
+#include "sim/robot/firmware.hpp"
+#include "sim/robot/imu.hpp"
+#include "sim/robot/motor.hpp"
+#include "sim/robot/radio.hpp"
+#include "sim/robot/robot_config.hpp"
+#include "sim/robot/world.hpp"
+
+namespace navcal::sim {
+
+/// Exact state at the instant the firmware stamped one telemetry line (whether or not the radio
+/// delivered it): what truth metrics compare against.
+struct TruthSample {
+  std::uint32_t seq = 0;                    ///< the line's sequence number
+  double host_time_s = 0.0;                 ///< host (simulation) time of the stamp, seconds
+  std::int64_t robot_time_us = 0;           ///< the line's robot clock stamp, microseconds
+  core::Pose2 true_pose;                    ///< exact axle-midpoint pose, floor frame
+  core::Pose2 odometry_pose;                ///< the firmware's odometry (full precision), odometry frame
+  core::Pose2 floor_from_odom;              ///< where the odometry frame lies in the floor (its start pose)
+  double path_length_m = 0.0;               ///< true path length of the axle midpoint so far, metres
+  std::array<double, 2> wheel_travel_m{};   ///< true ground travel of each contact point (left, right), metres
+  std::array<double, 2> wheel_angle_rad{};  ///< true wheel spin angles (left, right), radians
+  std::array<std::int64_t, 2> counts{};     ///< encoder counts in the line (left, right)
+};
+
+/// A point in the floor frame with its height, metres.
+struct FloorPoint3 {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double z_m = 0.0;  ///< height above the floor
+};
+
+/// The simulated robot as the experiment uses it: physics, drive train, firmware, IMU, radio and
+/// a driver, advanced one fixed physics step at a time. Firmware events (control 100 Hz, IMU
+/// 200 Hz, telemetry 50 Hz) run on the robot's drifting clock, at the physics step where that
+/// clock passes them. Noise streams all derive from `master_seed`.
+class RobotSimulation {
+ public:
+  RobotSimulation(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start_in_floor);
+  ~RobotSimulation();
+
+  /// The driver that commands the robot from now on (nullptr: stand still).
+  void SetDriver(std::unique_ptr<Driver> driver);
+  /// One physics step (config.step_s, default 1 ms); firmware, IMU, radio advance inside.
+  void Step();
+  /// Steps until time_s() has advanced by `duration_s` (or the driver is done, if `until_done`).
+  void Run(double duration_s, bool until_done = false);
+
+  /// True (host) simulation time, seconds.
+  double time_s() const { return time_s_; }
+  /// Axle-midpoint pose in the floor frame, metres/radians.
+  core::Pose2 TruePose() const { return world_->AxlePose(); }
+  /// Pose of the LED in the floor frame (heading of the robot), metres/radians.
+  core::Pose2 TrueLedPose() const;
+  /// Where the LED is in the floor frame, with its height above the floor (default 0.15 m).
+  FloorPoint3 LedPositionInFloor() const;
+  /// Lines that have reached the host so far (each with its host receive time), oldest first.
+  std::vector<core::ReceivedLine> TakeArrivedLines();
+  bool DriverDone() const { return !driver_ || driver_->Done(); }
+  /// The point the driver holds the robot at, settled (calibration procedure), if any.
+  std::optional<std::size_t> HoldingPoint() const;
+  /// Teleports the robot (a person places it); its odometry keeps running, unaware.
+  void PlaceAt(core::Pose2 pose_in_floor);
+  /// The firmware zeroes its odometry: the odometry frame becomes the current true pose.
+  void ResetOdometry();
+
+  /// Exact state at each telemetry stamp so far (see TruthSample).
+  const std::vector<TruthSample>& truth() const { return truth_; }
+  /// The same, handed over and cleared.
+  std::vector<TruthSample> TakeTruth();
+  /// True path length of the axle midpoint, metres (teleports excluded).
+  double path_length_m() const { return path_length_m_; }
+  const RadioStats& radio_stats() const { return radio_.stats(); }
+  const Firmware& firmware() const { return firmware_; }
+  const World& world() const { return *world_; }
+  const RobotClock& clock() const { return clock_; }
+  /// Current encoder counts (left, right).
+  std::array<std::int64_t, 2> Counts() const;
+
+ private:
+  void SampleImu();
+  void RunControl();
+  void EmitTelemetry();
+
+  RobotConfig config_;
+  std::unique_ptr<World> world_;
+  DcGearMotor motor_;
+  QuadratureEncoder encoder_;
+  Imu imu_;
+  Firmware firmware_;
+  RadioLink radio_;
+  RobotClock clock_;
+  std::unique_ptr<Driver> driver_;
+
+  double time_s_ = 0.0;
+  std::int64_t step_count_ = 0;
+  std::array<double, 2> volts_{};
+  double next_control_robot_s_ = 0.0;
+  double next_imu_robot_s_ = 0.0;
+  double next_telemetry_robot_s_ = 0.0;
+  double imu_last_time_s_ = 0.0;
+  double imu_last_heading_rad_ = 0.0;
+  std::array<double, 3> imu_last_velocity_{};
+  core::Pose2 floor_from_odom_;
+  core::Pose2 last_pose_;
+  double path_length_m_ = 0.0;
+  std::vector<TruthSample> truth_;
+};
+
+/// The exact drift slope of odometry, mm per metre: k = sum(s e) / sum(s^2) over the truth
+/// samples, e = |floor_from_odom * odometry - true| (position), s = true path length.
+/// Samples at s = 0 carry no weight; returns 0 for an empty list.
+double ExactDriftRateMmPerM(const std::vector<TruthSample>& truth);
+
+/// The largest exact position error of odometry over the samples, metres.
+double ExactMaxErrorM(const std::vector<TruthSample>& truth);
+
+}  // namespace navcal::sim

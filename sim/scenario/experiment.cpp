@@ -1,0 +1,205 @@
+#include "sim/scenario/experiment.hpp"
+
+#include <cmath>
+#include <deque>
+#include <numbers>
+
+#include "core/detection/marker_detector.hpp"
+#include "sim/base/random.hpp"
+#include "sim/robot/drivers.hpp"
+
+namespace navcal::sim {
+namespace {
+
+// Runs drivers one after the other; remembers when each one ended.
+class SequenceDriver : public Driver {
+ public:
+  explicit SequenceDriver(std::vector<std::unique_ptr<Driver>> drivers) : drivers_(std::move(drivers)) {}
+  DriveCommand Update(const DriverInput& input) override {
+    while (current_ < drivers_.size() && drivers_[current_]->Done()) {
+      ends_s_.push_back(input.time_s);
+      ++current_;
+    }
+    if (current_ >= drivers_.size()) return {};
+    return drivers_[current_]->Update(input);
+  }
+  bool Done() const override {
+    return current_ >= drivers_.size() || (current_ + 1 == drivers_.size() && drivers_.back()->Done());
+  }
+  const std::vector<double>& ends_s() const { return ends_s_; }
+
+ private:
+  std::vector<std::unique_ptr<Driver>> drivers_;
+  std::size_t current_ = 0;
+  std::vector<double> ends_s_;
+};
+
+// The robot pose that puts the LED over a floor point, for a heading.
+core::Pose2 PoseForLed(const Scenario& s, const Eigen::Vector2d& led_m, double heading_rad) {
+  const double c = std::cos(heading_rad), sn = std::sin(heading_rad);
+  const double ox = s.robot.body.led_offset_x_m, oy = s.robot.body.led_offset_y_m;
+  return {led_m.x() - (c * ox - sn * oy), led_m.y() - (sn * ox + c * oy), heading_rad};
+}
+
+// The brightest detection of a frame (largest flux): the robot's LED when glare is rejected.
+std::optional<core::Marker> Brightest(const core::DetectionResult& result) {
+  std::optional<core::Marker> best;
+  for (const auto& m : result.markers) {
+    if (!best || m.flux > best->flux) best = m;
+  }
+  return best;
+}
+
+PointObservation Observe(const Scenario& s, SimulatedCamera& camera, core::MarkerDetector& detector,
+                         const std::string& id, const Eigen::Vector2d& led_m, double heading_rad,
+                         const Eigen::Vector2d& measured_m, std::int64_t& frames, double& t_s) {
+  const core::Pose2 pose = PoseForLed(s, led_m, heading_rad);
+  const PoseAt still = [&pose](int, double) { return pose; };
+  const std::optional<cv::Point2d> led = camera.LedPixel(pose);
+  std::vector<Eigen::Vector2d> centres;
+  PointObservation o;
+  for (int k = 0; k < s.calibration.frames; ++k) {
+    const auto tick = camera.NextFrameTime();
+    t_s = tick.t_s;
+    const cv::Mat image = camera.Render(tick.t_s, still);
+    ++frames;
+    const core::DetectionResult found = detector.Detect(image);
+    bool led_seen = false;
+    for (const auto& m : found.markers) {
+      const bool is_led = led && std::hypot(m.px - led->x, m.py - led->y) <= kLedMatchPx;
+      led_seen = led_seen || is_led;
+      o.false_markers += is_led ? 0 : 1;
+    }
+    o.frames_led += led_seen ? 1 : 0;
+    if (auto m = Brightest(found)) centres.emplace_back(m->px, m->py);
+  }
+  o.id = id;
+  o.true_in_floor_m = led_m;
+  o.measured_in_floor_m = measured_m;
+  o.frames_seen = static_cast<int>(centres.size());
+  if (centres.empty()) return o;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& c : centres) mean += c;
+  mean /= static_cast<double>(centres.size());
+  double spread = 0.0;
+  for (const auto& c : centres) spread += (c - mean).squaredNorm();
+  o.pixel_in_image = mean;
+  o.pixel_sd_px = std::sqrt(spread / static_cast<double>(centres.size()));
+  return o;
+}
+
+}  // namespace
+
+CalibrationSession RunCalibrationSession(const Scenario& s, SimulatedCamera& camera) {
+  const CalibrationProcedureConfig& c = s.calibration;
+  core::MarkerDetector detector(s.detector);
+  RandomStream tape(s.seed, "calibration.tape");
+  RandomStream control(s.seed, "calibration.control");
+  RandomStream heading(s.seed, "calibration.heading");
+  CalibrationSession session;
+  double t_s = 0.0;
+  auto record = [&](std::vector<PointObservation>& into, const std::string& id, const Eigen::Vector2d& led_m) {
+    const Eigen::Vector2d measured = led_m + 0.001 * c.tape_sigma_mm * Eigen::Vector2d(tape.Normal(), tape.Normal());
+    // A person places the robot by hand: its heading is arbitrary.
+    const double theta = heading.Uniform(-std::numbers::pi, std::numbers::pi);
+    PointObservation o = Observe(s, camera, detector, id, led_m, theta, measured, session.frames, t_s);
+    session.led_frames += o.frames_led;
+    session.false_markers += o.false_markers;
+    if (o.frames_seen == 0) {
+      session.missing.push_back(id);
+    } else {
+      into.push_back(o);
+    }
+  };
+  int index = 0;
+  for (double y : c.reference_y_mm) {
+    for (double x : c.reference_x_mm)
+      record(session.reference, "R" + std::to_string(++index), {x / 1000.0, y / 1000.0});
+  }
+  auto [x_lo, x_hi] = std::minmax_element(c.reference_x_mm.begin(), c.reference_x_mm.end());
+  auto [y_lo, y_hi] = std::minmax_element(c.reference_y_mm.begin(), c.reference_y_mm.end());
+  const double margin = c.control_margin_mm;
+  for (int k = 0; k < c.control_points; ++k) {
+    const double x = control.Uniform(*x_lo + margin, *x_hi - margin),
+                 y = control.Uniform(*y_lo + margin, *y_hi - margin);
+    record(session.control, "C" + std::to_string(k + 1), {x / 1000.0, y / 1000.0});
+  }
+  session.simulated_s = t_s;
+  return session;
+}
+
+DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const DriveSink& sink) {
+  const DriveConfig& d = s.drive;
+  const core::Pose2 start{d.start_mm[0] / 1000.0, d.start_mm[1] / 1000.0,
+                          d.start_heading_deg * std::numbers::pi / 180.0};
+  RobotSimulation robot(s.robot, s.seed, start);
+  std::vector<std::unique_ptr<Driver>> drivers;
+  std::vector<Waypoint> route;
+  for (std::size_t i = 0; i < d.route_x_mm.size(); ++i)
+    route.push_back({d.route_x_mm[i] / 1000.0, d.route_y_mm[i] / 1000.0});
+  if (!route.empty()) {
+    PursuitConfig pursuit;
+    pursuit.speed_m_s = d.route_speed_m_s;
+    drivers.push_back(std::make_unique<PurePursuitDriver>(route, pursuit));
+  }
+  if (d.operator_distance_m > 0.0) {
+    OperatorConfig op;
+    op.distance_m = d.operator_distance_m;
+    op.max_speed_m_s = d.operator_max_speed_m_s;
+    op.min_speed_m_s = std::min(op.min_speed_m_s, op.max_speed_m_s);
+    drivers.push_back(std::make_unique<OperatorDriver>(op, s.seed));
+  }
+  auto sequence = std::make_unique<SequenceDriver>(std::move(drivers));
+  const SequenceDriver* plan = sequence.get();
+  robot.SetDriver(std::move(sequence));
+
+  // Poses of the last few hundred milliseconds for motion blur at sub-frame times.
+  std::deque<std::pair<double, core::Pose2>> history{{robot.time_s(), robot.TruePose()}};
+  const PoseAt pose_at = [&history](int, double t) {
+    if (t <= history.front().first) return history.front().second;
+    for (std::size_t i = 1; i < history.size(); ++i) {
+      if (history[i].first >= t) {
+        const auto& [t0, a] = history[i - 1];
+        const auto& [t1, b] = history[i];
+        const double w = (t - t0) / std::max(t1 - t0, 1e-12);
+        return core::Pose2{a.x_m + w * (b.x_m - a.x_m), a.y_m + w * (b.y_m - a.y_m),
+                           core::WrapAngle(a.theta_rad + w * core::WrapAngle(b.theta_rad - a.theta_rad))};
+      }
+    }
+    return history.back().second;
+  };
+
+  DriveSession session;
+  constexpr double kMaxDriveS = 4 * 3600.0;  // a driver that never ends is a scenario bug, not a hang
+  std::optional<double> done_s;
+  while (robot.time_s() < kMaxDriveS) {
+    const auto tick = camera.NextFrameTime();
+    const double t_end = tick.t_s + tick.exposure_s;
+    while (robot.time_s() < t_end) {
+      robot.Step();
+      history.emplace_back(robot.time_s(), robot.TruePose());
+      while (history.size() > 2 && history[1].first < tick.t_s - 0.05) history.pop_front();
+    }
+    DriveFrame frame;
+    frame.index = session.frames++;
+    frame.exposure_s = tick.exposure_s;
+    // Microsecond stamps, as frames.csv stores them: in-process and read-back analyses agree exactly.
+    frame.t_s = std::round((tick.t_s + 0.5 * tick.exposure_s) * 1e6) / 1e6;
+    frame.image = camera.Render(tick.t_s, pose_at);
+    frame.true_pose = pose_at(0, frame.t_s);
+    frame.led_pixel = camera.LedPixel(frame.true_pose);
+    if (sink.frame) sink.frame(frame);
+    auto lines = robot.TakeArrivedLines();
+    if (sink.lines && !lines.empty()) sink.lines(lines);
+    if (robot.DriverDone() && !done_s) done_s = robot.time_s();
+    if (done_s && robot.time_s() >= *done_s + d.tail_s) break;
+  }
+  session.route_end_s = plan->ends_s().empty() ? robot.time_s() : plan->ends_s().front();
+  session.simulated_s = robot.time_s();
+  session.path_length_m = robot.path_length_m();
+  session.truth = robot.TakeTruth();
+  session.radio = robot.radio_stats();
+  return session;
+}
+
+}  // namespace navcal::sim

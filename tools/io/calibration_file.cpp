@@ -1,0 +1,240 @@
+#include "tools/io/calibration_file.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+
+#include <yaml-cpp/yaml.h>
+
+#include "core/base/atomic_file.hpp"
+#include "core/base/error.hpp"
+
+namespace navcal::tools {
+namespace {
+
+constexpr int kFormatVersion = 1;
+
+std::string NowUtc() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+void EmitVector(YAML::Emitter& out, const Eigen::VectorXd& v, double scale = 1.0) {
+  out << YAML::Flow << YAML::BeginSeq;
+  for (Eigen::Index i = 0; i < v.size(); ++i) out << v[i] * scale;
+  out << YAML::EndSeq;
+}
+
+// Reading: every accessor names the file and the field in its error.
+class Reader {
+ public:
+  Reader(YAML::Node root, std::string path) : root_(std::move(root)), path_(std::move(path)) {}
+  YAML::Node Node(const std::string& key) const { return Node(key, root_); }
+  YAML::Node Node(const std::string& key, const YAML::Node& base) const {
+    if (!base.IsMap()) Fail(key, "expected a mapping");
+    for (const auto& entry : base) {
+      if (entry.first.IsScalar() && entry.first.Scalar() == key) return entry.second;
+    }
+    Fail(key, "missing");
+  }
+  double Number(const std::string& key) const { return Number(key, root_); }
+  double Number(const std::string& key, const YAML::Node& parent) const {
+    const YAML::Node n = Node(key, parent);
+    double v = 0.0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) Fail(key, "expected a number");
+    return v;
+  }
+  Eigen::VectorXd Numbers(const std::string& key, const YAML::Node& parent, Eigen::Index length = -1) const {
+    const YAML::Node n = Node(key, parent);
+    if (!n.IsSequence()) Fail(key, "expected a list of numbers");
+    Eigen::VectorXd v(static_cast<Eigen::Index>(n.size()));
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      double x = 0.0;
+      if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], x) || !std::isfinite(x))
+        Fail(key, "expected numbers");
+      v[static_cast<Eigen::Index>(i)] = x;
+    }
+    if (length >= 0 && v.size() != length) Fail(key, "expected " + std::to_string(length) + " numbers");
+    return v;
+  }
+  std::string String(const std::string& key) const {
+    const YAML::Node n = Node(key);
+    if (!n.IsScalar()) Fail(key, "expected a string");
+    return n.Scalar();
+  }
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
+    throw core::InputError(path_ + ": field '" + key + "': " + what);
+  }
+
+ private:
+  YAML::Node root_;
+  std::string path_;
+};
+
+}  // namespace
+
+CalibrationFile MakeCalibrationFile(const core::FloorCalibrationResult& result, const std::string& source,
+                                    std::optional<Eigen::Vector2i> image_size_px) {
+  CalibrationFile c;
+  c.model = result.chosen.model;
+  c.hull_px = result.hull_px;
+  c.image_size_px = image_size_px;
+  c.source = source;
+  c.created_utc = NowUtc();
+  c.points = static_cast<int>(result.outlier.size());
+  c.inliers = static_cast<int>(result.inliers);
+  c.outliers = result.outlier_ids;
+  c.fit_rms_mm = 1000.0 * result.chosen.fit_rms_m;
+  c.loo_rms_mm = 1000.0 * result.chosen.loo_rms_m;
+  c.condition_number = result.chosen.condition_number;
+  return c;
+}
+
+void WriteCalibrationFile(const std::string& path, const CalibrationFile& c) {
+  const core::FloorModel& m = c.model;
+  const bool poly = m.kind == core::FloorModelKind::kPolynomial;
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment("navcal floor calibration: pixel -> floor millimetres (docs/calibration.md)");
+  out << YAML::BeginMap;
+  out << YAML::Key << "navcal_calibration" << YAML::Value << kFormatVersion;
+  out << YAML::Key << "model" << YAML::Value << (poly ? "poly" : "radial");
+  out << YAML::Key << "order" << YAML::Value << (poly ? m.polynomial.order : 0);
+  out << YAML::Key << "created_utc" << YAML::Value << c.created_utc;
+  out << YAML::Key << "source" << YAML::Value << c.source;
+  out << YAML::Key << "image_size_px" << YAML::Value;
+  if (c.image_size_px) {
+    out << YAML::Flow << YAML::BeginSeq << c.image_size_px->x() << c.image_size_px->y() << YAML::EndSeq;
+  } else {
+    out << YAML::Null;
+  }
+  const core::PixelNormalization& n = poly ? m.polynomial.normalization : m.radial.normalization;
+  out << YAML::Key << "normalization" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "cx_px" << YAML::Value << n.cx_px << YAML::Key << "cy_px" << YAML::Value << n.cy_px;
+  out << YAML::Key << "scale_px" << YAML::Value << n.scale_px << YAML::EndMap;
+  if (poly) {
+    out << YAML::Key << "polynomial" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "terms" << YAML::Value << YAML::Flow << core::PolynomialTermNames(m.polynomial.order);
+    out << YAML::Key << "x_mm" << YAML::Value;
+    EmitVector(out, m.polynomial.coefficients.col(0), 1000.0);
+    out << YAML::Key << "y_mm" << YAML::Value;
+    EmitVector(out, m.polynomial.coefficients.col(1), 1000.0);
+    out << YAML::EndMap;
+  } else {
+    Eigen::Matrix3d h = m.radial.floor_from_undistorted;
+    h.topRows<2>() *= 1000.0;
+    out << YAML::Key << "radial" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "floor_from_undistorted_mm" << YAML::Value;
+    EmitVector(out, Eigen::Map<const Eigen::Matrix<double, 9, 1>>(Eigen::Matrix3d(h.transpose()).data()));
+    out << YAML::Key << "k1" << YAML::Value << m.radial.k1 << YAML::Key << "k2" << YAML::Value << m.radial.k2;
+    out << YAML::Key << "centre_px" << YAML::Value;
+    EmitVector(out, m.radial.centre_px);
+    out << YAML::EndMap;
+  }
+  out << YAML::Key << "uncertainty" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "sigma_mm" << YAML::Value << 1000.0 * m.sigma_m;
+  out << YAML::Key << "unscaled_covariance" << YAML::Value << YAML::BeginSeq;
+  for (Eigen::Index r = 0; r < m.unscaled_covariance.rows(); ++r)
+    EmitVector(out, m.unscaled_covariance.row(r).transpose());
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "hull_px" << YAML::Value << YAML::BeginSeq;
+  for (const auto& p : c.hull_px) EmitVector(out, p);
+  out << YAML::EndSeq;
+  out << YAML::Key << "statistics" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "points" << YAML::Value << c.points << YAML::Key << "inliers" << YAML::Value << c.inliers;
+  out << YAML::Key << "outliers" << YAML::Value << YAML::Flow << c.outliers;
+  out << YAML::Key << "fit_rms_mm" << YAML::Value << c.fit_rms_mm;
+  out << YAML::Key << "loo_rms_mm" << YAML::Value << c.loo_rms_mm;
+  out << YAML::Key << "condition_number" << YAML::Value << c.condition_number;
+  out << YAML::EndMap << YAML::EndMap;
+  core::WriteFileAtomic(path, std::string(out.c_str()) + "\n");
+}
+
+CalibrationFile ReadCalibrationFile(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw core::InputError(path + ": no such calibration file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw core::InputError(path + ":" + std::to_string(e.mark.line + 1) +
+                           ": not a calibration file (YAML syntax error)");
+  }
+  if (!root.IsMap()) throw core::InputError(path + ": not a navcal calibration file");
+  const Reader r(root, path);
+  if (r.Number("navcal_calibration") != kFormatVersion) r.Fail("navcal_calibration", "unknown format version");
+  CalibrationFile c;
+  const std::string model = r.String("model");
+  const YAML::Node norm = r.Node("normalization");
+  core::PixelNormalization n{r.Number("cx_px", norm), r.Number("cy_px", norm), r.Number("scale_px", norm)};
+  if (n.scale_px <= 0.0) r.Fail("normalization.scale_px", "must be positive");
+  const YAML::Node unc = r.Node("uncertainty");
+  c.model.sigma_m = r.Number("sigma_mm", unc) / 1000.0;
+  if (model == "poly") {
+    const double order = r.Number("order");
+    if (order < core::kMinPolynomialOrder || order > core::kMaxPolynomialOrder || order != std::floor(order)) {
+      r.Fail("order", "must be an integer in 1..8");
+    }
+    c.model.kind = core::FloorModelKind::kPolynomial;
+    c.model.polynomial.order = static_cast<int>(order);
+    c.model.polynomial.normalization = n;
+    const Eigen::Index terms = core::PolynomialTermCount(c.model.polynomial.order);
+    const YAML::Node p = r.Node("polynomial");
+    c.model.polynomial.coefficients.resize(terms, 2);
+    c.model.polynomial.coefficients.col(0) = r.Numbers("x_mm", p, terms) / 1000.0;
+    c.model.polynomial.coefficients.col(1) = r.Numbers("y_mm", p, terms) / 1000.0;
+  } else if (model == "radial") {
+    c.model.kind = core::FloorModelKind::kRadial;
+    const YAML::Node p = r.Node("radial");
+    const Eigen::VectorXd h = r.Numbers("floor_from_undistorted_mm", p, 9);
+    c.model.radial.normalization = n;
+    c.model.radial.floor_from_undistorted = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(h.data());
+    c.model.radial.floor_from_undistorted.topRows<2>() /= 1000.0;
+    c.model.radial.k1 = r.Number("k1", p);
+    c.model.radial.k2 = r.Number("k2", p);
+    c.model.radial.centre_px = r.Numbers("centre_px", p, 2);
+  } else {
+    r.Fail("model", "'" + model + "' is not poly or radial");
+  }
+  const YAML::Node cov = r.Node("unscaled_covariance", unc);
+  if (!cov.IsSequence()) r.Fail("uncertainty.unscaled_covariance", "expected a list of rows");
+  const auto size = static_cast<Eigen::Index>(cov.size());
+  const Eigen::Index expected = c.model.kind == core::FloorModelKind::kPolynomial
+                                    ? core::PolynomialTermCount(c.model.polynomial.order)
+                                    : core::RadialFloorModel::kParameterCount;
+  if (size != 0 && size != expected) r.Fail("uncertainty.unscaled_covariance", "wrong size");
+  c.model.unscaled_covariance.resize(size, size);
+  for (Eigen::Index i = 0; i < size; ++i) {
+    YAML::Node wrap;
+    wrap["row"] = cov[static_cast<std::size_t>(i)];
+    c.model.unscaled_covariance.row(i) = r.Numbers("row", wrap, size).transpose();
+  }
+  const YAML::Node hull = r.Node("hull_px");
+  if (!hull.IsSequence()) r.Fail("hull_px", "expected a list of [x, y] points");
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    YAML::Node wrap;
+    wrap["hull_px"] = hull[i];
+    const Eigen::VectorXd v = r.Numbers("hull_px", wrap, 2);
+    c.hull_px.emplace_back(v[0], v[1]);
+  }
+  const YAML::Node size_node = r.Node("image_size_px");
+  if (size_node.IsSequence()) {
+    const Eigen::VectorXd v = r.Numbers("image_size_px", root, 2);
+    c.image_size_px = Eigen::Vector2i(static_cast<int>(v[0]), static_cast<int>(v[1]));
+  }
+  c.source = r.String("source");
+  c.created_utc = r.String("created_utc");
+  const YAML::Node stats = r.Node("statistics");
+  c.points = static_cast<int>(r.Number("points", stats));
+  c.inliers = static_cast<int>(r.Number("inliers", stats));
+  c.fit_rms_mm = r.Number("fit_rms_mm", stats);
+  c.loo_rms_mm = r.Number("loo_rms_mm", stats);
+  c.condition_number = r.Number("condition_number", stats);
+  return c;
+}
+
+}  // namespace navcal::tools

@@ -1,0 +1,12 @@
+# navcal_pipeline: the jobs that compose core and sim: a simulated run, the evaluation of a
+# recording, live tracking.
+add_library(navcal_pipeline STATIC)
+target_sources(navcal_pipeline PRIVATE
+  live_tracking.cpp
+  recording_evaluation.cpp
+  simulation_run.cpp
+)
+navcal_include_root(navcal_pipeline tools/pipeline)
+target_link_libraries(navcal_pipeline PUBLIC navcal_core navcal_sim navcal_io navcal_report
+                                      PRIVATE yaml-cpp fmt::fmt Threads::Threads)
+navcal_set_warnings(navcal_pipeline)

@@ -1,0 +1,42 @@
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/evaluation/camera_track.hpp"
+#include "core/evaluation/evaluation.hpp"
+#include "core/telemetry/telemetry_log.hpp"
+#include "tools/io/calibration_file.hpp"
+
+namespace navcal::tools {
+
+/// The whole analysis of one recording directory: camera track, telemetry, evaluation.
+struct RecordingEvaluation {
+  core::CameraTrack camera;
+  core::TelemetryLog telemetry;
+  core::EvaluationResult result;
+  nlohmann::json report;  ///< report.json without `calibration`, `truth`, `timing` (callers add them)
+};
+
+/// The nominal odometry parameters a recording's meta.yaml states (odometry_* keys), or the
+/// defaults when it states none.
+core::OdometryParameters OdometryFromMeta(const std::string& meta_text);
+
+/// Reads a recording (real or simulated: the same code), tracks the marker in its video, maps it
+/// to the floor with `calibration`, reads and checks its telemetry, and evaluates the odometry
+/// against the camera track. Throws InputError for a recording that cannot be evaluated.
+RecordingEvaluation EvaluateRecordingDir(const std::string& recording_dir, const CalibrationFile& calibration,
+                                         const core::CameraTrackConfig& track_config,
+                                         core::EvaluationConfig evaluation_config);
+
+/// The same analysis of an already measured camera track and telemetry (the live path).
+RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::TelemetryLog telemetry,
+                                              const core::EvaluationConfig& evaluation_config);
+
+/// Writes DIR/report.json, DIR/errors.csv, the camera and odometry trajectories as CSV
+/// (t_s,x_mm,y_mm[,theta_rad]) and TUM (trajectory_camera.*, trajectory_odometry.*), and
+/// DIR/report.html with its plots.
+void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& evaluation, const nlohmann::json& report);
+
+}  // namespace navcal::tools

@@ -1,0 +1,314 @@
+#include "tools/pipeline/simulation_run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "core/base/atomic_file.hpp"
+#include "core/io/recording.hpp"
+#include "sim/base/random.hpp"
+#include "tools/io/calibration_file.hpp"
+#include "tools/pipeline/recording_evaluation.hpp"
+#include "tools/report/calibration_report.hpp"
+#include "tools/report/report_html.hpp"
+
+namespace navcal::tools {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The paper's Table 3: RMS error on its 10 validation points, mm, by order.
+const double kPaperControlRmsMm[] = {8.178, 6.958, 18.273, 179.337};
+
+double RmsMm(const std::vector<Eigen::Vector2d>& errors_m) {
+  double sum = 0.0;
+  for (const auto& e : errors_m) sum += e.squaredNorm();
+  return errors_m.empty() ? NAN : 1000.0 * std::sqrt(sum / static_cast<double>(errors_m.size()));
+}
+
+// An orders row of the calibration JSON plus the control-point figures of that model.
+nlohmann::json RowWithControl(const core::ModelFit& fit, const std::vector<sim::PointObservation>& control) {
+  nlohmann::json row = ModelFitJson(fit);
+  if (!fit.supported || control.empty()) {
+    row["control_rms_mm"] = nullptr;
+    row["control_rms_truth_mm"] = nullptr;
+    if (row["note"].is_null()) row["note"] = control.empty() ? "no control points" : "not fitted";
+    return row;
+  }
+  std::vector<Eigen::Vector2d> measured, truth;
+  for (const auto& c : control) {
+    const Eigen::Vector2d mapped = fit.model.Map(c.pixel_in_image);
+    measured.push_back(mapped - c.measured_in_floor_m);
+    truth.push_back(mapped - c.true_in_floor_m);
+  }
+  row["control_rms_mm"] = RmsMm(measured);
+  row["control_rms_truth_mm"] = RmsMm(truth);
+  return row;
+}
+
+std::string PointsCsv(const std::vector<sim::PointObservation>& points, const core::ModelFit& chosen,
+                      const std::vector<bool>* outlier) {
+  std::ostringstream out;
+  out.precision(10);
+  out << "id,px,py,x_mm,y_mm,x_true_mm,y_true_mm,pixel_sd_px,frames,"
+      << (outlier ? "residual_x_mm,residual_y_mm,outlier" : "error_x_mm,error_y_mm") << "\n";
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto& p = points[i];
+    const Eigen::Vector2d e =
+        1000.0 *
+        (outlier ? chosen.residuals_m[i] : Eigen::Vector2d(chosen.model.Map(p.pixel_in_image) - p.true_in_floor_m));
+    out << p.id << "," << p.pixel_in_image.x() << "," << p.pixel_in_image.y() << "," << 1000 * p.measured_in_floor_m.x()
+        << "," << 1000 * p.measured_in_floor_m.y() << "," << 1000 * p.true_in_floor_m.x() << ","
+        << 1000 * p.true_in_floor_m.y() << "," << p.pixel_sd_px << "," << p.frames_seen << "," << e.x() << "," << e.y();
+    if (outlier) out << "," << ((*outlier)[i] ? 1 : 0);
+    out << "\n";
+  }
+  return out.str();
+}
+
+// The exact offset the evaluation should find: t_reference = t_estimate + offset, where the
+// camera stamps frames at their true mid-exposure time and the estimate's times come from the
+// fitted robot clock. Mean over the truth samples of true time minus fitted time.
+nlohmann::json TrueTimeOffset(const core::EvaluationResult& result, const std::vector<sim::TruthSample>& truth) {
+  if (!result.sync.clock || truth.empty()) return nullptr;
+  double sum = 0.0;
+  for (const auto& t : truth)
+    sum += t.host_time_s - result.sync.clock->HostTime(1e-6 * static_cast<double>(t.robot_time_us));
+  return sum / static_cast<double>(truth.size());
+}
+
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)) {}
+  void Say(const std::string& what) const {
+    if (enabled_) std::cerr << "\r\033[K" << what << std::flush;
+  }
+  ~Progress() {
+    if (enabled_) std::cerr << "\r\033[K";
+  }
+
+ private:
+  bool enabled_;
+};
+
+}  // namespace
+
+std::uint64_t DriveCameraSeed(const sim::Scenario& scenario) { return scenario.seed ^ sim::StableHash("drive.camera"); }
+
+// The recording writer on its own thread, so that encoding and disk writes run beside the
+// rendering. A bounded queue keeps memory constant.
+class AsyncRecordingWriter {
+ public:
+  AsyncRecordingWriter(const std::string& dir, const core::RecordingMeta& meta)
+      : writer_(dir, meta), thread_([this] { Work(); }) {}
+  ~AsyncRecordingWriter() {
+    try {
+      Close();
+    } catch (const std::exception&) {
+      // Close() already reported through the normal path when it was called explicitly.
+    }
+  }
+  void Push(sim::DriveFrame frame, std::vector<core::ReceivedLine> lines) {
+    std::unique_lock lock(mutex_);
+    space_.wait(lock, [this] { return queue_.size() < kCapacity || failed_; });
+    if (failed_) throw std::runtime_error("recording: " + error_);
+    queue_.push_back({std::move(frame), std::move(lines)});
+    ready_.notify_one();
+  }
+  void Close() {
+    {
+      std::lock_guard lock(mutex_);
+      if (closed_) return;
+      closed_ = true;
+    }
+    ready_.notify_one();
+    thread_.join();
+    writer_.Close();
+    if (failed_) throw std::runtime_error("recording: " + error_);
+  }
+
+ private:
+  static constexpr std::size_t kCapacity = 16;
+  struct Item {
+    sim::DriveFrame frame;
+    std::vector<core::ReceivedLine> lines;
+  };
+  void Work() {
+    while (true) {
+      Item item;
+      {
+        std::unique_lock lock(mutex_);
+        ready_.wait(lock, [this] { return !queue_.empty() || closed_; });
+        if (queue_.empty()) return;
+        item = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      space_.notify_one();
+      try {
+        Write(item);
+      } catch (const std::exception& e) {
+        std::lock_guard lock(mutex_);
+        failed_ = true;
+        error_ = e.what();
+        space_.notify_all();
+        return;
+      }
+    }
+  }
+  void Write(const Item& item) {
+    const sim::DriveFrame& f = item.frame;
+    if (!f.image.empty()) {
+      const std::int64_t index = writer_.AddFrame(f.image, f.t_s, f.exposure_s);
+      core::TruthRow row;
+      row.frame = index;
+      row.t_s = f.t_s;
+      row.x_mm = 1000.0 * f.true_pose.x_m;
+      row.y_mm = 1000.0 * f.true_pose.y_m;
+      row.theta_rad = f.true_pose.theta_rad;
+      if (f.led_pixel) {
+        row.led_px = f.led_pixel->x;
+        row.led_py = f.led_pixel->y;
+      }
+      writer_.AddTruth(row);
+    }
+    for (const auto& line : item.lines) writer_.AddTelemetry(line);
+  }
+
+  core::RecordingWriter writer_;
+  std::mutex mutex_;
+  std::condition_variable ready_, space_;
+  std::deque<Item> queue_;
+  bool closed_ = false;
+  bool failed_ = false;
+  std::string error_;
+  std::thread thread_;
+};
+
+sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera& camera, const std::string& dir,
+                                    const std::function<void(const sim::DriveFrame&)>& on_frame) {
+  core::RecordingMeta meta;
+  meta.camera = fmt::format("simulated {}x{}", s.camera.width_px, s.camera.height_px);
+  meta.scenario = s.name;
+  meta.width_px = s.camera.width_px;
+  meta.height_px = s.camera.height_px;
+  meta.fps = s.sensor.fps;
+  meta.simulated = true;
+  // Lossless either way; FFVHUFF encodes ~10x faster than FFV1, which alone held a simulated run
+  // to ~8x real time (the files are ~20% larger).
+  meta.video_codec = core::VideoCodec::kFfvhuff;
+  const auto& w = s.robot.wheels;
+  meta.extra = {{"seed", std::to_string(s.seed)},
+                {"odometry_left_radius_m", fmt::format("{}", w.radius_m)},
+                {"odometry_right_radius_m", fmt::format("{}", w.radius_m)},
+                {"odometry_track_m", fmt::format("{}", w.track_m)},
+                {"odometry_counts_per_rev", std::to_string(s.robot.encoder.counts_per_rev)}};
+  AsyncRecordingWriter writer(dir, meta);
+  // Lines are handed over with the frame after which they arrived, so the log keeps its order.
+  std::vector<core::ReceivedLine> pending;
+  sim::DriveSink sink;
+  sink.lines = [&pending](const std::vector<core::ReceivedLine>& lines) {
+    pending.insert(pending.end(), lines.begin(), lines.end());
+  };
+  sink.frame = [&](const sim::DriveFrame& f) {
+    if (on_frame) on_frame(f);
+    writer.Push(f, std::move(pending));
+    pending.clear();
+  };
+  sim::DriveSession session = sim::RunDriveSession(s, camera, sink);
+  if (!pending.empty()) writer.Push(sim::DriveFrame{}, std::move(pending));
+  writer.Close();
+  return session;
+}
+
+nlohmann::json RunExperiment(const sim::Scenario& s, const std::string& out, bool progress_enabled) {
+  const auto wall_start = Clock::now();
+  const Progress progress(progress_enabled);
+  std::filesystem::create_directories(out);
+
+  // 1-2. The calibration procedure at the reference grid and the control points.
+  progress.Say("calibration: placing the robot at the reference and control points");
+  sim::SimulatedCamera calibration_camera(s.camera, s.scene, s.sensor, s.seed);
+  const sim::CalibrationSession session = sim::RunCalibrationSession(s, calibration_camera);
+  std::vector<core::ReferencePoint> reference;
+  for (const auto& p : session.reference) reference.push_back({p.id, p.pixel_in_image, p.measured_in_floor_m});
+
+  // 3. Every order, the radial model and navcal's choice, with the control-point figures.
+  core::FloorCalibrationConfig calibration_config;
+  calibration_config.model = s.calibration.model;
+  calibration_config.order = s.calibration.order;
+  const core::FloorCalibrationResult fit = core::CalibrateFloor(reference, calibration_config);
+  WriteCalibrationFile(out + "/calib.yaml",
+                       MakeCalibrationFile(fit, "simulated calibration procedure",
+                                           Eigen::Vector2i(s.camera.width_px, s.camera.height_px)));
+  core::WriteFileAtomic(out + "/calibration/reference_points.csv",
+                        PointsCsv(session.reference, fit.chosen, &fit.outlier));
+  core::WriteFileAtomic(out + "/calibration/control_points.csv", PointsCsv(session.control, fit.chosen, nullptr));
+  nlohmann::json calibration = CalibrationJson(fit, reference);
+  calibration["orders"] = nlohmann::json::array();
+  for (const auto& f : fit.orders) calibration["orders"].push_back(RowWithControl(f, session.control));
+  for (std::size_t i = 0; i < 4; ++i) calibration["orders"][i]["paper_control_rms_mm"] = kPaperControlRmsMm[i];
+  if (fit.radial) calibration["radial"] = RowWithControl(*fit.radial, session.control);
+  calibration["chosen"] = RowWithControl(fit.chosen, session.control);
+  calibration["reference_points"] = session.reference.size();
+  calibration["control_points"] = session.control.size();
+  calibration["missing_points"] = session.missing;
+  calibration["detection"] = {
+      {"frames", session.frames}, {"led_frames", session.led_frames}, {"false_markers", session.false_markers}};
+
+  // 4. The drives, recorded as a real capture would be.
+  progress.Say("drive: route and operator drive");
+  // The camera track is measured as the frames are made, with the calibration as written: the
+  // same code and the same (losslessly recorded) pixels as `navcal evaluate` on the recording.
+  const CalibrationFile calib = ReadCalibrationFile(out + "/calib.yaml");
+  core::CameraTrackConfig track;
+  track.detector = s.detector;
+  core::CameraTracker tracker(calib.model, calib.hull_px, track);
+  // The same camera in the same room (one static render), with its own sensor noise.
+  sim::SimulatedCamera drive_camera(calibration_camera, DriveCameraSeed(s));
+  const std::string recording = out + "/recording";
+  const sim::DriveSession drive = SimulateRecording(s, drive_camera, recording, [&tracker](const sim::DriveFrame& f) {
+    tracker.Process(core::Frame{f.image, f.t_s, f.index});
+  });
+
+  // 5. The same analysis `navcal evaluate` does; telemetry and odometry parameters as written.
+  progress.Say("evaluation");
+  const core::RecordingReader written(recording);
+  core::EvaluationConfig evaluation_config;
+  evaluation_config.nominal_odometry = OdometryFromMeta(written.meta_text());
+  const RecordingEvaluation evaluation =
+      EvaluateTrackAndTelemetry(tracker.Finish(), written.ReadTelemetry(), evaluation_config);
+
+  nlohmann::json report = evaluation.report;
+  report["scenario_name"] = s.name;
+  report["seed"] = s.seed;
+  report["calibration"] = calibration;
+  report["field"] = {{"width_mm", s.scene.field_length_mm}, {"height_mm", s.scene.field_width_mm}};
+  report["truth"] = {{"drift_rate_mm_per_m", sim::ExactDriftRateMmPerM(drive.truth)},
+                     {"max_error_mm", 1000.0 * sim::ExactMaxErrorM(drive.truth)},
+                     {"distance_m", drive.path_length_m},
+                     {"time_offset_s", TrueTimeOffset(evaluation.result, drive.truth)},
+                     {"route_end_s", drive.route_end_s}};
+  report["radio"] = {{"sent", drive.radio.sent},
+                     {"lost", drive.radio.lost},
+                     {"overflowed", drive.radio.overflowed},
+                     {"corrupted", drive.radio.corrupted},
+                     {"delivered", drive.radio.delivered}};
+  const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  report["timing"] = {{"simulated_s", session.simulated_s + drive.simulated_s},
+                      {"wall_s", wall_s},
+                      {"frames", session.frames + drive.frames}};
+  WriteEvaluationDir(out, evaluation, report);
+  WriteReportHtml(out, report);
+  return report;
+}
+
+}  // namespace navcal::tools

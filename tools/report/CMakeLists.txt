@@ -1,0 +1,11 @@
+# navcal_report: report.json of results, report.html, SVG plots, the calibration table.
+add_library(navcal_report STATIC)
+target_sources(navcal_report PRIVATE
+  calibration_report.cpp
+  evaluation_json.cpp
+  plots.cpp
+  report_html.cpp
+)
+navcal_include_root(navcal_report tools/report)
+target_link_libraries(navcal_report PUBLIC navcal_core nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+navcal_set_warnings(navcal_report)

@@ -1,0 +1,859 @@
+#include "tools/report/report_html.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+#include <fmt/format.h>
+#include <Eigen/Dense>
+
+#include "core/base/atomic_file.hpp"
+#include "core/base/csv.hpp"
+#include "core/base/error.hpp"
+
+namespace navcal::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+// The paper's Table 3: validation RMS (mm) of the polynomial of each order on its control points.
+constexpr double kPaperRmsMm[] = {8.178, 6.958, 18.273, 179.337};
+constexpr const char* kDash = "—";
+
+// ---- JSON access ---------------------------------------------------------------------------
+
+// The member at a dotted path, or nullptr.
+const Json* At(const Json& j, const std::string& path) {
+  const Json* node = &j;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!node->is_object()) return nullptr;
+    const auto it = node->find(key);
+    if (it == node->end()) return nullptr;
+    node = &*it;
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return node;
+}
+
+std::optional<double> Num(const Json* j) {
+  if (j && j->is_number()) {
+    const double v = j->get<double>();
+    if (std::isfinite(v)) return v;
+  }
+  return std::nullopt;
+}
+std::optional<double> Num(const Json& j, const std::string& path) { return Num(At(j, path)); }
+
+std::string Str(const Json& j, const std::string& path) {
+  const Json* v = At(j, path);
+  return v && v->is_string() ? v->get<std::string>() : std::string();
+}
+
+// ---- formatting ----------------------------------------------------------------------------
+
+// Three decimals for everyday magnitudes (mm figures compare with the paper's 8.178), trailing
+// zeros dropped; four significant digits for small or large ones (time offsets, condition numbers).
+std::string FormatDouble(double v) {
+  if (!std::isfinite(v)) return kDash;
+  const double a = std::fabs(v);
+  if (a == 0.0) return "0";
+  if (a < 1.0 || a >= 1e5) return fmt::format("{:.4g}", v);
+  std::string text = fmt::format("{:.3f}", v);
+  while (text.back() == '0') text.pop_back();
+  if (text.back() == '.') text.pop_back();
+  return text;
+}
+
+// Table 3 cells: always three decimals, as the paper prints them.
+std::string FormatFixed3(double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : std::string(kDash); }
+
+std::string FormatScalar(const Json& v) {
+  if (v.is_null()) return std::string("<span class=\"null\">") + kDash + "</span>";
+  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_number_integer()) return std::to_string(v.get<long long>());
+  if (v.is_number_unsigned()) return std::to_string(v.get<unsigned long long>());
+  if (v.is_number()) return FormatDouble(v.get<double>());
+  if (v.is_string()) return HtmlEscape(v.get<std::string>());
+  return HtmlEscape(v.dump());
+}
+
+bool IsScalar(const Json& v) { return !v.is_object() && !v.is_array(); }
+
+std::string RenderValue(const Json& v, bool collapsible, int depth);
+
+// A list of objects as one table with the union of their keys as columns (`first` in that
+// order, then the others as they come).
+std::string RenderObjectList(const Json& list, bool collapsible, int depth,
+                             const std::vector<std::string>& first = {}) {
+  std::vector<std::string> columns;
+  for (const auto& k : first)
+    if (std::any_of(list.begin(), list.end(), [&](const Json& item) { return item.contains(k); })) columns.push_back(k);
+  for (const auto& item : list)
+    for (const auto& [k, unused] : item.items())
+      if (std::find(columns.begin(), columns.end(), k) == columns.end()) columns.push_back(k);
+  std::string out = "<table class=\"list\"><tr>";
+  for (const auto& c : columns) out += "<th>" + HtmlEscape(c) + "</th>";
+  out += "</tr>\n";
+  for (const auto& item : list) {
+    out += "<tr>";
+    for (const auto& c : columns) {
+      const auto it = item.find(c);
+      out += "<td>" + (it == item.end() ? std::string() : RenderValue(*it, collapsible, depth + 1)) + "</td>";
+    }
+    out += "</tr>\n";
+  }
+  return out + "</table>";
+}
+
+std::string RenderValue(const Json& v, bool collapsible, int depth) {
+  if (IsScalar(v)) return FormatScalar(v);
+  if (v.empty()) return v.is_array() ? "[]" : "{}";
+  if (v.is_array()) {
+    if (std::all_of(v.begin(), v.end(), IsScalar)) {
+      std::string out = "[";
+      std::size_t i = 0;
+      for (const auto& e : v) {
+        if (i == 50) {
+          out += fmt::format(", … ({} more)", v.size() - 50);
+          break;
+        }
+        out += (i++ ? ", " : "") + FormatScalar(e);
+      }
+      return out + "]";
+    }
+    if (std::all_of(v.begin(), v.end(), [](const Json& e) { return e.is_object(); }))
+      return RenderObjectList(v, collapsible, depth);
+  }
+  std::string table = "<table class=\"kv\">\n";
+  std::size_t index = 0;
+  for (const auto& [k, child] : v.items()) {
+    const std::string key = v.is_array() ? fmt::format("[{}]", index++) : k;
+    std::string cell = RenderValue(child, collapsible, depth + 1);
+    const bool scalar_list = child.is_array() && std::all_of(child.begin(), child.end(), IsScalar);
+    if (collapsible && !IsScalar(child) && !child.empty() && !scalar_list)
+      cell = fmt::format("<details{}><summary>{} {}</summary>{}</details>", depth < 1 ? " open" : "", child.size(),
+                         child.is_array() ? "items" : "entries", cell);
+    table += "<tr><th>" + HtmlEscape(key) + "</th><td>" + cell + "</td></tr>\n";
+  }
+  return table + "</table>";
+}
+
+// A key/value table of an object's members, the `first` keys in that order, the rest after.
+std::string KeyValueTable(const Json& obj, const std::vector<std::string>& first = {},
+                          const std::vector<std::string>& skip = {}) {
+  if (!obj.is_object()) return "<p>" + RenderValue(obj, false, 0) + "</p>";
+  std::string out = "<table class=\"kv\">\n";
+  const auto row = [&](const std::string& k, const Json& v) {
+    out += "<tr><th>" + HtmlEscape(k) + "</th><td>" + RenderValue(v, false, 1) + "</td></tr>\n";
+  };
+  for (const auto& k : first)
+    if (const auto it = obj.find(k); it != obj.end()) row(k, *it);
+  for (const auto& [k, v] : obj.items())
+    if (std::find(first.begin(), first.end(), k) == first.end() && std::find(skip.begin(), skip.end(), k) == skip.end())
+      row(k, v);
+  return out + "</table>\n";
+}
+
+std::string Note(const std::string& text) { return "<p class=\"note\">" + HtmlEscape(text) + "</p>\n"; }
+
+// A table cell for a figure: "—" with the row's note as tooltip when null.
+std::string Cell(const Json* v, const std::string& note, bool fixed3 = false) {
+  if (!v || v->is_null())
+    return "<td class=\"null\" title=\"" + HtmlEscape(note.empty() ? "not available" : note) + "\">" + kDash + "</td>";
+  if (fixed3 && v->is_number_float()) return "<td>" + FormatFixed3(v->get<double>()) + "</td>";
+  return "<td>" + FormatScalar(*v) + "</td>";
+}
+
+// ---- CSV input -----------------------------------------------------------------------------
+
+struct CsvInput {
+  std::optional<core::CsvTable> table;
+  std::string note;  // why there is no table
+};
+
+CsvInput ReadCsv(const fs::path& path, const std::string& shown_name) {
+  CsvInput in;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    in.note = shown_name + " not found";
+    return in;
+  }
+  try {
+    in.table = core::CsvTable::Read(path.string());
+    if (in.table->rows() == 0) {
+      in.table.reset();
+      in.note = shown_name + " has no rows";
+    }
+  } catch (const core::InputError& e) {
+    in.note = std::string("cannot read ") + shown_name + ": " + e.what();
+  }
+  return in;
+}
+
+// A column as numbers (NaN where empty or not a finite number); empty vector if the column is absent.
+std::vector<double> Column(const core::CsvTable& t, const std::string& name) {
+  const auto c = t.FindColumn(name);
+  if (!c) return {};
+  std::vector<double> out(t.rows(), NAN);
+  for (std::size_t r = 0; r < t.rows(); ++r)
+    if (c && *c < t.Row(r).size())
+      if (const auto v = core::ParseFiniteDouble(t.Field(r, *c))) out[r] = *v;
+  return out;
+}
+
+std::optional<std::string> MissingColumn(const core::CsvTable& t, const std::vector<std::string>& names) {
+  for (const auto& n : names)
+    if (!t.FindColumn(n)) return n;
+  return std::nullopt;
+}
+
+bool Truthy(const std::string& s) { return s == "1" || s == "true" || s == "yes" || s == "True" || s == "TRUE"; }
+
+// Indices of rows kept for a plot: every n-th so that at most `max_points` remain, the last kept.
+std::vector<std::size_t> Thinned(std::size_t n, std::size_t max_points) {
+  std::vector<std::size_t> keep;
+  if (n == 0) return keep;
+  const std::size_t stride = max_points > 0 && n > max_points ? (n + max_points - 1) / max_points : 1;
+  for (std::size_t i = 0; i < n; i += stride) keep.push_back(i);
+  if (keep.back() != n - 1) keep.push_back(n - 1);
+  return keep;
+}
+
+std::vector<PlotPoint> Pairs(const std::vector<double>& x, const std::vector<double>& y,
+                             const std::vector<std::size_t>& keep) {
+  std::vector<PlotPoint> out;
+  for (const std::size_t i : keep)
+    if (std::isfinite(x[i]) && std::isfinite(y[i])) out.push_back({x[i], y[i]});
+  return out;
+}
+
+// ---- plots ---------------------------------------------------------------------------------
+
+// What became of one plot: its figure on the page, or a note why it is missing.
+struct Figure {
+  std::string name;     // file stem in plots/
+  std::string caption;  // what it shows
+  std::string note;     // non-empty: skipped or failed, and why
+  bool made = false;
+};
+
+class PlotMaker {
+ public:
+  PlotMaker(fs::path plot_dir, const GnuplotConfig& gnuplot) : plot_dir_(std::move(plot_dir)), gnuplot_(gnuplot) {}
+
+  // Runs `draw` for the plot `name`; on failure records the error (thrown after the page is written).
+  Figure Make(const std::string& name, const std::string& caption,
+              const std::function<void(const std::string&)>& draw) {
+    Figure f{name, caption, {}, false};
+    try {
+      draw(plot_dir_.string());
+      f.made = true;
+    } catch (const std::exception& e) {
+      f.note = std::string("plot failed: ") + e.what();
+      if (first_error_.empty()) first_error_ = e.what();
+    }
+    return f;
+  }
+
+  // A plot that cannot be drawn from the data: any old files of that name are removed.
+  Figure Skip(const std::string& name, const std::string& caption, const std::string& why) {
+    std::error_code ec;
+    fs::remove(plot_dir_ / (name + ".svg"), ec);
+    fs::remove(plot_dir_ / (name + ".gp"), ec);
+    return Figure{name, caption, "plot skipped: " + why, false};
+  }
+
+  const std::string& first_error() const { return first_error_; }
+  const GnuplotConfig& gnuplot() const { return gnuplot_; }
+
+ private:
+  fs::path plot_dir_;
+  GnuplotConfig gnuplot_;
+  std::string first_error_;
+};
+
+std::string FigureHtml(const Figure& f) {
+  if (!f.made)
+    return "<div class=\"figure missing\"><p><b>" + HtmlEscape(f.caption) + "</b></p>" + Note(f.note) + "</div>\n";
+  const std::string svg = "plots/" + f.name + ".svg";
+  return "<figure><img src=\"" + HtmlEscape(svg) + "\" alt=\"" + HtmlEscape(f.caption) +
+         "\" width=\"800\" height=\"600\"><figcaption>" + HtmlEscape(f.caption) + " <span class=\"files\">(<a href=\"" +
+         HtmlEscape(svg) + "\">" + HtmlEscape(f.name) + ".svg</a>, gnuplot script <a href=\"plots/" +
+         HtmlEscape(f.name) + ".gp\">" + HtmlEscape(f.name) + ".gp</a>)</span></figcaption></figure>\n";
+}
+
+struct ErrorsCsvFigures {
+  Figure trajectories, error, heading;
+  std::size_t rows = 0, plotted = 0;
+};
+
+ErrorsCsvFigures ErrorFigures(PlotMaker& maker, const fs::path& dir, const Json& report, std::size_t max_points) {
+  ErrorsCsvFigures out;
+  const std::string traj_caption = "Trajectories on the floor: camera (blue) against odometry (red)";
+  const std::string error_caption =
+      "Position error against distance travelled, with the drift line k·s and its 95% band";
+  const std::string heading_caption = "Heading error against distance travelled";
+  const CsvInput in = ReadCsv(dir / "errors.csv", "errors.csv");
+  if (!in.table) {
+    out.trajectories = maker.Skip("trajectories", traj_caption, in.note);
+    out.error = maker.Skip("error_vs_distance", error_caption, in.note);
+    out.heading = maker.Skip("heading_error", heading_caption, in.note);
+    return out;
+  }
+  const core::CsvTable& t = *in.table;
+  out.rows = t.rows();
+  const auto keep = Thinned(t.rows(), max_points);
+  out.plotted = keep.size();
+
+  if (const auto missing = MissingColumn(t, {"x_ref_mm", "y_ref_mm", "x_est_mm", "y_est_mm"})) {
+    out.trajectories = maker.Skip("trajectories", traj_caption, "errors.csv has no column " + *missing);
+  } else {
+    TrajectoryPlot p;
+    p.reference_mm = Pairs(Column(t, "x_ref_mm"), Column(t, "y_ref_mm"), keep);
+    p.estimate_mm = Pairs(Column(t, "x_est_mm"), Column(t, "y_est_mm"), keep);
+    const auto w = Num(report, "field.width_mm"), h = Num(report, "field.height_mm");
+    if (w && h && *w > 0 && *h > 0) p.field_size_mm = PlotPoint{*w, *h};
+    if (At(report, "inputs.truth")) {
+      p.reference_label = "truth: " + Str(report, "inputs.truth");
+      p.estimate_label = "estimate: " + Str(report, "inputs.estimate");
+    } else {
+      p.reference_label = "camera (reference)";
+      p.estimate_label = "odometry (aligned to the floor)";
+    }
+    if (p.reference_mm.empty() && p.estimate_mm.empty())
+      out.trajectories = maker.Skip("trajectories", traj_caption, "errors.csv has no finite positions");
+    else
+      out.trajectories = maker.Make("trajectories", traj_caption, [&](const std::string& d) {
+        PlotTrajectories(d, "trajectories", p, maker.gnuplot());
+      });
+  }
+
+  const std::vector<double> s = Column(t, "s_m");
+  if (s.empty() || !t.FindColumn("error_mm")) {
+    out.error = maker.Skip("error_vs_distance", error_caption, "errors.csv has no columns s_m, error_mm");
+  } else {
+    ErrorPlot p;
+    p.error_mm = Pairs(s, Column(t, "error_mm"), keep);
+    p.rate_mm_per_m = Num(report, "drift.rate_mm_per_m");
+    if (const Json* ci = At(report, "drift.rate_ci95_mm_per_m"); ci && ci->is_array() && ci->size() == 2) {
+      p.rate_lo_mm_per_m = Num(&(*ci)[0]);
+      p.rate_hi_mm_per_m = Num(&(*ci)[1]);
+    }
+    if (p.error_mm.empty())
+      out.error = maker.Skip("error_vs_distance", error_caption, "errors.csv has no finite errors");
+    else
+      out.error = maker.Make("error_vs_distance", error_caption, [&](const std::string& d) {
+        PlotErrorVsDistance(d, "error_vs_distance", p, maker.gnuplot());
+      });
+  }
+
+  const std::vector<double> heading = Column(t, "heading_error_deg");
+  HeadingPlot hp;
+  if (!s.empty() && !heading.empty()) hp.error_deg = Pairs(s, heading, keep);
+  hp.rate_deg_per_m = Num(report, "drift.heading_rate_deg_per_m");
+  // Without a measured reference heading the evaluation writes zeros and a null heading rate.
+  const bool all_zero =
+      std::all_of(hp.error_deg.begin(), hp.error_deg.end(), [](const PlotPoint& p) { return p.y == 0; });
+  if (hp.error_deg.empty())
+    out.heading = maker.Skip("heading_error", heading_caption, "errors.csv has no heading_error_deg values");
+  else if (all_zero && !hp.rate_deg_per_m)
+    out.heading = maker.Skip("heading_error", heading_caption, "no reference heading (heading error column all zero)");
+  else
+    out.heading = maker.Make("heading_error", heading_caption,
+                             [&](const std::string& d) { PlotHeadingError(d, "heading_error", hp, maker.gnuplot()); });
+  return out;
+}
+
+struct PointRows {
+  std::vector<double> px, py, x, y, dx, dy;
+  std::vector<bool> outlier;
+};
+
+Figure ResidualFigure(PlotMaker& maker, const fs::path& dir) {
+  const std::string caption =
+      "Floor calibration residuals over the image: reference points (blue, outliers red) and control points (green)";
+  const CsvInput ref = ReadCsv(dir / "calibration" / "reference_points.csv", "calibration/reference_points.csv");
+  const CsvInput ctl = ReadCsv(dir / "calibration" / "control_points.csv", "calibration/control_points.csv");
+  const auto rows = [](const core::CsvTable& t, const char* dx, const char* dy, std::string* why) {
+    PointRows r;
+    if (const auto missing = MissingColumn(t, {"px", "py", "x_mm", "y_mm", dx, dy})) {
+      *why = t.source() + " has no column " + *missing;
+      return r;
+    }
+    r.px = Column(t, "px"), r.py = Column(t, "py"), r.x = Column(t, "x_mm"), r.y = Column(t, "y_mm");
+    r.dx = Column(t, dx), r.dy = Column(t, dy);
+    const auto oc = t.FindColumn("outlier");
+    for (std::size_t i = 0; i < t.rows(); ++i)
+      r.outlier.push_back(oc && *oc < t.Row(i).size() && Truthy(t.Field(i, *oc)));
+    return r;
+  };
+  std::string why_ref = ref.note, why_ctl = ctl.note;
+  PointRows r, c;
+  if (ref.table) r = rows(*ref.table, "residual_x_mm", "residual_y_mm", &why_ref);
+  if (ctl.table) c = rows(*ctl.table, "error_x_mm", "error_y_mm", &why_ctl);
+  if (r.px.empty() && c.px.empty()) return maker.Skip("calibration_residuals", caption, why_ref + "; " + why_ctl);
+
+  // Residuals are floor-frame mm; draw each in the image direction it corresponds to, through the
+  // linear part J of the affine image_from_floor fit (px = J·p_mm + c) over all points, so that
+  // arrows point where the error lies in the picture. Identity when the fit is degenerate.
+  std::vector<std::array<double, 4>> pts;
+  for (const PointRows* set : {&r, &c})
+    for (std::size_t i = 0; i < set->px.size(); ++i)
+      if (std::isfinite(set->px[i] + set->py[i] + set->x[i] + set->y[i]))
+        pts.push_back({set->x[i], set->y[i], set->px[i], set->py[i]});
+  Eigen::Matrix2d jacobian = Eigen::Matrix2d::Identity();
+  if (pts.size() >= 3) {
+    Eigen::MatrixXd a(pts.size(), 3), b(pts.size(), 2);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      a.row(static_cast<Eigen::Index>(i)) << pts[i][0], pts[i][1], 1.0;
+      b.row(static_cast<Eigen::Index>(i)) << pts[i][2], pts[i][3];
+    }
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+    if (qr.rank() == 3) {
+      const Eigen::MatrixXd m = qr.solve(b);  // 3 x 2
+      const Eigen::Matrix2d j = m.topRows(2).transpose();
+      if (std::isfinite(j.sum()) && std::fabs(j.determinant()) > 1e-12) jacobian = j;
+    }
+  }
+  ResidualPlot plot;
+  double longest_px = 0.0, longest_mm = 0.0;
+  const auto arrows = [&](const PointRows& set, std::vector<ResidualArrow>* out) {
+    for (std::size_t i = 0; i < set.px.size(); ++i) {
+      if (!std::isfinite(set.px[i] + set.py[i] + set.dx[i] + set.dy[i])) continue;
+      const Eigen::Vector2d v = jacobian * Eigen::Vector2d(set.dx[i], set.dy[i]);
+      if (v.norm() > longest_px) longest_px = v.norm(), longest_mm = std::hypot(set.dx[i], set.dy[i]);
+      out->push_back({set.px[i], set.py[i], v.x(), v.y(), set.outlier[i]});
+    }
+  };
+  arrows(r, &plot.reference);
+  arrows(c, &plot.control);
+  if (plot.reference.empty() && plot.control.empty())
+    return maker.Skip("calibration_residuals", caption, "no finite residuals in the calibration CSV files");
+  const double scale = longest_px > 0 ? 40.0 / longest_px : 0.0;  // the longest arrow is 40 px
+  for (auto* list : {&plot.reference, &plot.control})
+    for (auto& a : *list) a.dx_px *= scale, a.dy_px *= scale;
+  plot.mm_per_40_px = longest_mm;
+  std::string full_caption = caption;
+  if (!ctl.table) full_caption += " (" + why_ctl + ")";
+  if (!ref.table) full_caption += " (" + why_ref + ")";
+  return maker.Make("calibration_residuals", full_caption, [&](const std::string& d) {
+    PlotCalibrationResiduals(d, "calibration_residuals", plot, maker.gnuplot());
+  });
+}
+
+bool IsPolynomialRow(const Json& row) {
+  const std::string model = row.is_object() && row.contains("model") && row["model"].is_string()
+                                ? row["model"].get<std::string>()
+                                : std::string("poly");
+  return (model == "poly" || model == "polynomial") && Num(At(row, "order"));
+}
+
+std::string ModelName(const Json& row) {
+  const std::string model = Str(row, "model");
+  const auto order = Num(row, "order");
+  if (model == "radial") return "radial";
+  if (order) return fmt::format("polynomial order {}", static_cast<int>(*order));
+  return model.empty() ? "model" : model;
+}
+
+Figure RmsFigure(PlotMaker& maker, const Json& report) {
+  const std::string caption = "Calibration RMS by polynomial order (log scale), ours and the paper's Table 3";
+  const Json* orders = At(report, "calibration.orders");
+  if (!orders || !orders->is_array() || orders->empty())
+    return maker.Skip("rms_by_order", caption, "report.json has no calibration.orders");
+  RmsByOrderPlot plot;
+  const std::pair<const char*, const char*> keys[] = {{"fit_rms_mm", "ours: fit RMS (reference points)"},
+                                                      {"loo_rms_mm", "ours: leave-one-out RMS"},
+                                                      {"control_rms_mm", "ours: control points vs measured"},
+                                                      {"control_rms_truth_mm", "ours: control points vs exact truth"}};
+  for (const auto& [key, label] : keys) {
+    RmsSeries s{label, {}};
+    for (const auto& row : *orders)
+      if (IsPolynomialRow(row))
+        if (const auto v = Num(row, key)) s.points.push_back({*Num(row, "order"), *v});
+    plot.series.push_back(s);
+  }
+  plot.paper.label = "paper: validation RMS (Table 3)";
+  for (int i = 0; i < 4; ++i) plot.paper.points.push_back({i + 1.0, kPaperRmsMm[i]});
+  if (const Json* chosen = At(report, "calibration.chosen"); chosen && chosen->is_object()) {
+    if (const auto v = Num(*chosen, "control_rms_truth_mm")) {
+      plot.chosen_rms_mm = v;
+      plot.chosen_label = fmt::format("chosen ({}): control vs truth {:.3f} mm", ModelName(*chosen), *v);
+    } else if (const auto m = Num(*chosen, "control_rms_mm")) {
+      plot.chosen_rms_mm = m;
+      plot.chosen_label = fmt::format("chosen ({}): control vs measured {:.3f} mm", ModelName(*chosen), *m);
+    }
+  }
+  return maker.Make("rms_by_order", caption,
+                    [&](const std::string& d) { PlotRmsByOrder(d, "rms_by_order", plot, maker.gnuplot()); });
+}
+
+Figure SegmentFigure(PlotMaker& maker, const Json& report) {
+  const std::string caption = "Segment errors (KITTI style) against segment length";
+  const Json* segments = At(report, "segments");
+  SegmentPlot plot;
+  if (segments && segments->is_array())
+    for (const auto& s : *segments) {
+      const auto length = Num(s, "length_m");
+      if (!length) continue;
+      if (const auto t = Num(s, "translation_pct")) plot.translation_pct.push_back({*length, *t});
+      if (const auto r = Num(s, "rotation_deg_per_m")) plot.rotation_deg_per_m.push_back({*length, *r});
+    }
+  if (plot.translation_pct.empty())
+    return maker.Skip("segments", caption,
+                      segments ? "no segment with a translation error (the path is shorter than every segment)"
+                               : "report.json has no segments");
+  return maker.Make("segments", caption,
+                    [&](const std::string& d) { PlotSegments(d, "segments", plot, maker.gnuplot()); });
+}
+
+// ---- page sections -------------------------------------------------------------------------
+
+constexpr const char* kCss = R"css(
+body { font-family: system-ui, sans-serif; margin: 0 auto; max-width: 1150px; padding: 1em 2em; color: #222; }
+h1 { border-bottom: 3px solid #1f4fd8; padding-bottom: .2em; }
+h2 { border-bottom: 1px solid #ccc; margin-top: 2em; }
+nav a { margin-right: 1em; }
+table { border-collapse: collapse; margin: .6em 0; }
+th, td { border: 1px solid #ccc; padding: .25em .6em; text-align: left; vertical-align: top; }
+th { background: #f2f4f8; }
+table.list td, table.table3 td { text-align: right; }
+table.table3 td.text, table.list td.text { text-align: left; }
+td.null, span.null { color: #999; }
+tr.chosen td { background: #eef7ee; font-weight: bold; }
+.note { color: #8a5a00; font-size: .92em; }
+.cards { display: flex; flex-wrap: wrap; gap: .8em; }
+.card { border: 1px solid #ccc; border-radius: 6px; padding: .6em 1em; min-width: 13em; background: #fafbfd; }
+.card .value { font-size: 1.5em; font-weight: bold; }
+.card .detail { color: #555; font-size: .9em; }
+figure { margin: 1em 0; }
+figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
+figcaption { color: #444; font-size: .95em; }
+.files { color: #777; font-size: .9em; }
+.figure.missing { border: 1px dashed #c9a; padding: .3em 1em; margin: 1em 0; }
+details summary { cursor: pointer; color: #1f4fd8; }
+)css";
+
+struct Card {
+  std::string label, value, detail;
+};
+
+std::string Cards(const std::vector<Card>& cards) {
+  std::string out = "<div class=\"cards\">\n";
+  for (const auto& c : cards)
+    out += "<div class=\"card\"><div class=\"label\">" + HtmlEscape(c.label) + "</div><div class=\"value\">" +
+           HtmlEscape(c.value) + "</div><div class=\"detail\">" + HtmlEscape(c.detail) + "</div></div>\n";
+  return out + "</div>\n";
+}
+
+std::string Fmt(const std::optional<double>& v, const char* unit = "") {
+  return v ? FormatDouble(*v) + (unit[0] ? std::string(" ") + unit : std::string()) : std::string(kDash);
+}
+
+std::string Summary(const Json& report) {
+  std::vector<Card> cards;
+  if (const Json* chosen = At(report, "calibration.chosen"); chosen && chosen->is_object()) {
+    const auto truth = Num(*chosen, "control_rms_truth_mm");
+    const auto measured = Num(*chosen, "control_rms_mm");
+    cards.push_back({"chosen calibration: " + ModelName(*chosen), truth ? Fmt(truth, "mm") : Fmt(measured, "mm"),
+                     std::string(truth ? "control RMS vs exact truth" : "control RMS vs measured") +
+                         "; the paper's best: 6.958 mm"});
+  }
+  if (At(report, "drift")) {
+    const auto k = Num(report, "drift.rate_mm_per_m");
+    std::string ci;
+    if (const Json* c = At(report, "drift.rate_ci95_mm_per_m"); c && c->is_array() && c->size() == 2)
+      ci = "95% interval [" + Fmt(Num(&(*c)[0])) + ", " + Fmt(Num(&(*c)[1])) + "] mm/m";
+    cards.push_back({"drift rate (camera-measured)", Fmt(k, "mm/m"), ci});
+    if (const auto exact = Num(report, "truth.drift_rate_mm_per_m")) {
+      const std::string diff =
+          k && *exact != 0 ? fmt::format("measured − exact: {:+.1f}%", 100.0 * (*k - *exact) / *exact) : "";
+      cards.push_back({"drift rate (exact, from true poses)", Fmt(exact, "mm/m"), diff});
+    }
+    cards.push_back({"maximum position error", Fmt(Num(report, "drift.max_error_mm"), "mm"),
+                     "over " + Fmt(Num(report, "drift.distance_m"), "m") + " travelled"});
+  }
+  if (const Json* re = At(report, "reanchor"); re && re->is_array())
+    for (const auto& a : *re)
+      if (const auto thr = Num(a, "threshold_mm")) {
+        const auto d = Num(a, "distance_m");
+        cards.push_back({"re-anchor after (" + FormatDouble(*thr) + " mm)",
+                         d ? Fmt(d, "m") : std::string("not reached"),
+                         Num(a, "time_s") ? Fmt(Num(a, "time_s"), "s") : Str(a, "note")});
+        break;
+      }
+  const auto sim = Num(report, "timing.simulated_s"), wall = Num(report, "timing.wall_s");
+  if (sim && wall && *wall > 0)
+    cards.push_back({"speed", fmt::format("{:.1f}× real time", *sim / *wall),
+                     Fmt(sim, "s") + " simulated in " + Fmt(wall, "s") + " wall"});
+  if (const auto lines = Num(report, "telemetry.lines"))
+    cards.push_back({"telemetry lines", fmt::format("{:.0f}", *lines),
+                     (At(report, "telemetry.bad_lines") ? FormatScalar(*At(report, "telemetry.bad_lines")) : kDash) +
+                         " bad lines"});
+  if (cards.empty()) return Note("report.json has no headline figures (no calibration, drift or timing)");
+  return Cards(cards);
+}
+
+std::string Table3(const Json& report) {
+  const Json* orders = At(report, "calibration.orders");
+  const Json* chosen = At(report, "calibration.chosen");
+  std::string out;
+  out +=
+      "<p>The paper's column is its validation RMS on control points measured with a laser rangefinder; compare it "
+      "with <i>control vs measured</i>. <i>Control vs truth</i> uses the exact positions that only the simulator "
+      "knows. A figure that the data cannot support (for example terms of degree 3 or more in y from reference points "
+      "on three rows: see rank and condition number) is shown as " +
+      std::string(kDash) + " with the reason in the note column.</p>\n";
+  out +=
+      "<table class=\"table3\"><tr><th>model</th><th>paper: validation RMS (mm)</th><th>fit RMS (mm)</th>"
+      "<th>LOO RMS (mm)</th><th>control vs measured (mm)</th><th>control vs truth (mm)</th>"
+      "<th>condition number</th><th>rank</th><th>note</th></tr>\n";
+  std::vector<const Json*> rows_by_order(4, nullptr);
+  std::vector<const Json*> others;
+  if (orders && orders->is_array())
+    for (const auto& row : *orders) {
+      const auto order = Num(row, "order");
+      if (IsPolynomialRow(row) && *order >= 1 && *order <= 4 && !rows_by_order[static_cast<int>(*order) - 1])
+        rows_by_order[static_cast<int>(*order) - 1] = &row;
+      else
+        others.push_back(&row);
+    }
+  const auto is_chosen = [&](const Json& row) {
+    return chosen && chosen->is_object() && Str(row, "model") == Str(*chosen, "model") &&
+           Num(row, "order") == Num(*chosen, "order");
+  };
+  const auto row_html = [&](const std::string& name, const Json* row, std::optional<double> paper) {
+    const std::string note = row ? Str(*row, "note") : "no row for this order in report.json";
+    const bool ch = row && is_chosen(*row);
+    std::string tr = std::string(ch ? "<tr class=\"chosen\">" : "<tr>") + "<td class=\"text\">" + HtmlEscape(name) +
+                     (ch ? " (chosen)" : "") + "</td>";
+    tr += paper ? "<td>" + FormatFixed3(*paper) + "</td>" : std::string("<td class=\"null\">") + kDash + "</td>";
+    for (const char* key : {"fit_rms_mm", "loo_rms_mm", "control_rms_mm", "control_rms_truth_mm"})
+      tr += Cell(row ? At(*row, key) : nullptr, note, true);
+    if (const auto c = row ? Num(*row, "condition_number") : std::nullopt)
+      tr += fmt::format("<td>{:.3g}</td>", *c);
+    else
+      tr += Cell(nullptr, note);
+    tr += Cell(row ? At(*row, "rank") : nullptr, note);
+    tr += "<td class=\"text\">" + HtmlEscape(note) + "</td></tr>\n";
+    return tr;
+  };
+  for (int i = 0; i < 4; ++i)
+    out += row_html(fmt::format("polynomial order {}", i + 1), rows_by_order[i], kPaperRmsMm[i]);
+  for (const Json* row : others) out += row_html(ModelName(*row), row, std::nullopt);
+  out += "</table>\n";
+  if (!orders) out += Note("report.json has no calibration.orders: only the paper's column is shown");
+  return out;
+}
+
+std::string DriftTable(const Json& report) {
+  const Json* drift = At(report, "drift");
+  const Json* truth = At(report, "truth");
+  if (!drift || !drift->is_object()) return Note("report.json has no drift section");
+  std::string out =
+      "<table class=\"list\"><tr><th>figure</th><th>camera-measured</th><th>exact (true poses)</th>"
+      "<th>measured − exact</th></tr>\n";
+  // `relative`: also the difference in % (not for offsets, whose zero is arbitrary).
+  const auto row = [&](const std::string& label, const char* key, const char* truth_key, bool relative = true) {
+    const Json* m = At(*drift, key);
+    const Json* e = truth && truth_key ? At(*truth, truth_key) : nullptr;
+    std::string diff = kDash;
+    if (Num(m) && Num(e)) {
+      diff = FormatDouble(*Num(m) - *Num(e));
+      if (relative && *Num(e) != 0) diff += fmt::format(" ({:+.1f}%)", 100.0 * (*Num(m) - *Num(e)) / *Num(e));
+    }
+    out += "<tr><td class=\"text\">" + HtmlEscape(label) + "</td>" + Cell(m, Str(*drift, "note")) +
+           (truth_key ? Cell(e, truth ? "" : "no exact poses (not a simulation)") : "<td></td>") + "<td>" + diff +
+           "</td></tr>\n";
+  };
+  row("distance travelled (m)", "distance_m", "distance_m");
+  row("drift rate k (mm/m)", "rate_mm_per_m", "drift_rate_mm_per_m");
+  {
+    const Json* ci = At(*drift, "rate_ci95_mm_per_m");
+    std::string text = kDash, covers;
+    if (ci && ci->is_array() && ci->size() == 2) {
+      text = "[" + FormatScalar((*ci)[0]) + ", " + FormatScalar((*ci)[1]) + "]";
+      const std::optional<double> lo = Num(&(*ci)[0]), hi = Num(&(*ci)[1]);
+      const std::optional<double> exact = Num(truth ? At(*truth, "drift_rate_mm_per_m") : nullptr);
+      if (lo.has_value() && hi.has_value() && exact.has_value())
+        covers = exact.value() >= lo.value() && exact.value() <= hi.value() ? "covers the exact rate"
+                                                                            : "misses the exact rate";
+    }
+    out += "<tr><td class=\"text\">95% interval of k, block bootstrap (mm/m)</td><td>" + text + "</td><td>" +
+           HtmlEscape(covers) + "</td><td></td></tr>\n";
+  }
+  row("maximum error (mm)", "max_error_mm", "max_error_mm");
+  row("final error (mm)", "final_error_mm", "final_error_mm");
+  row("heading drift (deg/m)", "heading_rate_deg_per_m", "heading_rate_deg_per_m");
+  row("time offset camera − telemetry (s)", "time_offset_s", "time_offset_s", false);
+  out += "</table>\n";
+  if (const std::string note = Str(*drift, "note"); !note.empty()) out += Note(note);
+  const std::vector<std::string> shown = {
+      "distance_m",     "rate_mm_per_m",          "rate_ci95_mm_per_m", "max_error_mm",
+      "final_error_mm", "heading_rate_deg_per_m", "time_offset_s",      "note"};
+  bool more = false;
+  for (const auto& [k, unused] : drift->items()) more = more || std::find(shown.begin(), shown.end(), k) == shown.end();
+  if (more)
+    out += "<details><summary>other drift figures</summary>" + KeyValueTable(*drift, {}, shown) + "</details>\n";
+  if (truth && truth->is_object())
+    out += "<details><summary>all exact (truth) figures</summary>" + KeyValueTable(*truth) + "</details>\n";
+  return out;
+}
+
+std::string Section(const std::string& id, const std::string& title, const std::string& body) {
+  return "<section id=\"" + HtmlEscape(id) + "\"><h2>" + HtmlEscape(title) + "</h2>\n" + body + "</section>\n";
+}
+
+std::string GenericSection(const Json& report, const std::string& key, const std::vector<std::string>& first = {}) {
+  const Json* v = At(report, key);
+  if (!v) return Note("report.json has no " + key + " section");
+  if (v->is_null()) return Note(key + " is null");
+  return v->is_object() ? KeyValueTable(*v, first) : "<div>" + RenderValue(*v, false, 0) + "</div>\n";
+}
+
+}  // namespace
+
+std::string HtmlEscape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+void WriteReportHtml(const std::string& dir, const nlohmann::json& report) { WriteReportHtml(dir, report, {}); }
+
+void WriteReportHtml(const std::string& dir, const nlohmann::json& report, const ReportHtmlConfig& config) {
+  const fs::path root(dir);
+  fs::create_directories(root / "plots");
+  PlotMaker maker(root / "plots", config.gnuplot);
+  const ErrorsCsvFigures err = ErrorFigures(maker, root, report, config.max_plot_points);
+  const Figure residuals = ResidualFigure(maker, root);
+  const Figure rms = RmsFigure(maker, report);
+  const Figure segments = SegmentFigure(maker, report);
+
+  std::string title = "navcal report";
+  if (const std::string name = Str(report, "scenario.name"); !name.empty()) title += ": " + name;
+
+  std::string body;
+  body += Section("summary", "Summary", Summary(report));
+
+  std::string calib = Table3(report);
+  if (const Json* chosen = At(report, "calibration.chosen"); chosen && chosen->is_object()) {
+    calib += "<h3>Chosen model</h3>\n" +
+             KeyValueTable(*chosen, {"model", "order", "control_rms_truth_mm", "control_rms_mm", "loo_rms_mm",
+                                     "fit_rms_mm", "condition_number", "rank", "note"});
+  }
+  if (const Json* cal = At(report, "calibration"); cal && cal->is_object())
+    calib += "<details><summary>other calibration figures</summary>" +
+             KeyValueTable(*cal, {}, {"orders", "chosen", "points"}) + "</details>\n";
+  calib += FigureHtml(rms) + FigureHtml(residuals);
+  body += Section("calibration", "Floor calibration: the paper's Table 3 and ours", calib);
+
+  std::string drift =
+      DriftTable(report) + FigureHtml(err.trajectories) + FigureHtml(err.error) + FigureHtml(err.heading);
+  if (err.rows > err.plotted)
+    drift += Note(fmt::format("errors.csv has {} rows; the plots show {} of them (every n-th, the last kept)", err.rows,
+                              err.plotted));
+  body += Section("drift", "Drift: camera-measured against exact", drift);
+
+  std::string seg;
+  if (const Json* s = At(report, "segments"); s && s->is_array() && !s->empty())
+    seg = RenderObjectList(*s, false, 0, {"length_m", "count", "translation_pct", "rotation_deg_per_m", "note"});
+  else
+    seg = Note("report.json has no segments");
+  body += Section("segments", "Segment errors", seg + FigureHtml(segments));
+
+  std::string re;
+  if (const Json* r = At(report, "reanchor"); r && r->is_array() && !r->empty())
+    re = "<p>How far and how long the robot can go before its odometry error first exceeds each bound.</p>\n" +
+         RenderObjectList(*r, false, 0, {"threshold_mm", "distance_m", "time_s", "predicted_distance_m", "note"});
+  else
+    re = Note("report.json has no reanchor figures");
+  body += Section("reanchor", "Re-anchoring distance", re);
+
+  body += Section("sync", "Clock synchronisation and latency",
+                  GenericSection(report, "sync", {"clock", "latency_s", "latency_signal", "time_offset_s"}));
+  body += Section("odometry", "Odometry calibration: before and after",
+                  GenericSection(report, "odometry_calibration",
+                                 {"drift_before_mm_per_m", "drift_after_mm_per_m", "max_error_before_mm",
+                                  "max_error_after_mm", "nominal"}));
+  body += Section("gyro", "Gyro", GenericSection(report, "gyro"));
+  body += Section("telemetry", "Telemetry", GenericSection(report, "telemetry", {"lines", "bad_lines"}));
+  std::string timing = GenericSection(report, "timing", {"simulated_s", "wall_s", "frames"});
+  const auto sim = Num(report, "timing.simulated_s"), wall = Num(report, "timing.wall_s");
+  if (sim && wall && *wall > 0)
+    timing += "<p>" + HtmlEscape(fmt::format("{:.1f}× faster than real time", *sim / *wall)) + "</p>\n";
+  body += Section("timing", "Timing", timing);
+
+  const std::vector<std::string> handled = {
+      "calibration",          "drift", "truth",     "segments", "reanchor", "sync",
+      "odometry_calibration", "gyro",  "telemetry", "timing",   "scenario"};
+  Json rest = Json::object();
+  if (report.is_object())
+    for (const auto& [k, v] : report.items())
+      if (std::find(handled.begin(), handled.end(), k) == handled.end()) rest[k] = v;
+  if (!rest.empty()) body += Section("other", "Other results", RenderValue(rest, true, 1));
+
+  if (const Json* scenario = At(report, "scenario"); scenario && !scenario->is_null())
+    body += Section("parameters", "Parameters used",
+                    "<details open><summary>scenario</summary>" + RenderValue(*scenario, true, 0) + "</details>\n");
+  else
+    body += Section("parameters", "Parameters used", Note("report.json has no scenario parameters"));
+
+  std::string nav = "<nav>";
+  for (const auto& [id, label] : std::vector<std::pair<std::string, std::string>>{{"summary", "summary"},
+                                                                                  {"calibration", "calibration"},
+                                                                                  {"drift", "drift"},
+                                                                                  {"segments", "segments"},
+                                                                                  {"reanchor", "re-anchoring"},
+                                                                                  {"sync", "sync"},
+                                                                                  {"odometry", "odometry"},
+                                                                                  {"gyro", "gyro"},
+                                                                                  {"telemetry", "telemetry"},
+                                                                                  {"timing", "timing"},
+                                                                                  {"parameters", "parameters"}})
+    nav += "<a href=\"#" + id + "\">" + label + "</a>";
+  nav += "</nav>\n";
+
+  const std::string page = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
+                           HtmlEscape(title) + "</title>\n<style>" + kCss + "</style>\n</head>\n<body>\n<h1>" +
+                           HtmlEscape(title) + "</h1>\n" + nav + body +
+                           "<p class=\"files\">Plots: plots/*.svg, each re-created by its plots/*.gp with gnuplot. "
+                           "Numbers: report.json.</p>\n</body>\n</html>\n";
+  core::WriteFileAtomic((root / "report.html").string(), page);
+  if (!maker.first_error().empty())
+    throw std::runtime_error("report.html written without plots: " + maker.first_error());
+}
+
+}  // namespace navcal::tools

@@ -1,0 +1,15 @@
+# navcal_sweep: tuning sweeps over scenario keys: the sweep file, jobs, the local pool, Slurm,
+# results and the summary page.
+add_library(navcal_sweep STATIC)
+target_sources(navcal_sweep PRIVATE
+  sweep_job.cpp
+  sweep_results.cpp
+  sweep_runner.cpp
+  sweep_slurm.cpp
+  sweep_spec.cpp
+  sweep_summary.cpp
+)
+navcal_include_root(navcal_sweep tools/sweep)
+target_link_libraries(navcal_sweep PUBLIC navcal_sim navcal_pipeline navcal_report yaml-cpp
+                                   PRIVATE fmt::fmt Threads::Threads)
+navcal_set_warnings(navcal_sweep)
