@@ -10,7 +10,7 @@ PACKAGES=(
   libopencv-dev libeigen3-dev libbox2d-dev libosmesa6-dev libavformat-dev libavcodec-dev libavutil-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libasio-dev libfmt-dev
-  gnuplot-nox clang-format socat
+  gnuplot-nox clang-format clang-tidy socat
   slurmctld slurmd slurm-client munge
 )
 # Nothing to do when every package is already there (a second call makes no network request).

@@ -5,6 +5,7 @@ target_sources(navcal_sim PRIVATE
   scenario/config_reader.cpp
   base/random.cpp
   scenario/scenario.cpp
+  scenario/scenario_sections.cpp
 )
 target_sources(navcal_sim PRIVATE
   # robot: physics, drive train, firmware, radio, drivers

@@ -16,10 +16,10 @@ navcal_add_test(core_foundation_test
   SOURCES core/csv_test.cpp core/telemetry_protocol_test.cpp
   LIBS navcal_core)
 navcal_add_test(core_calibration_test
-  SOURCES core/floor_calibration_test.cpp
+  SOURCES core/floor_calibration_test.cpp core/floor_to_pixel_test.cpp core/reference_table_test.cpp
   LIBS navcal_core)
 navcal_add_test(sim_scenario_test
-  SOURCES sim/scenario_test.cpp sim/random_test.cpp sim/scenario_sweep_keys_test.cpp
+  SOURCES sim/scenario_test.cpp sim/random_test.cpp sim/scenario_sweep_keys_test.cpp sim/config_validate_test.cpp
   LIBS navcal_sim)
 navcal_add_test(core_telemetry_log_test
   SOURCES core/telemetry_log_test.cpp
@@ -52,7 +52,7 @@ navcal_add_test(sim_camera_test
 navcal_add_test(core_evaluation_test
   SOURCES core/trajectory_test.cpp core/clock_sync_test.cpp core/alignment_test.cpp core/drift_test.cpp
           core/odometry_calibration_test.cpp core/odometry_position_calibration_test.cpp core/allan_test.cpp
-          core/evaluation_test.cpp
+          core/evaluation_test.cpp core/camera_track_test.cpp
   LIBS navcal_core)
 navcal_add_test(sim_robot_test
   SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp sim/firmware_test.cpp

@@ -14,12 +14,6 @@ namespace navcal::core {
 
 std::string VideoCodecName(VideoCodec codec) { return codec == VideoCodec::kFfv1 ? "ffv1" : "ffvhuff"; }
 
-std::optional<VideoCodec> VideoCodecFromName(const std::string& name) {
-  if (name == "ffv1") return VideoCodec::kFfv1;
-  if (name == "ffvhuff") return VideoCodec::kFfvhuff;
-  return std::nullopt;
-}
-
 struct LosslessVideoWriter::State {
   std::string path;
   int width = 0, height = 0;

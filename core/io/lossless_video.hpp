@@ -17,8 +17,6 @@ enum class VideoCodec {
 
 /// "ffv1" or "ffvhuff".
 std::string VideoCodecName(VideoCodec codec);
-/// The codec named `name`, or nothing.
-std::optional<VideoCodec> VideoCodecFromName(const std::string& name);
 
 /// Writes 8-bit grey frames to a Matroska file through libavformat/libavcodec directly (OpenCV's
 /// writer cannot be told to keep GRAY8 for Huffyuv, nor to bound the muxer's buffering).

@@ -9,6 +9,8 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/base/config_check.hpp"
+
 namespace navcal::sim {
 namespace {
 
@@ -39,9 +41,9 @@ SimulatedCamera::SimulatedCamera(const SimulatedCamera& scene_from, std::uint64_
 
 SimulatedCamera::SimulatedCamera(const CameraConfig& camera, const SceneConfig& scene, const SensorConfig& sensor,
                                  std::uint64_t seed, const StaticRender& rendered)
-    : model_(camera),
-      scene_(scene),
-      sensor_config_(sensor),
+    : model_(core::Validated(camera)),
+      scene_(core::Validated(scene)),
+      sensor_config_(core::Validated(sensor)),
       sensor_(sensor, camera.width_px, camera.height_px, camera.lens.cx_px, camera.lens.cy_px, seed),
       clock_(sensor, seed),
       robot_(scene, model_.centre_in_floor()),
@@ -61,9 +63,9 @@ SimulatedCamera::SimulatedCamera(const CameraConfig& camera, const SceneConfig& 
 // render is sampled bilinearly there and the four samples averaged.
 SimulatedCamera::SimulatedCamera(const CameraConfig& camera, const SceneConfig& scene, const SensorConfig& sensor,
                                  std::uint64_t seed)
-    : model_(camera),
-      scene_(scene),
-      sensor_config_(sensor),
+    : model_(core::Validated(camera)),
+      scene_(core::Validated(scene)),
+      sensor_config_(core::Validated(sensor)),
       sensor_(sensor, camera.width_px, camera.height_px, camera.lens.cx_px, camera.lens.cy_px, seed),
       clock_(sensor, seed),
       robot_(scene, model_.centre_in_floor()) {

@@ -2,8 +2,6 @@
 
 #include <vector>
 
-#include "sim/scenario/config_reader.hpp"
-
 namespace navcal::sim {
 
 /// Intrinsics and distortion in the OpenCV convention (the 14-parameter model of
@@ -43,6 +41,9 @@ struct CameraConfig {
   double pitch_deg = 0.4;     ///< tilt about the camera x axis, degrees (a hand-mounted camera: < 1)
   double roll_deg = -0.3;     ///< tilt about the camera y axis, degrees
   LensConfig lens;            ///< intrinsics and distortion
+
+  /// Throws core::InputError naming the first field out of its range ("camera.FIELD: ...").
+  void Validate() const;
 };
 
 /// A ceiling lamp: lights the floor and the robots and shows as a specular glare spot.
@@ -92,6 +93,9 @@ struct SceneConfig {
   double led_diameter_mm = 3.0;        ///< emitting disc of the LED, mm (an SMD 1210 LED: about 3)
   double led_radiance = 4000.0;        ///< on-axis radiance, scene units: thousands of times the floor
   double led_beam_deg = 120.0;         ///< full angle at half intensity (ARL-1210UWC: 120)
+
+  /// Throws core::InputError naming the first field out of its range ("scene.FIELD: ...").
+  void Validate() const;
 };
 
 /// The image sensor and its electronics: exposure, noise, tone curve, optics blur, timing.
@@ -114,14 +118,113 @@ struct SensorConfig {
   double jitter_s = 0.001;             ///< rms jitter of frame times, seconds
   double drop_probability = 0.0;       ///< chance that a frame is lost
   int max_motion_samples = 24;         ///< upper bound on sub-frame samples for motion blur
+
+  /// Throws core::InputError naming the first field out of its range ("sensor.FIELD: ...").
+  void Validate() const;
 };
 
-/// Reads the `camera:` section into `config`.
-void ReadCameraConfig(ConfigNode& node, CameraConfig& config);
-/// Reads the `scene:` section into `config`.
-void ReadSceneConfig(ConfigNode& node, SceneConfig& config);
-/// Reads the `sensor:` section into `config`.
-void ReadSensorConfig(ConfigNode& node, SensorConfig& config);
+/// The fields of the `camera:` section (pose, image size and the lens, one flat section) with
+/// their ranges: the one definition that Validate() and the scenario reader both run (see
+/// sim/robot/robot_config.hpp RobotFields). `tilt_deg` and the default image centre are the
+/// reader's (sim/scenario/scenario_sections.cpp).
+template <class Visitor, class Config>
+void CameraFields(Visitor& v, Config& c) {
+  v.Integer("width_px", c.width_px, 16, 8192);
+  v.Integer("height_px", c.height_px, 16, 8192);
+  v.Number("height_mm", c.height_mm, 300.0, 20000.0);
+  v.Number("x_mm", c.x_mm, -1e5, 1e5);
+  v.Number("y_mm", c.y_mm, -1e5, 1e5);
+  v.Number("yaw_deg", c.yaw_deg, -180.0, 180.0);
+  v.Number("pitch_deg", c.pitch_deg, -30.0, 30.0);
+  v.Number("roll_deg", c.roll_deg, -30.0, 30.0);
+  auto& l = c.lens;
+  v.Number("fx_px", l.fx_px, 10.0, 1e5);
+  v.Number("fy_px", l.fy_px, 10.0, 1e5);
+  v.Number("cx_px", l.cx_px, -1e4, 1e5);
+  v.Number("cy_px", l.cy_px, -1e4, 1e5);
+  v.Number("skew_px", l.skew_px, -1e3, 1e3);
+  v.Number("k1", l.k1, -2.0, 2.0);
+  v.Number("k2", l.k2, -2.0, 2.0);
+  v.Number("k3", l.k3, -2.0, 2.0);
+  v.Number("p1", l.p1, -0.1, 0.1);
+  v.Number("p2", l.p2, -0.1, 0.1);
+  v.Number("s1", l.s1, -0.1, 0.1);
+  v.Number("s2", l.s2, -0.1, 0.1);
+  v.Number("s3", l.s3, -0.1, 0.1);
+  v.Number("s4", l.s4, -0.1, 0.1);
+  v.Number("tau_x_rad", l.tau_x_rad, -0.2, 0.2);
+  v.Number("tau_y_rad", l.tau_y_rad, -0.2, 0.2);
+}
+
+/// The fields of one lamp of `scene.lamps` with their ranges.
+template <class Visitor, class Lamp>
+void LampFields(Visitor& v, Lamp& c) {
+  v.Number("x_mm", c.x_mm, -1e5, 1e5);
+  v.Number("y_mm", c.y_mm, -1e5, 1e5);
+  v.Number("z_mm", c.z_mm, 100.0, 1e5);
+  v.Number("power", c.power, 0.0, 1e3);
+  v.Number("glare", c.glare, 0.0, 1e3);
+  v.Number("spread_rad", c.spread_rad, 1e-3, 1.0);
+}
+
+/// The fields of the `scene:` section with their ranges (`glare_level` is the reader's: it
+/// scales every lamp's glare).
+template <class Visitor, class Config>
+void SceneFields(Visitor& v, Config& c) {
+  v.Number("field_length_mm", c.field_length_mm, 100.0, 1e5);
+  v.Number("field_width_mm", c.field_width_mm, 100.0, 1e5);
+  v.Number("boundary_width_mm", c.boundary_width_mm, 0.0, 500.0);
+  v.Number("boundary_albedo", c.boundary_albedo, 0.0, 1.0);
+  v.Number("floor_albedo", c.floor_albedo, 0.0, 1.0);
+  v.Number("tile_mm", c.tile_mm, 10.0, 1e4);
+  v.Number("tile_variation", c.tile_variation, 0.0, 1.0);
+  v.Number("seam_mm", c.seam_mm, 0.0, 100.0);
+  v.Number("seam_albedo", c.seam_albedo, 0.0, 1.0);
+  v.Integer("stains", c.stains, 0, 10000);
+  v.Number("stain_size_mm", c.stain_size_mm, 1.0, 5000.0);
+  v.Number("grain", c.grain, 0.0, 1.0);
+  v.Number("ambient", c.ambient, 0.0, 1e3);
+  v.Each("lamps", c.lamps, LampConfig{}, [](auto& n, auto& lamp) { LampFields(n, lamp); });
+  v.Bool("window", c.window);
+  v.Number("window_x_mm", c.window_x_mm, -1e5, 1e5);
+  v.Number("window_y_mm", c.window_y_mm, -1e5, 1e5);
+  v.Number("window_length_mm", c.window_length_mm, 1.0, 1e5);
+  v.Number("window_width_mm", c.window_width_mm, 1.0, 1e5);
+  v.Number("window_irradiance", c.window_irradiance, 0.0, 1e3);
+  v.Integer("robots", c.robots, 0, 64);
+  // The body and LED geometry are the robot's (robot.body.*): LoadScenario copies them here.
+  v.Number("top_albedo", c.top_albedo, 0.0, 1.0);
+  v.Number("side_albedo", c.side_albedo, 0.0, 1.0);
+  v.Number("top_glare", c.top_glare, 0.0, 1e3);
+  v.Number("top_glare_spread_rad", c.top_glare_spread_rad, 1e-3, 1.0);
+  v.Number("led_diameter_mm", c.led_diameter_mm, 0.1, 100.0);
+  v.Number("led_radiance", c.led_radiance, 0.0, 1e9);
+  v.Number("led_beam_deg", c.led_beam_deg, 1.0, 179.0);
+}
+
+/// The fields of the `sensor:` section with their ranges.
+template <class Visitor, class Config>
+void SensorFields(Visitor& v, Config& c) {
+  v.Number("fps", c.fps, 0.1, 10000.0);
+  v.Number("exposure_s", c.exposure_s, 1e-6, 10.0);
+  v.Require(c.exposure_s <= 1.0 / c.fps, "exposure_s", "is longer than one frame period (1 / fps)");
+  v.Number("sensitivity_e_per_s", c.sensitivity_e_per_s, 0.0, 1e12);
+  v.Number("full_well_e", c.full_well_e, 10.0, 1e7);
+  v.Number("gain", c.gain, 0.01, 1000.0);
+  v.Number("read_noise_e", c.read_noise_e, 0.0, 1e4);
+  v.Bool("shot_noise", c.shot_noise);
+  v.Number("gamma", c.gamma, 0.1, 10.0);
+  v.Number("contrast", c.contrast, 0.01, 100.0);
+  v.Number("brightness", c.brightness, -1.0, 1.0);
+  v.Number("vignetting", c.vignetting, 0.0, 0.95);
+  v.Number("defocus_sigma_px", c.defocus_sigma_px, 0.0, 20.0);
+  v.Number("bloom_fraction", c.bloom_fraction, 0.0, 1.0);
+  v.Number("bloom_sigma_px", c.bloom_sigma_px, 0.1, 50.0);
+  v.Integer("jpeg_quality", c.jpeg_quality, 0, 100);
+  v.Number("jitter_s", c.jitter_s, 0.0, 1.0);
+  v.Number("drop_probability", c.drop_probability, 0.0, 0.99);
+  v.Integer("max_motion_samples", c.max_motion_samples, 1, 1024);
+}
 
 /// The same camera with every distortion term zeroed (a pinhole with the same intrinsics and pose).
 CameraConfig WithoutDistortion(CameraConfig config);

@@ -3,8 +3,6 @@
 #include <string>
 #include <vector>
 
-#include "sim/scenario/config_reader.hpp"
-
 namespace navcal::sim {
 
 /// The chassis: a box seen from above, its mass and where the marker LED sits.
@@ -133,10 +131,122 @@ struct RobotConfig {
   TelemetryConfig telemetry;
   RadioConfig radio;
   FloorConfig floor;
+
+  /// Throws core::InputError naming the first field out of its range ("robot.wheels.radius_m:
+  /// -1 is not in [0.005, 0.5]"); every simulated robot is built from a validated config.
+  void Validate() const;
 };
 
-/// Reads the `robot:` section into `config` (fields absent in the file keep their defaults).
-/// Calls Finish() on every nested section it reads; the caller finishes `node` itself.
-void ReadRobotConfig(ConfigNode& node, RobotConfig& config);
+/// The fields of one IMU axis group with their ranges (RobotFields has the pattern).
+template <class Visitor, class Axis>
+void ImuAxisFields(Visitor& v, Axis& c) {
+  v.Number("noise_density", c.noise_density, 0.0, 10.0);
+  v.Number("bias_sigma", c.bias_sigma, 0.0, 10.0);
+  v.Number("bias_drift_sigma", c.bias_drift_sigma, 0.0, 10.0);
+  v.Number("bias_tau_s", c.bias_tau_s, 1e-3, 1e6);
+  v.Number("scale_sigma", c.scale_sigma, 0.0, 0.5);
+  v.Number("resolution", c.resolution, 0.0, 1.0);
+  v.Number("saturation", c.saturation, 1e-3, 1e9);
+}
+
+/// The fields of a floor region with their ranges.
+template <class Visitor, class Region>
+void FloorRegionFields(Visitor& v, Region& r) {
+  v.Number("x_min_m", r.x_min_m, -100.0, 100.0);
+  v.Number("x_max_m", r.x_max_m, -100.0, 100.0);
+  v.Number("y_min_m", r.y_min_m, -100.0, 100.0);
+  v.Number("y_max_m", r.y_max_m, -100.0, 100.0);
+  v.Number("mu", r.mu, 0.0, 3.0);
+  v.Number("rolling_resistance", r.rolling_resistance, 0.0, 1.0);
+  v.Require(r.x_max_m > r.x_min_m, "x_max_m", "must be greater than x_min_m");
+  v.Require(r.y_max_m > r.y_min_m, "y_max_m", "must be greater than y_min_m");
+}
+
+/// Every field of the `robot:` section with its range: the one
+/// definition that RobotConfig::Validate() (with core::ConfigCheck) and the scenario reader (with
+/// its file reader) both run. `Config` is RobotConfig or const RobotConfig.
+template <class Visitor, class Config>
+void RobotFields(Visitor& v, Config& config) {
+  v.Number("step_s", config.step_s, 1e-4, 0.01);
+  v.Section("body", [&](auto& n) {
+    auto& c = config.body;
+    n.Number("length_m", c.length_m, 0.02, 2.0);
+    n.Number("width_m", c.width_m, 0.02, 2.0);
+    n.Number("height_m", c.height_m, 0.0, 2.0);
+    n.Number("mass_kg", c.mass_kg, 0.05, 100.0);
+    n.Number("axle_offset_x_m", c.axle_offset_x_m, -1.0, 1.0);
+    n.Number("led_offset_x_m", c.led_offset_x_m, -1.0, 1.0);
+    n.Number("led_offset_y_m", c.led_offset_y_m, -1.0, 1.0);
+    n.Number("led_height_m", c.led_height_m, 0.0, 2.0);
+    n.Number("wheel_load_share", c.wheel_load_share, 0.05, 0.5);
+  });
+  v.Section("wheels", [&](auto& n) {
+    auto& c = config.wheels;
+    n.Number("radius_m", c.radius_m, 0.005, 0.5);
+    n.Number("track_m", c.track_m, 0.02, 2.0);
+    n.Number("radius_scale", c.radius_scale, 0.8, 1.2);
+    n.Number("e_d", c.e_d, 0.8, 1.2);
+    n.Number("e_b", c.e_b, 0.8, 1.2);
+    n.Number("inertia_kg_m2", c.inertia_kg_m2, 1e-8, 1.0);
+  });
+  v.Section("motor", [&](auto& n) {
+    auto& c = config.motor;
+    n.Number("torque_constant_nm_per_a", c.torque_constant_nm_per_a, 1e-5, 10.0);
+    n.Number("resistance_ohm", c.resistance_ohm, 1e-3, 1000.0);
+    n.Number("gear_ratio", c.gear_ratio, 1.0, 10000.0);
+    n.Number("efficiency", c.efficiency, 0.05, 1.0);
+    n.Number("rotor_inertia_kg_m2", c.rotor_inertia_kg_m2, 0.0, 1e-2);
+    n.Number("voltage_limit_v", c.voltage_limit_v, 0.1, 100.0);
+    n.Number("viscous_friction_nm_s", c.viscous_friction_nm_s, 0.0, 1.0);
+  });
+  v.Section("pid", [&](auto& n) {
+    auto& c = config.pid;
+    n.Number("rate_hz", c.rate_hz, 1.0, 1000.0);
+    n.Number("kp_v_s_per_rad", c.kp_v_s_per_rad, 0.0, 1000.0);
+    n.Number("ki_v_per_rad", c.ki_v_per_rad, 0.0, 10000.0);
+    n.Number("kd_v_s2_per_rad", c.kd_v_s2_per_rad, 0.0, 100.0);
+    n.Number("feedforward_v_s_per_rad", c.feedforward_v_s_per_rad, 0.0, 100.0);
+    n.Integer("speed_window", c.speed_window, 1, 100);
+    n.Number("max_accel_m_s2", c.max_accel_m_s2, 0.01, 100.0);
+    n.Number("max_angular_accel_rad_s2", c.max_angular_accel_rad_s2, 0.01, 1000.0);
+  });
+  v.Section("encoder", [&](auto& n) { n.Integer("counts_per_rev", config.encoder.counts_per_rev, 1, 1000000); });
+  v.Section("imu", [&](auto& n) {
+    n.Number("rate_hz", config.imu.rate_hz, 1.0, 10000.0);
+    n.Section("gyro", [&](auto& a) { ImuAxisFields(a, config.imu.gyro); });
+    n.Section("accel", [&](auto& a) { ImuAxisFields(a, config.imu.accel); });
+  });
+  v.Section("clock", [&](auto& n) {
+    n.Number("offset_s", config.clock.offset_s, -1e6, 1e6);
+    n.Number("drift_ppm", config.clock.drift_ppm, -10000.0, 10000.0);
+  });
+  v.Section("telemetry", [&](auto& n) {
+    n.Number("rate_hz", config.telemetry.rate_hz, 0.1, 1000.0);
+    n.Integer("robot_id", config.telemetry.robot_id, 0, 999);
+  });
+  v.Section("radio", [&](auto& n) {
+    auto& c = config.radio;
+    n.Number("latency_s", c.latency_s, 0.0, 10.0);
+    n.Number("jitter_s", c.jitter_s, 0.0, 10.0);
+    n.Number("loss_probability", c.loss_probability, 0.0, 1.0);
+    n.Number("corrupt_probability", c.corrupt_probability, 0.0, 1.0);
+    n.Number("baud", c.baud, 300.0, 1e8);
+    n.Integer("buffer_bytes", c.buffer_bytes, 256, 1 << 24);
+  });
+  v.Section("floor", [&](auto& n) {
+    auto& c = config.floor;
+    n.Number("field_x_m", c.field_x_m, 0.3, 100.0);
+    n.Number("field_y_m", c.field_y_m, 0.3, 100.0);
+    n.Bool("walls", c.walls);
+    n.Number("mu", c.mu, 0.0, 3.0);
+    n.Number("rolling_resistance", c.rolling_resistance, 0.0, 1.0);
+    n.Number("micro_slip_sigma", c.micro_slip_sigma, 0.0, 0.2);
+    n.Number("micro_slip_tau_s", c.micro_slip_tau_s, 1e-3, 1e3);
+    FloorRegion region;  // a region read from a file starts with the floor's own friction
+    region.mu = c.mu;
+    region.rolling_resistance = c.rolling_resistance;
+    n.Each("regions", c.regions, region, [](auto& r, auto& item) { FloorRegionFields(r, item); });
+  });
+}
 
 }  // namespace navcal::sim

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/base/config_check.hpp"
+
 namespace navcal::sim {
 
 RobotSimulation::RobotSimulation(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start_in_floor)
-    : config_(config),
+    : config_(core::Validated(config)),
       world_(std::make_unique<World>(config, master_seed, start_in_floor)),
       motor_(config.motor),
       encoder_(config.encoder),

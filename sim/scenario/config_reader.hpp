@@ -28,6 +28,32 @@ class ConfigNode {
   /// A list of numbers of a fixed length (or any length when `length` is 0).
   void Numbers(const char* key, std::vector<double>& values, std::size_t length, double min, double max);
 
+  /// A nested mapping read by `fields(child)`, then finished (the visitor form of the config
+  /// structs' XxxFields lists, shared with core::ConfigCheck).
+  template <class Fields>
+  void Section(const char* key, Fields&& fields) {
+    ConfigNode child = Child(key);
+    fields(child);
+    child.Finish();
+  }
+  /// A list of mappings, if present, replaces `items`: each starts as `prototype`, is read by
+  /// `fields(child, item)` and finished.
+  template <class Item, class Fields>
+  void Each(const char* key, std::vector<Item>& items, const Item& prototype, Fields&& fields) {
+    if (!Has(key)) return;
+    std::vector<Item> read;
+    for (ConfigNode& child : Children(key)) {
+      read.push_back(prototype);
+      fields(child, read.back());
+      child.Finish();
+    }
+    items = std::move(read);
+  }
+  /// A rule across fields: Fail(key, what) unless it holds.
+  void Require(bool holds, const char* key, const std::string& what) {
+    if (!holds) Fail(key, what);
+  }
+
   bool Has(const char* key) const;
   /// A nested mapping (an empty one when absent). Call Finish() on it too.
   ConfigNode Child(const char* key);

@@ -4,6 +4,7 @@
 #include <deque>
 #include <numbers>
 
+#include "core/base/config_check.hpp"
 #include "core/detection/marker_detector.hpp"
 #include "sim/base/random.hpp"
 #include "sim/robot/drivers.hpp"
@@ -91,7 +92,7 @@ PointObservation Observe(const Scenario& s, SimulatedCamera& camera, core::Marke
 }  // namespace
 
 CalibrationSession RunCalibrationSession(const Scenario& s, SimulatedCamera& camera) {
-  const CalibrationProcedureConfig& c = s.calibration;
+  const CalibrationProcedureConfig& c = core::Validated(s.calibration);
   core::MarkerDetector detector(s.detector);
   RandomStream tape(s.seed, "calibration.tape");
   RandomStream control(s.seed, "calibration.control");
@@ -129,7 +130,7 @@ CalibrationSession RunCalibrationSession(const Scenario& s, SimulatedCamera& cam
 }
 
 DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const DriveSink& sink) {
-  const DriveConfig& d = s.drive;
+  const DriveConfig& d = core::Validated(s.drive);
   const core::Pose2 start{d.start_mm[0] / 1000.0, d.start_mm[1] / 1000.0,
                           d.start_heading_deg * std::numbers::pi / 180.0};
   RobotSimulation robot(s.robot, s.seed, start);

@@ -4,7 +4,6 @@
 #include <vector>
 
 #include "core/detection/marker_detector.hpp"
-#include "sim/scenario/config_reader.hpp"
 
 namespace navcal::sim {
 
@@ -19,7 +18,25 @@ struct CalibrationProcedureConfig {
   int frames = 10;                  ///< frames averaged per point (0.4 s at 25 Hz)
   std::string model = "auto";       ///< poly, radial or auto (navcal's choice)
   int order = 0;                    ///< polynomial order when model is poly; 0 = by leave-one-out
+
+  /// At least 4 reference points (a rule across reference_x_mm and reference_y_mm).
+  bool EnoughReferencePoints() const { return reference_x_mm.size() * reference_y_mm.size() >= 4; }
+  /// Throws core::InputError naming the first bad field ("calibration.FIELD: ...").
+  void Validate() const;
 };
+
+/// The fields of the `calibration:` section with their ranges (`grid` and `order` are the
+/// reader's forms): the one definition that Validate() and the scenario reader both run.
+template <class Visitor, class Config>
+void CalibrationProcedureFields(Visitor& v, Config& c) {
+  v.Numbers("reference_x_mm", c.reference_x_mm, 0, -1e5, 1e5);
+  v.Numbers("reference_y_mm", c.reference_y_mm, 0, -1e5, 1e5);
+  v.Integer("control_points", c.control_points, 0, 10000);
+  v.Number("control_margin_mm", c.control_margin_mm, 0.0, 1e4);
+  v.Number("tape_sigma_mm", c.tape_sigma_mm, 0.0, 100.0);
+  v.Integer("frames", c.frames, 1, 1000);
+  v.Choice("model", c.model, {"poly", "radial", "auto"});
+}
 
 /// The drives: the paper's 10 m route, then a long "operator" drive, in one odometry run.
 struct DriveConfig {
@@ -31,11 +48,23 @@ struct DriveConfig {
   double operator_distance_m = 30.0;     ///< length of the operator drive after the route; 0: none
   double operator_max_speed_m_s = 0.35;  ///< m/s
   double tail_s = 1.0;                   ///< recording continues this long after the last driver, seconds
+
+  /// Throws core::InputError naming the first bad field ("drive.FIELD: ...").
+  void Validate() const;
 };
 
-/// Reads `calibration:` and `drive:` and `detector:` sections.
-void ReadCalibrationProcedureConfig(ConfigNode& node, CalibrationProcedureConfig& config);
-void ReadDriveConfig(ConfigNode& node, DriveConfig& config);
-void ReadDetectorConfig(ConfigNode& node, core::MarkerDetectorConfig& config);
+/// The fields of the `drive:` section with their ranges.
+template <class Visitor, class Config>
+void DriveFields(Visitor& v, Config& c) {
+  v.Numbers("start_mm", c.start_mm, 2, -1e5, 1e5);
+  v.Number("start_heading_deg", c.start_heading_deg, -360.0, 360.0);
+  v.Numbers("route_x_mm", c.route_x_mm, 0, -1e5, 1e5);
+  v.Numbers("route_y_mm", c.route_y_mm, 0, -1e5, 1e5);
+  v.Require(c.route_x_mm.size() == c.route_y_mm.size(), "route_y_mm", "needs as many values as route_x_mm");
+  v.Number("route_speed_m_s", c.route_speed_m_s, 0.01, 3.0);
+  v.Number("operator_distance_m", c.operator_distance_m, 0.0, 10000.0);
+  v.Number("operator_max_speed_m_s", c.operator_max_speed_m_s, 0.05, 3.0);
+  v.Number("tail_s", c.tail_s, 0.0, 60.0);
+}
 
 }  // namespace navcal::sim

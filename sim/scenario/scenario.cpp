@@ -1,6 +1,7 @@
 #include "sim/scenario/scenario.hpp"
 
 #include "sim/scenario/config_reader.hpp"
+#include "sim/scenario/scenario_sections.hpp"
 
 namespace navcal::sim {
 namespace {

@@ -31,13 +31,16 @@ TEST(Allan, WhiteRateNoiseFallsAsOneOverRootTau) {
   EXPECT_NEAR(*noise.angle_random_walk, density, 0.05 * density);
 }
 
-TEST(Allan, ARateRampShowsTheRateRandomWalkSlope) {
-  // A linear rate ramp R t has sigma(tau) = R tau / sqrt(2): the +1 slope.
+TEST(Allan, ARateRampRisesAsRampTimesTauOverRootTwo) {
+  // A linear rate ramp R t has sigma(tau) = R tau / sqrt(2) exactly (the +1 slope of a rate
+  // ramp); the tolerance is rounding in the cluster sums of 20,000 samples.
   const double ramp = 1e-4, period = 0.01;
   std::vector<double> w;
   for (int i = 0; i < 20000; ++i) w.push_back(ramp * i * period);
-  for (const auto& p : AllanDeviation(w, period))
-    EXPECT_NEAR(p.adev, ramp * p.tau_s / std::sqrt(2.0), 1e-9 + 1e-6 * p.adev);
+  const auto curve = AllanDeviation(w, period);
+  ASSERT_GT(curve.size(), 10u);  // an empty curve must not pass
+  EXPECT_GE(curve.back().tau_s, 10.0);
+  for (const auto& p : curve) EXPECT_NEAR(p.adev, ramp * p.tau_s / std::sqrt(2.0), 1e-9 + 1e-6 * p.adev);
 }
 
 TEST(Allan, TooShortGivesNothing) { EXPECT_TRUE(AllanDeviation({1.0, 2.0}, 0.01).empty()); }

@@ -28,6 +28,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "core/base/csv.hpp"
+#include "core/calibration/floor_to_pixel.hpp"
 #include "core/io/recording.hpp"
 #include "tests/tools/temp_root.hpp"
 #include "tools/io/calibration_file.hpp"
@@ -307,7 +308,7 @@ TEST_F(TrackVideoTest, ViewOutShowsMarkerAndTrailsWhereTheDataSays) {
   for (std::size_t row = 0; row < odom.rows(); ++row) {
     const Eigen::Vector2d floor(odom.Number(row, odom.RequireColumn("x_mm")) / 1000.0,
                                 odom.Number(row, odom.RequireColumn("y_mm")) / 1000.0);
-    const auto px = FloorToPixel(calib.model, floor, guess);
+    const auto px = core::FloorToPixel(calib.model, floor, guess);
     ASSERT_TRUE(px) << "row " << row;
     odom_px.push_back(*px);
     guess = *px;
@@ -367,19 +368,6 @@ TEST(LiveComparison, RecoversTheAlignmentAndTheDriftSlope) {
   EXPECT_NEAR(*f.error_m, last_e, 1e-9);
   EXPECT_NEAR(f.distance_m, speed * (9.99 - 0.01), 1e-9);
   EXPECT_EQ(live.odometry_in_floor().size(), 500u);  // every odometry sample inside the camera's span
-}
-
-TEST(FloorToPixel, InvertsTheCalibration) {
-  ASSERT_TRUE(Quick().ok);
-  const CalibrationFile calib = ReadCalibrationFile(Quick().calib.string());
-  for (double x = 100; x < 600; x += 97) {
-    for (double y = 80; y < 420; y += 83) {
-      const Eigen::Vector2d pixel(x, y);
-      const auto back = FloorToPixel(calib.model, calib.model.Map(pixel), Eigen::Vector2d(320, 240));
-      ASSERT_TRUE(back);
-      EXPECT_NEAR((*back - pixel).norm(), 0.0, 0.02);  // Newton stops below 0.01 px steps
-    }
-  }
 }
 
 TEST(Track, SigintProducesACompleteReport) {
@@ -450,7 +438,11 @@ TEST(Track, RealtimeVideoWithASerialLinkMatchesTheRun) {
       Spawn({"track", "--realtime", "--video", q.video.string(), "--telemetry",
              std::string("serial:") + name + ":115200", "--calib", q.calib.string(), "--out", out.string()},
             log);
-  std::this_thread::sleep_for(500ms);
+  // Lines written before track has opened the port would wait in the pty and arrive in one
+  // burst, late by however long the start took: start once it says it is waiting.
+  for (int i = 0; i < 600 && Tail(log).find("waiting for telemetry") == std::string::npos; ++i)
+    std::this_thread::sleep_for(50ms);
+  ASSERT_NE(Tail(log).find("waiting for telemetry"), std::string::npos) << Tail(log);
   // The recorded lines at their recorded pace, as replay-telemetry sends them.
   TelemetrySourceConfig pace;
   pace.file_realtime = true;

@@ -187,7 +187,7 @@ int RunBench(const BenchOptions& o) {
 
 void AddBenchCommand(CLI::App& app, CommandRun* run) {
   auto o = std::make_shared<BenchOptions>();
-  CLI::App* bench = app.add_subcommand("bench", "speed measurements");
+  CLI::App* bench = app.add_subcommand("bench", Describe("bench"));
   bench->require_subcommand(1);
   CLI::App* cmd = bench->add_subcommand("detect", "detection speed against the plain OpenCV pipeline, one run");
   cmd->add_flag("--json", o->json, "print {navcal_fps, navcal_track_fps, opencv_fps, frames, ...} as JSON");

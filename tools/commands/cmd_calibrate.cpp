@@ -62,7 +62,7 @@ int RunCalibrate(const CalibrateOptions& o) {
 
 void AddCalibrateCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<CalibrateOptions>();
-  CLI::App* cmd = app.add_subcommand("calibrate", "fit pixel -> floor from a reference table");
+  CLI::App* cmd = app.add_subcommand("calibrate", Describe("calibrate"));
   cmd->add_option("--points", options->points, "reference table CSV: px,py,x_mm,y_mm[,id]")->required();
   cmd->add_option("--out", options->out, "calibration file to write (YAML)")->required();
   cmd->add_option("--order", options->order, "polynomial order 1..8, or auto (by leave-one-out error)");

@@ -21,12 +21,15 @@
 #include "core/detection/marker_detector.hpp"
 #include "core/io/frame_sources.hpp"
 #include "tools/commands/command.hpp"
+#include "tools/commands/frame_source_flags.hpp"
+#include "tools/io/frame_source_options.hpp"
 
 namespace navcal::tools {
 namespace {
 
 struct CapturePointsOptions {
-  std::string camera, video, floor, out;
+  FrameSourceOptions frames_from;  ///< --camera or --video, with the camera options detect and track take
+  std::string floor, out;
   int frames = 50;                     ///< frames averaged per point
   std::optional<double> auto_after_s;  ///< take still periods of at least this long, seconds
   double max_sd_px = 0.5;              ///< a steadier centroid than this, or the marker counts as moving, pixels
@@ -77,19 +80,7 @@ Capture Average(const std::vector<Eigen::Vector2d>& px) {
 
 class Capturer {
  public:
-  explicit Capturer(const CapturePointsOptions& o) : o_(o) {
-    if (!o.camera.empty()) {
-      core::CameraConfig config;
-      config.device = o.camera;
-      auto camera = std::make_unique<core::CameraSource>(config);
-      for (const auto& w : camera->warnings()) std::cerr << "navcal capture-points: " << w << "\n";
-      source_ = std::move(camera);
-    } else {
-      core::VideoFileConfig config;
-      config.path = o.video;
-      source_ = std::make_unique<core::VideoFileSource>(config);
-    }
-  }
+  explicit Capturer(const CapturePointsOptions& o) : o_(o), source_(OpenFrameSource(o.frames_from, "capture-points")) {}
 
   /// The next frame and its marker centroid (nullopt inside when the marker is missing); nullopt
   /// at the end of the source.
@@ -117,7 +108,7 @@ class Capturer {
                                              captures.size(), points.size()));
         }
         // A live camera holds a few frames from before the operator was ready.
-        if (!o_.camera.empty()) {
+        if (!o_.frames_from.camera.empty()) {
           for (int k = 0; k < 5; ++k) Next();
         }
         std::vector<Eigen::Vector2d> seen;
@@ -241,10 +232,8 @@ int RunCapturePoints(const CapturePointsOptions& o) {
 
 void AddCapturePointsCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<CapturePointsOptions>();
-  CLI::App* cmd = app.add_subcommand("capture-points", "averaged marker pixel at each reference floor point");
-  auto* camera = cmd->add_option("--camera", options->camera, "camera device: index (0) or path (/dev/video2)");
-  auto* video = cmd->add_option("--video", options->video, "video file instead of a camera")->check(CLI::ExistingFile);
-  camera->excludes(video);
+  CLI::App* cmd = app.add_subcommand("capture-points", Describe("capture-points"));
+  AddFrameSourceFlags(cmd, options->frames_from, false);
   cmd->add_option("--floor", options->floor, "reference floor points: CSV x_mm,y_mm[,id]")->required();
   cmd->add_option("--out", options->out, "reference table for navcal calibrate (px,py,x_mm,y_mm,id,pixel_sd_px)")
       ->required();
@@ -254,8 +243,8 @@ void AddCapturePointsCommand(CLI::App& app, CommandRun* run) {
   cmd->add_option("--max-sd-px", options->max_sd_px, "refuse a point whose centroid wobbles more than this, pixels");
   cmd->add_option("--still-radius-px", options->still_radius_px,
                   "--auto-after: a still marker stays within this of where the period began, pixels");
-  cmd->callback([options, run, camera, video] {
-    if (camera->count() == 0 && video->count() == 0) {
+  cmd->callback([options, run] {
+    if (options->frames_from.camera.empty() && options->frames_from.video.empty()) {
       throw CLI::ValidationError("capture-points", "give --camera N or --video F");
     }
     *run = [options] { return RunCapturePoints(*options); };

@@ -163,7 +163,7 @@ int RunDetect(const DetectOptions& o) {
 
 void AddDetectCommand(CLI::App& app, CommandRun* run) {
   auto o = std::make_shared<DetectOptions>();
-  CLI::App* cmd = app.add_subcommand("detect", "marker centroids per frame from a video, camera or image sequence");
+  CLI::App* cmd = app.add_subcommand("detect", Describe("detect"));
   auto* video =
       cmd->add_option("--video", o->video, "video file (frame times from frames.csv beside it, or index/fps)");
   auto* camera = cmd->add_option("--camera", o->camera, "camera device: index (0) or path (/dev/video2)");

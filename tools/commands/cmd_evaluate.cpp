@@ -61,8 +61,7 @@ int RunEvaluateTrajectories(const EvaluateOptions& o) {
 
 void AddEvaluateCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<EvaluateOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "evaluate", "drift analysis of a recording, or of a ground-truth trajectory against an estimate");
+  CLI::App* cmd = app.add_subcommand("evaluate", Describe("evaluate"));
   auto* recording =
       cmd->add_option("--recording", options->recording, "recording folder (from navcal run, simulate or track)");
   auto* calib = cmd->add_option("--calib", options->calib, "floor calibration for the recording (CALIB.yaml)");

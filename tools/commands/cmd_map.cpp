@@ -61,7 +61,7 @@ int RunMap(const MapOptions& o) {
 
 void AddMapCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<MapOptions>();
-  CLI::App* cmd = app.add_subcommand("map", "apply a calibration to pixel coordinates");
+  CLI::App* cmd = app.add_subcommand("map", Describe("map"));
   cmd->add_option("--calib", options->calib, "calibration file (from navcal calibrate)")->required();
   cmd->add_option("--points", options->points, "CSV with px,py columns (others are passed through)")->required();
   cmd->add_option("--out", options->out, "CSV to write: the input columns plus x_mm,y_mm,extrapolated")->required();

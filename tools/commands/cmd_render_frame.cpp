@@ -48,7 +48,7 @@ int RunRenderFrame(const RenderFrameOptions& o) {
 
 void AddRenderFrameCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<RenderFrameOptions>();
-  CLI::App* cmd = app.add_subcommand("render-frame", "render one simulated camera frame of a scenario");
+  CLI::App* cmd = app.add_subcommand("render-frame", Describe("render-frame"));
   cmd->add_option("scenario", options->scenario, "scenario file (YAML)")->required();
   cmd->add_option("--t", options->t_s, "time of the frame's exposure start, seconds");
   cmd->add_option("--out", options->out, "PNG file to write")->required();

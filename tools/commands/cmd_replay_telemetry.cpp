@@ -44,8 +44,7 @@ int RunReplayTelemetry(const ReplayTelemetryOptions& o) {
 
 void AddReplayTelemetryCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<ReplayTelemetryOptions>();
-  CLI::App* cmd =
-      app.add_subcommand("replay-telemetry", "play a recording's telemetry into a serial port or UDP address");
+  CLI::App* cmd = app.add_subcommand("replay-telemetry", Describe("replay-telemetry"));
   cmd->add_option("--recording", options->recording, "recording folder holding telemetry.log")->required();
   cmd->add_option("--to", options->to, "serial:PATH:BAUD or udp:[HOST:]PORT")->required();
   cmd->callback([options, run] { *run = [options] { return RunReplayTelemetry(*options); }; });

@@ -43,7 +43,7 @@ int RunRun(const RunOptions& o) {
 
 void AddRunCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<RunOptions>();
-  CLI::App* cmd = app.add_subcommand("run", "the whole experiment in simulation: calibration, drives, drift report");
+  CLI::App* cmd = app.add_subcommand("run", Describe("run"));
   cmd->add_option("scenario", options->scenario, "scenario file (YAML)")->required();
   cmd->add_option("--out", options->out, "output folder")->required();
   cmd->add_option("--seed", options->seed, "override the scenario's seed");

@@ -28,7 +28,7 @@ int RunSimulate(const SimulateOptions& o) {
 
 void AddSimulateCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<SimulateOptions>();
-  CLI::App* cmd = app.add_subcommand("simulate", "only the recording: video, frame times, telemetry, ground truth");
+  CLI::App* cmd = app.add_subcommand("simulate", Describe("simulate"));
   cmd->add_option("scenario", options->scenario, "scenario file (YAML)")->required();
   cmd->add_option("--out", options->out, "recording folder to write")->required();
   cmd->add_option("--seed", options->seed, "override the scenario's seed");

@@ -79,7 +79,9 @@ int RunSweep(const SweepOptions& o) {
   const SweepSpec spec = LoadSweepSpec(frozen, false);
   if (slurm) {
     SlurmEmitConfig config;
-    config.navcal = fs::read_symlink("/proc/self/exe").string();
+    // The launcher's path when it started us (docs/architecture.md "Start-up"), else our own.
+    const char* launcher = std::getenv("NAVCAL_LAUNCHER");
+    config.navcal = launcher ? std::string(launcher) : fs::read_symlink("/proc/self/exe").string();
     config.sweep_file = frozen;
     config.out_dir = out;
     config.partition = o.partition;
@@ -151,8 +153,7 @@ int RunSweepMerge(const std::string& dir_arg) {
 
 void AddSweepCommands(CLI::App& app, CommandRun* run) {
   auto o = std::make_shared<SweepOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "sweep", "tuning sweep over scenario parameters: a local worker pool (resumable), or a Slurm job array");
+  CLI::App* cmd = app.add_subcommand("sweep", Describe("sweep"));
   cmd->add_option("sweep", o->sweep, "sweep file (YAML, docs/sweeps.md)")->required();
   cmd->add_option("--out", o->out, "output folder: sweep.yaml, jobs/ID.json, results.csv, summary.html")->required();
   cmd->add_option("--jobs", o->jobs, "worker processes (default: the CPUs available)")->check(CLI::Range(1, 4096));
@@ -164,7 +165,7 @@ void AddSweepCommands(CLI::App& app, CommandRun* run) {
   cmd->callback([o, run] { *run = [o] { return RunSweep(*o); }; });
 
   auto job = std::make_shared<std::tuple<std::string, std::size_t, std::string>>();
-  CLI::App* jc = app.add_subcommand("sweep-job", "run one job of a sweep alone; writes DIR/jobs/ID.json");
+  CLI::App* jc = app.add_subcommand("sweep-job", Describe("sweep-job"));
   jc->add_option("sweep", std::get<0>(*job), "sweep file (YAML)")->required();
   jc->add_option("--index", std::get<1>(*job), "job index, 0..jobs-1")->required();
   jc->add_option("--out", std::get<2>(*job), "the sweep's output folder")->required();
@@ -173,10 +174,7 @@ void AddSweepCommands(CLI::App& app, CommandRun* run) {
   });
 
   auto dir = std::make_shared<std::string>();
-  CLI::App* mc = app.add_subcommand(
-      "sweep-merge",
-      "build DIR/results.csv and DIR/summary.html from the jobs that finished and list the missing ones; exit "
-      "status 0 when every job finished, 1 when some are missing");
+  CLI::App* mc = app.add_subcommand("sweep-merge", Describe("sweep-merge"));
   mc->add_option("dir", *dir, "the sweep's output folder (holds sweep.yaml and jobs/)")->required();
   mc->callback([dir, run] { *run = [dir] { return RunSweepMerge(*dir); }; });
 }

@@ -9,6 +9,7 @@
 
 #include "core/base/error.hpp"
 #include "tools/commands/command.hpp"
+#include "tools/commands/frame_source_flags.hpp"
 #include "tools/pipeline/live_tracking.hpp"
 
 namespace navcal::tools {
@@ -63,11 +64,8 @@ int RunTrack(LiveTrackingConfig config) {
 
 void AddTrackCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<LiveTrackingConfig>();
-  CLI::App* cmd = app.add_subcommand("track", "live run on hardware: record, compare in real time, report");
-  auto* camera = cmd->add_option("--camera", options->camera, "camera device: index (0) or path (/dev/video2)");
-  auto* video = cmd->add_option("--video", options->video, "video file instead of a camera (frames.csv beside it)")
-                    ->check(CLI::ExistingFile);
-  camera->excludes(video);
+  CLI::App* cmd = app.add_subcommand("track", Describe("track"));
+  AddFrameSourceFlags(cmd, options->frames, false);
   cmd->add_flag("--realtime", options->realtime,
                 "video: play at its recorded rate and stamp frames with the host clock, as a camera would");
   cmd->add_option("--calib", options->calib_path, "floor calibration (CALIB.yaml)")->required();
@@ -77,10 +75,10 @@ void AddTrackCommand(CLI::App& app, CommandRun* run) {
   cmd->add_option("--duration", options->duration_s, "stop after this many seconds of frames (0: until the end)");
   cmd->add_flag("--view", options->view, "show the live overlay in a window (q or Esc stops)");
   cmd->add_option("--view-out", options->view_out, "write the final overlay to this PNG");
-  cmd->callback([options, run, camera, video] {
-    if (camera->count() == 0 && video->count() == 0)
+  cmd->callback([options, run] {
+    if (options->frames.camera.empty() && options->frames.video.empty())
       throw CLI::ValidationError("track", "give --camera N or --video F");
-    if (options->realtime && video->count() == 0) throw CLI::ValidationError("--realtime", "needs --video");
+    if (options->realtime && options->frames.video.empty()) throw CLI::ValidationError("--realtime", "needs --video");
     *run = [options] { return RunTrack(*options); };
   });
 }

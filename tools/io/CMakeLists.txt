@@ -2,6 +2,7 @@
 add_library(navcal_io STATIC)
 target_sources(navcal_io PRIVATE
   calibration_file.cpp
+  frame_source_options.cpp
   telemetry_sources.cpp
 )
 navcal_include_root(navcal_io tools/io)

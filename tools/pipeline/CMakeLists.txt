@@ -2,7 +2,10 @@
 # recording, live tracking.
 add_library(navcal_pipeline STATIC)
 target_sources(navcal_pipeline PRIVATE
+  live_comparison.cpp
+  live_telemetry_feed.cpp
   live_tracking.cpp
+  live_view.cpp
   recording_evaluation.cpp
   simulation_run.cpp
 )

@@ -26,305 +26,25 @@
 
 #include "core/base/atomic_file.hpp"
 #include "core/base/error.hpp"
+#include "core/calibration/floor_to_pixel.hpp"
 #include "core/io/frame_sources.hpp"
 #include "core/io/recording.hpp"
 #include "core/telemetry/telemetry_log.hpp"
 #include "tools/io/telemetry_sources.hpp"
+#include "tools/pipeline/live_telemetry_feed.hpp"
+#include "tools/pipeline/live_view.hpp"
+#include "tools/pipeline/recording_evaluation.hpp"
 #include "tools/report/report_html.hpp"
 
 namespace navcal::tools {
-
-// ---------------------------------------------------------------------------------------------
-// Running comparison
-
-LiveComparison::LiveComparison(LiveComparisonConfig config) : config_(std::move(config)) {}
-
-void LiveComparison::AddCamera(double t_s, const Eigen::Vector2d& point_in_floor_m) {
-  if (!camera_t_.empty() && t_s <= camera_t_.back()) return;
-  camera_t_.push_back(t_s);
-  camera_p_.push_back(point_in_floor_m);
-  Pair();
-}
-
-void LiveComparison::AddOdometry(double t_s, const core::Pose2& odom) {
-  // Bounded while the camera has not seen the marker yet: such samples can never be paired.
-  constexpr std::size_t kMaxPending = 10000;
-  if (pending_.size() >= kMaxPending) pending_.erase(pending_.begin());
-  pending_.push_back({t_s, odom});
-  Pair();
-}
-
-std::optional<Eigen::Vector2d> LiveComparison::CameraAt(double t_s) const {
-  if (camera_t_.empty() || t_s < camera_t_.front() || t_s > camera_t_.back()) return std::nullopt;
-  const auto it = std::lower_bound(camera_t_.begin(), camera_t_.end(), t_s);
-  const auto i = static_cast<std::size_t>(it - camera_t_.begin());
-  if (camera_t_[i] == t_s) return camera_p_[i];
-  const double t0 = camera_t_[i - 1], t1 = camera_t_[i];
-  if (t1 - t0 > config_.max_gap_s) return std::nullopt;
-  const double a = (t_s - t0) / (t1 - t0);
-  return (1.0 - a) * camera_p_[i - 1] + a * camera_p_[i];
-}
-
-void LiveComparison::Pair() {
-  if (camera_t_.empty()) return;
-  std::size_t used = 0;
-  for (; used < pending_.size(); ++used) {
-    const Pending& p = pending_[used];
-    if (p.t_s > camera_t_.back()) break;  // wait for the camera to pass it
-    const auto camera = CameraAt(p.t_s);
-    if (!camera) continue;  // before the first fix or in a gap
-    if (floor_from_odom_) {
-      Score(p.t_s, p.odom, *camera);
-    } else {
-      pair_t_.push_back(p.t_s);
-      pair_odom_.push_back(p.odom);
-      pair_camera_.push_back(*camera);
-    }
-  }
-  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(used));
-  if (!floor_from_odom_) TryAlign();
-}
-
-void LiveComparison::TryAlign() {
-  if (pair_t_.size() < 2) return;
-  const auto& a = config_.alignment;
-  if (pair_t_.back() - pair_t_.front() < a.initial_s) return;
-  double reach_m = 0.0;
-  for (const auto& p : pair_camera_) reach_m = std::max(reach_m, (p - pair_camera_.front()).norm());
-  if (reach_m < a.initial_m) return;
-  // Retried as pairs arrive; cheap compared with a frame, but not on every sample.
-  if (pair_t_.size() < last_align_attempt_ + 8) return;
-  last_align_attempt_ = pair_t_.size();
-  const auto alignment = core::AlignOdometry(pair_t_, pair_odom_, pair_camera_, {}, a);
-  if (!alignment) return;
-  floor_from_odom_ = alignment->floor_from_odom;
-  figures_.aligned = true;
-  for (std::size_t i = 0; i < pair_t_.size(); ++i) Score(pair_t_[i], pair_odom_[i], pair_camera_[i]);
-  pair_t_.clear();
-  pair_odom_.clear();
-  pair_camera_.clear();
-}
-
-// Error e against path length s, as core/evaluation/drift.hpp: chords of at least path_step_m plus the
-// distance from the last chord end; the rate is the slope through the origin sum s e / sum s^2.
-void LiveComparison::Score(double /*t_s*/, const core::Pose2& odom, const Eigen::Vector2d& camera) {
-  const core::Pose2 p = *floor_from_odom_ * odom;
-  const Eigen::Vector2d point(p.x_m, p.y_m);
-  odometry_in_floor_.push_back(point);
-  double s = 0.0;
-  if (!chord_end_) {
-    chord_end_ = camera;
-  } else {
-    const double d = (camera - *chord_end_).norm();
-    if (d >= config_.path_step_m) {
-      chord_s_m_ += d;
-      chord_end_ = camera;
-      s = chord_s_m_;
-    } else {
-      s = chord_s_m_ + d;
-    }
-  }
-  const double e = (point - camera).norm();
-  sum_se_ += s * e;
-  sum_ss_ += s * s;
-  figures_.error_m = e;
-  figures_.distance_m = s;
-  figures_.max_error_m = std::max(figures_.max_error_m, e);
-  if (s >= config_.min_distance_m && sum_ss_ > 0.0) figures_.rate_m_per_m = sum_se_ / sum_ss_;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Overlay
-
-// Newton on f(p) = Map(p) - target with a central-difference Jacobian: the pixel -> floor model
-// is smooth and nearly affine over a few pixels, so a handful of steps reach 0.01 px.
-std::optional<Eigen::Vector2d> FloorToPixel(const core::FloorModel& model, const Eigen::Vector2d& point_in_floor_m,
-                                            const Eigen::Vector2d& guess_px) {
-  constexpr double kStepPx = 0.5;
-  Eigen::Vector2d p = guess_px;
-  for (int iteration = 0; iteration < 30; ++iteration) {
-    const Eigen::Vector2d f = model.Map(p) - point_in_floor_m;
-    Eigen::Matrix2d j;
-    j.col(0) =
-        (model.Map(p + Eigen::Vector2d(kStepPx, 0)) - model.Map(p - Eigen::Vector2d(kStepPx, 0))) / (2 * kStepPx);
-    j.col(1) =
-        (model.Map(p + Eigen::Vector2d(0, kStepPx)) - model.Map(p - Eigen::Vector2d(0, kStepPx))) / (2 * kStepPx);
-    if (!(std::abs(j.determinant()) > 0.0)) return std::nullopt;
-    Eigen::Vector2d step = j.inverse() * f;
-    // Damped far from the solution: a polynomial fitted to the floor may bend outside its hull.
-    const double max_step_px = 200.0;
-    if (step.norm() > max_step_px) step *= max_step_px / step.norm();
-    p -= step;
-    if (!p.allFinite()) return std::nullopt;
-    if (step.norm() < 0.01) return p;
-  }
-  return std::nullopt;
-}
-
-namespace {
-
-std::vector<cv::Point> FixedPoints(const std::vector<Eigen::Vector2d>& px, int shift) {
-  std::vector<cv::Point> out;
-  out.reserve(px.size());
-  const double scale = static_cast<double>(1 << shift);
-  for (const auto& p : px)
-    out.emplace_back(static_cast<int>(std::lround(p.x() * scale)), static_cast<int>(std::lround(p.y() * scale)));
-  return out;
-}
-
-}  // namespace
-
-cv::Mat DrawLiveView(const cv::Mat& image, const LiveViewData& data) {
-  cv::Mat view;
-  if (image.channels() == 1) {
-    cv::cvtColor(image, view, cv::COLOR_GRAY2BGR);
-  } else {
-    view = image.clone();
-  }
-  constexpr int kShift = 4;  // sub-pixel polylines (fixed point, 1/16 px)
-  const cv::Scalar kYellow(0, 255, 255), kBlue(255, 0, 0), kRed(0, 0, 255), kGreen(0, 255, 0);
-  // Crisp 8-connected lines (no anti-aliasing): the colours stay pure, which --view-out checks rely on.
-  if (data.field_px.size() >= 2) {
-    cv::polylines(view, std::vector<std::vector<cv::Point>>{FixedPoints(data.field_px, kShift)}, true, kYellow, 1,
-                  cv::LINE_8, kShift);
-  }
-  if (data.camera_px.size() >= 2) {
-    cv::polylines(view, std::vector<std::vector<cv::Point>>{FixedPoints(data.camera_px, kShift)}, false, kBlue, 3,
-                  cv::LINE_8, kShift);
-  }
-  if (data.odometry_px.size() >= 2) {
-    cv::polylines(view, std::vector<std::vector<cv::Point>>{FixedPoints(data.odometry_px, kShift)}, false, kRed, 1,
-                  cv::LINE_8, kShift);
-  }
-  if (data.marker_px) {
-    const auto c = FixedPoints({*data.marker_px}, kShift).front();
-    cv::circle(view, c, 8 << kShift, kGreen, 2, cv::LINE_8, kShift);
-  }
-  int y = 18;
-  for (const auto& line : data.text) {
-    cv::putText(view, line, {8, y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-    cv::putText(view, line, {8, y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-    y += 18;
-  }
-  return view;
-}
-
-// ---------------------------------------------------------------------------------------------
-// The live loop
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Times as the recording stores them (6 decimals), so that the in-memory analysis and
-// `navcal evaluate` on the written recording see the same numbers.
-double Microseconds(double t_s) { return std::round(t_s * 1e6) / 1e6; }
-
 void SleepS(double s) {
   if (s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(s));
 }
-
-/// Where telemetry lines come from in the loop.
-class TelemetryFeed {
- public:
-  virtual ~TelemetryFeed() = default;
-  /// Appends the lines that have arrived by `now_s` (frame time on the recording's clock).
-  virtual void Poll(double now_s, std::vector<core::ReceivedLine>& out) = 0;
-  /// Called once with the first frame's time: sets up the replay schedule of a file.
-  virtual void Start(double /*first_frame_t_s*/, std::optional<double> /*recorded_first_frame_t_s*/) {}
-  /// Everything left (end of a file replayed at full speed).
-  virtual void Rest(std::vector<core::ReceivedLine>& /*out*/) {}
-  virtual bool live() const = 0;
-};
-
-/// A telemetry.log: either on the recording's clock (frames from frames.csv: lines come out when
-/// the frame time passes their recorded host time), or on the host clock (--realtime, camera):
-/// lines come out on a schedule that starts with the first frame and are stamped with it.
-class FileFeed final : public TelemetryFeed {
- public:
-  FileFeed(const std::string& uri, bool host_clock) : host_clock_(host_clock) {
-    source_ = OpenTelemetrySource(uri, TelemetrySourceConfig{});  // full speed: we pace it
-    Fetch();
-  }
-  void Start(double first_frame_t_s, std::optional<double> recorded_first_frame_t_s) override {
-    if (!host_clock_) return;
-    host0_ = first_frame_t_s;
-    recorded0_ = recorded_first_frame_t_s ? *recorded_first_frame_t_s : (next_ ? next_->host_time_s : 0.0);
-  }
-  void Poll(double now_s, std::vector<core::ReceivedLine>& out) override {
-    while (next_) {
-      const double t = host_clock_ ? host0_ + (next_->host_time_s - recorded0_) : next_->host_time_s;
-      if (t > now_s) break;
-      next_->host_time_s = Microseconds(t);
-      out.push_back(std::move(*next_));
-      Fetch();
-    }
-  }
-  void Rest(std::vector<core::ReceivedLine>& out) override { Poll(std::numeric_limits<double>::infinity(), out); }
-  bool live() const override { return false; }
-
- private:
-  void Fetch() {
-    next_.reset();
-    while (!source_->finished()) {
-      if ((next_ = source_->Next(std::chrono::milliseconds(0)))) return;
-    }
-  }
-  std::unique_ptr<core::TelemetrySource> source_;
-  std::optional<core::ReceivedLine> next_;
-  bool host_clock_;
-  double host0_ = 0.0;
-  double recorded0_ = 0.0;
-};
-
-/// A serial port or UDP socket read on its own thread; lines wait in a queue for the loop.
-class LinkFeed final : public TelemetryFeed {
- public:
-  explicit LinkFeed(const std::string& uri) {
-    TelemetrySourceConfig config;
-    config.host_clock = [] { return SteadyClockSeconds(); };
-    source_ = OpenTelemetrySource(uri, config);
-    reader_ = std::thread([this] { Read(); });
-  }
-  ~LinkFeed() override {
-    quit_ = true;
-    if (reader_.joinable()) reader_.join();
-  }
-  LinkFeed(const LinkFeed&) = delete;
-  LinkFeed& operator=(const LinkFeed&) = delete;
-
-  void Poll(double /*now_s*/, std::vector<core::ReceivedLine>& out) override {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    if (!error_.empty()) throw std::runtime_error("telemetry " + source_->Describe() + ": " + error_);
-    for (auto& line : queue_) {
-      line.host_time_s = Microseconds(line.host_time_s);
-      out.push_back(std::move(line));
-    }
-    queue_.clear();
-  }
-  bool live() const override { return true; }
-
- private:
-  void Read() {
-    try {
-      while (!quit_) {
-        auto line = source_->Next(std::chrono::milliseconds(100));
-        if (!line) continue;
-        const std::lock_guard<std::mutex> lock(mutex_);
-        queue_.push_back(std::move(*line));
-      }
-    } catch (const std::exception& e) {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      error_ = e.what();
-    }
-  }
-  std::unique_ptr<core::TelemetrySource> source_;
-  std::thread reader_;
-  std::atomic<bool> quit_{false};
-  std::mutex mutex_;
-  std::deque<core::ReceivedLine> queue_;
-  std::string error_;
-};
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path);
@@ -425,29 +145,15 @@ class LiveRun {
 void LiveRun::OpenSources() {
   const TelemetryUri uri = ParseTelemetryUri(config_.telemetry_uri);
   const bool file = uri.kind == TelemetryUri::Kind::kFile;
-  if (!config_.camera.empty()) {
-    core::CameraConfig camera;
-    camera.device = config_.camera;
-    auto source = std::make_unique<core::CameraSource>(camera);
-    for (const auto& w : source->warnings()) std::cerr << "navcal track: " << w << "\n";
-    frames_ = std::move(source);
-  } else {
-    if (!config_.realtime && !file) {
-      throw core::InputError("--video with a live telemetry link (" + uri.text +
-                             ") needs --realtime: the frames must be stamped with the host clock");
-    }
-    core::VideoFileConfig video;
-    video.path = config_.video;
-    frames_ = std::make_unique<core::VideoFileSource>(video);
-    video_ = true;
-    meta_text_ = ReadText((std::filesystem::path(config_.video).parent_path() / "meta.yaml").string());
+  video_ = !config_.frames.video.empty();
+  if (video_ && !config_.realtime && !file) {
+    throw core::InputError("--video with a live telemetry link (" + uri.text +
+                           ") needs --realtime: the frames must be stamped with the host clock");
   }
-  if (file) {
-    // A file is replayed on the host clock whenever the frames are (camera, --realtime).
-    telemetry_ = std::make_unique<FileFeed>(uri.text, !video_ || config_.realtime);
-  } else {
-    telemetry_ = std::make_unique<LinkFeed>(uri.text);
-  }
+  frames_ = OpenFrameSource(config_.frames, "track");
+  if (video_) meta_text_ = ReadText((std::filesystem::path(config_.frames.video).parent_path() / "meta.yaml").string());
+  // A file is replayed on the host clock whenever the frames are (camera, --realtime).
+  telemetry_ = OpenTelemetryFeed(uri.text, file, !video_ || config_.realtime);
 }
 
 void LiveRun::HandleLines(std::vector<core::ReceivedLine>& lines) {
@@ -482,7 +188,7 @@ void LiveRun::HandleFrame(core::Frame& frame) {
   if (frame.image.depth() != CV_8U) frame.image = core::ToGrey(frame.image);
   if (!writer_) {
     core::RecordingMeta meta;
-    meta.camera = video_ ? "video " + config_.video : "camera " + config_.camera;
+    meta.camera = video_ ? "video " + config_.frames.video : "camera " + config_.frames.camera;
     meta.width_px = frame.image.cols;
     meta.height_px = frame.image.rows;
     if (auto* video = dynamic_cast<core::VideoFileSource*>(frames_.get())) meta.fps = video->fps();
@@ -515,7 +221,7 @@ void LiveRun::UpdateOverlay(const std::optional<core::TrackPoint>& point) {
     Eigen::Vector2d guess = !odometry_px_.empty() ? odometry_px_.back()
                             : !camera_px_.empty() ? camera_px_.front()
                                                   : Eigen::Vector2d(last_image_.cols / 2.0, last_image_.rows / 2.0);
-    const auto px = FloorToPixel(calibration_.model, floor[odometry_px_.size()], guess);
+    const auto px = core::FloorToPixel(calibration_.model, floor[odometry_px_.size()], guess);
     odometry_px_.push_back(px ? *px : guess);
   }
 }
@@ -566,6 +272,8 @@ LiveTrackingResult LiveRun::Run() {
   // A video replayed against a live link starts with the link's first line, as the robot and
   // the camera started together when it was recorded.
   if (video_ && config_.realtime && telemetry_->live()) {
+    // Said once the link is open, so that whoever feeds it knows nothing sent from now is lost.
+    std::cerr << "navcal track: waiting for telemetry on " << config_.telemetry_uri << std::endl;
     const double deadline = SteadyClockSeconds() + config_.first_line_wait_s;
     while (lines.empty() && !StopRequested() && SteadyClockSeconds() < deadline) {
       telemetry_->Poll(0.0, lines);
@@ -650,7 +358,8 @@ LiveTrackingResult LiveRun::Run() {
   telemetry_.reset();  // stops a reader thread
   if (window_open_) cv::destroyWindow("navcal track");
   Status(true);
-  if (!writer_) throw core::InputError((video_ ? config_.video : "camera " + config_.camera) + ": no frames");
+  if (!writer_)
+    throw core::InputError((video_ ? config_.frames.video : "camera " + config_.frames.camera) + ": no frames");
   writer_->Close();
 
   if (!config_.view_out.empty()) {
@@ -678,9 +387,9 @@ LiveTrackingResult LiveRun::Run() {
   nlohmann::json report = evaluation.report;
   report["inputs"] = {{"recording", recording}, {"calib", config_.calib_path}, {"telemetry", config_.telemetry_uri}};
   if (video_) {
-    report["inputs"]["video"] = config_.video;
+    report["inputs"]["video"] = config_.frames.video;
   } else {
-    report["inputs"]["camera"] = config_.camera;
+    report["inputs"]["camera"] = config_.frames.camera;
   }
   result.frames = frames_seen_;
   result.telemetry_lines = lines_seen_;
