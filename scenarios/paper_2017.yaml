@@ -21,3 +21,7 @@ drive:
   route_speed_m_s: 0.3
   operator_distance_m: 30   # the long operator drive (Fig. 5)
   operator_max_speed_m_s: 0.35
+paper:
+  # The paper's Table 3: validation RMS (mm) on its 10 control points of the polynomial of
+  # order 1, 2, 3, 4; shown beside ours in the report (only this scenario declares it).
+  control_rms_mm: [8.178, 6.958, 18.273, 179.337]

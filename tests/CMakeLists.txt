@@ -67,7 +67,7 @@ navcal_add_test(core_recording_test
   LIBS navcal_core)
 navcal_add_test(tools_report_html_test
   SOURCES tools/report_html_test.cpp
-  LIBS navcal_report)
+  LIBS navcal_pipeline fmt::fmt)
 navcal_add_test(tools_track_test
   SOURCES tools/track_test.cpp
   LIBS navcal_pipeline navcal_synthetic util)

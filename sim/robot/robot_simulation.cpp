@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/evaluation/alignment.hpp"
+
 namespace navcal::sim {
 
 RobotSimulation::RobotSimulation(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start_in_floor)
@@ -160,28 +162,29 @@ std::vector<TruthSample> RobotSimulation::TakeTruth() {
   return out;
 }
 
-namespace {
-
-double ExactError(const TruthSample& t) {
-  const core::Pose2 odom_in_floor = t.floor_from_odom * t.odometry_pose;
-  return std::hypot(odom_in_floor.x_m - t.true_pose.x_m, odom_in_floor.y_m - t.true_pose.y_m);
-}
-
-}  // namespace
-
-double ExactDriftRateMmPerM(const std::vector<TruthSample>& truth) {
-  double se = 0.0, ss = 0.0;
-  for (const TruthSample& t : truth) {
-    se += t.path_length_m * ExactError(t);
-    ss += t.path_length_m * t.path_length_m;
+std::optional<core::DriftResult> ExactDrift(const std::vector<TruthSample>& truth, const core::DriftConfig& config,
+                                            std::string* why) {
+  if (truth.size() < 2) {
+    if (why) *why = "fewer than 2 truth samples";
+    return std::nullopt;
   }
-  return ss > 0.0 ? 1000.0 * se / ss : 0.0;
-}
-
-double ExactMaxErrorM(const std::vector<TruthSample>& truth) {
-  double worst = 0.0;
-  for (const TruthSample& t : truth) worst = std::max(worst, ExactError(t));
-  return worst;
+  std::vector<double> t_s, heading;
+  std::vector<core::Pose2> odometry, exact;
+  std::vector<Eigen::Vector2d> exact_xy;
+  for (const TruthSample& s : truth) {
+    t_s.push_back(s.host_time_s);
+    odometry.push_back(s.odometry_pose);
+    exact.push_back(s.true_pose);
+    exact_xy.emplace_back(s.true_pose.x_m, s.true_pose.y_m);
+    heading.push_back(s.true_pose.theta_rad);
+  }
+  core::AlignmentConfig known_start;
+  known_start.method = core::AlignmentMethod::kKnownStart;
+  const auto alignment = core::AlignOdometry(t_s, odometry, exact_xy, heading, known_start, why);
+  if (!alignment) return std::nullopt;
+  std::vector<core::Pose2> aligned;
+  for (const auto& p : odometry) aligned.push_back(alignment->floor_from_odom * p);
+  return core::EvaluateDrift(t_s, exact, aligned, true, config);
 }
 
 }  // namespace navcal::sim

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/base/pose2.hpp"
+#include "core/evaluation/drift.hpp"
 #include "core/telemetry/telemetry_protocol.hpp"
 #include "core/telemetry/telemetry_source.hpp"
 #include "sim/robot/drivers.hpp"
@@ -119,12 +120,12 @@ class RobotSimulation {
   std::vector<TruthSample> truth_;
 };
 
-/// The exact drift slope of odometry, mm per metre: k = sum(s e) / sum(s^2) over the truth
-/// samples, e = |floor_from_odom * odometry - true| (position), s = true path length.
-/// Samples at s = 0 carry no weight; returns 0 for an empty list.
-double ExactDriftRateMmPerM(const std::vector<TruthSample>& truth);
-
-/// The largest exact position error of odometry over the samples, metres.
-double ExactMaxErrorM(const std::vector<TruthSample>& truth);
+/// The exact drift of odometry, by the one definition the camera-measured drift uses: the
+/// odometry placed on the floor by core's known-start alignment (the exact start pose), then
+/// core::EvaluateDrift against the exact poses at the telemetry stamps (the same path chords,
+/// slope through the origin, interval, error and heading figures). nullopt, with `why`, when
+/// the samples cannot be aligned (fewer than 2).
+std::optional<core::DriftResult> ExactDrift(const std::vector<TruthSample>& truth, const core::DriftConfig& config = {},
+                                            std::string* why = nullptr);
 
 }  // namespace navcal::sim

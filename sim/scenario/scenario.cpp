@@ -12,6 +12,10 @@ void ReadSection(ConfigNode& root, const char* key, Config& config, void (*read)
   node.Finish();
 }
 
+void ReadPaperFigures(ConfigNode& node, PaperFigures& paper) {
+  node.Numbers("control_rms_mm", paper.control_rms_mm, 0, 0.0, 1e6);
+}
+
 }  // namespace
 
 Scenario LoadScenario(const std::string& path) { return LoadScenario(LoadYamlFile(path), path); }
@@ -28,6 +32,7 @@ Scenario LoadScenario(const YAML::Node& yaml, const std::string& file) {
   ReadSection(root, "detector", scenario.detector, &ReadDetectorConfig);
   ReadSection(root, "calibration", scenario.calibration, &ReadCalibrationProcedureConfig);
   ReadSection(root, "drive", scenario.drive, &ReadDriveConfig);
+  ReadSection(root, "paper", scenario.paper, &ReadPaperFigures);
   root.Finish();
   // The robot's geometry has one source, robot.body: the camera draws the body it simulates.
   const BodyConfig& body = scenario.robot.body;

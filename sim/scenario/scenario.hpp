@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
@@ -14,6 +15,13 @@ namespace navcal::sim {
 
 /// A whole simulated experiment as a scenario file describes it (scenarios/README.md).
 /// Every section holds its defaults; the file states only what differs.
+/// Figures of the published experiment a scenario reproduces, shown beside ours in its report.
+struct PaperFigures {
+  /// The paper's Table 3: validation RMS on its control points, mm, of the polynomial of order
+  /// 1, 2, ... (scenarios/paper_2017.yaml: 8.178, 6.958, 18.273, 179.337); empty: no paper column.
+  std::vector<double> control_rms_mm;
+};
+
 struct Scenario {
   std::string name = "unnamed";  ///< shown in reports
   std::uint64_t seed = 1;        ///< master seed: every noise source derives its own stream from it
@@ -24,6 +32,7 @@ struct Scenario {
   core::MarkerDetectorConfig detector;
   CalibrationProcedureConfig calibration;
   DriveConfig drive;
+  PaperFigures paper;  ///< only a scenario that reproduces a publication declares these
 };
 
 /// Loads and checks a scenario file. Unknown keys, bad values and syntax errors are

@@ -234,7 +234,7 @@ TEST(RobotSimulation, PurePursuitFollowsARouteAndOdometryStaysWithin20mmOver10m)
   EXPECT_NEAR(sim.TruePose().y_m, 0.472, 0.02);
   EXPECT_GT(sim.path_length_m(), 10.0);
   // The paper: a 10 m route stays within 20 mm (over seeds this route gives 14..28 mm).
-  const double max_error = ExactMaxErrorM(sim.truth());
+  const double max_error = ExactDrift(sim.truth())->max_error_m;
   std::printf("10 m route: %.2f m, max odometry error %.1f mm\n", sim.path_length_m(), 1000.0 * max_error);
   EXPECT_LT(max_error, 0.020);
 }
@@ -249,10 +249,11 @@ TEST(RobotSimulation, OperatorDriveDriftsLikeThePaperRobot) {
     sim.Run(400.0, true);
     ASSERT_TRUE(sim.DriverDone());
     EXPECT_GT(sim.path_length_m(), 39.9);
-    const double rate = ExactDriftRateMmPerM(sim.truth());
+    const auto exact = ExactDrift(sim.truth());
+    ASSERT_TRUE(exact && exact->rate);
+    const double rate = 1000.0 * *exact->rate;
     std::printf("operator drive %d: %.1f m, drift %.2f mm/m, max error %.1f mm, lines lost %" PRIu64 "\n",
-                static_cast<int>(seed), sim.path_length_m(), rate, 1000.0 * ExactMaxErrorM(sim.truth()),
-                sim.radio_stats().lost);
+                static_cast<int>(seed), sim.path_length_m(), rate, 1000.0 * exact->max_error_m, sim.radio_stats().lost);
     sum += rate;
   }
   // The paper's long run: about 2.5 mm/m; the defaults are tuned into 1.5..4 mm/m.

@@ -7,11 +7,19 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include "core/base/atomic_file.hpp"
+#include "core/calibration/floor_calibration.hpp"
+#include "core/evaluation/evaluation.hpp"
+#include "core/evaluation/trajectory.hpp"
+#include "sim/robot/robot_simulation.hpp"
+#include "tools/pipeline/simulation_run.hpp"
+#include "tools/report/evaluation_outputs.hpp"
 #include "tools/report/plots.hpp"
+#include "tools/report/run_report.hpp"
 
 namespace navcal::tools {
 namespace {
@@ -43,88 +51,116 @@ class TempDir {
   fs::path path_;
 };
 
-nlohmann::json SyntheticReport() {
-  nlohmann::json j;
-  j["scenario"] = {
-      {"name", "synthetic <test> & co"}, {"seed", 7}, {"robot", {{"track_m", 0.16}, {"wheels", {0.03, 0.03}}}}};
-  j["field"] = {{"width_mm", 2230.0}, {"height_mm", 1630.0}};
-  nlohmann::json orders = nlohmann::json::array();
-  orders.push_back({{"model", "poly"},
-                    {"order", 1},
-                    {"fit_rms_mm", 7.5},
-                    {"loo_rms_mm", 8.1},
-                    {"control_rms_mm", 8.0},
-                    {"control_rms_truth_mm", 7.2},
-                    {"condition_number", 12.5},
-                    {"rank", 3},
-                    {"note", nullptr}});
-  orders.push_back({{"model", "poly"},
-                    {"order", 2},
-                    {"fit_rms_mm", 2.1},
-                    {"loo_rms_mm", 2.9},
-                    {"control_rms_mm", 3.0},
-                    {"control_rms_truth_mm", 1.9},
-                    {"condition_number", 340.0},
-                    {"rank", 6},
-                    {"note", nullptr}});
-  orders.push_back({{"model", "poly"},
-                    {"order", 3},
-                    {"fit_rms_mm", 1.5},
-                    {"loo_rms_mm", nullptr},
-                    {"control_rms_mm", nullptr},
-                    {"control_rms_truth_mm", nullptr},
-                    {"condition_number", 1e9},
-                    {"rank", 9},
-                    {"note", "rank 9 of 10: three rows cannot fix y^3"}});
-  orders.push_back({{"model", "poly"},
-                    {"order", 4},
-                    {"fit_rms_mm", nullptr},
-                    {"loo_rms_mm", nullptr},
-                    {"control_rms_mm", nullptr},
-                    {"control_rms_truth_mm", nullptr},
-                    {"condition_number", nullptr},
-                    {"rank", 11},
-                    {"note", "rank 11 of 15"}});
-  orders.push_back({{"model", "radial"},
-                    {"order", nullptr},
-                    {"fit_rms_mm", 1.1},
-                    {"loo_rms_mm", 1.3},
-                    {"control_rms_mm", 2.2},
-                    {"control_rms_truth_mm", 1.2},
-                    {"condition_number", 50.0},
-                    {"rank", 8},
-                    {"note", nullptr}});
-  j["calibration"] = {{"orders", orders}, {"chosen", orders[4]}, {"chosen_order", nullptr}};
-  j["drift"] = {{"distance_m", 2.0},      {"rate_mm_per_m", 3.0},  {"rate_ci95_mm_per_m", {2.7, 3.3}},
-                {"max_error_mm", 6.5},    {"final_error_mm", 6.0}, {"heading_rate_deg_per_m", 0.4},
-                {"time_offset_s", 0.021}, {"note", nullptr}};
-  j["truth"] = {{"drift_rate_mm_per_m", 3.1}, {"time_offset_s", 0.02}, {"max_error_mm", 6.6}};
-  j["sync"] = {{"clock", {{"offset_s", 12.5}, {"skew_ppm", 40.0}, {"median_delay_ms", 3.2}}},
-               {"latency_s", 0.021},
-               {"latency_signal", "angular rate"}};
-  j["segments"] = nlohmann::json::array(
-      {{{"length_m", 0.5}, {"count", 12}, {"translation_pct", 0.4}, {"rotation_deg_per_m", 0.3}},
-       {{"length_m", 1.0}, {"count", 8}, {"translation_pct", 0.35}, {"rotation_deg_per_m", 0.25}},
-       {{"length_m", 5.0}, {"count", 0}, {"translation_pct", nullptr}, {"rotation_deg_per_m", nullptr}}});
-  j["reanchor"] = nlohmann::json::array(
-      {{{"threshold_mm", 10.0}, {"distance_m", nullptr}, {"time_s", nullptr}, {"note", "not reached within 2 m"}}});
-  j["odometry_calibration"] = {{"drift_before_mm_per_m", 3.0}, {"drift_after_mm_per_m", 0.8}, {"e_d", 1.002}};
-  j["gyro"] = {{"bias_deg_s", 0.01}};
-  j["telemetry"] = {{"lines", 500}, {"bad_lines", 2}};
-  j["timing"] = {{"simulated_s", 20.0}, {"wall_s", 0.5}, {"frames", 500}};
-  return j;
+// ---- a real evaluation, through the writer ---------------------------------------------------
+// The inputs are made here, independently of the code under test: a 1.5 x 1 m rectangle driven at
+// 0.3 m/s, sampled at 50 Hz; the odometry, in its own frame at the start pose, drifts sideways by
+// kDriftMmPerM mm per metre travelled. The reports are what the writers make of their evaluation.
+
+constexpr double kDriftMmPerM = 3.0;
+
+struct Drive {
+  std::vector<sim::TruthSample> truth;  // exact pose and odometry at each sample
+  core::Trajectory camera, odometry;    // the two trajectories navcal evaluate compares
+};
+
+Drive RectangleDrive() {
+  const std::vector<Eigen::Vector2d> corners = {{0.3, 0.4}, {1.8, 0.4}, {1.8, 1.4}, {0.3, 1.4}, {0.3, 0.4}};
+  const core::Pose2 start{0.3, 0.4, 0.0};
+  Drive d;
+  std::vector<core::TimedPose> camera, odometry;
+  double s_m = 0.0, t_s = 0.0;
+  for (std::size_t leg = 0; leg + 1 < corners.size(); ++leg) {
+    const Eigen::Vector2d a = corners[leg], b = corners[leg + 1];
+    const double heading = std::atan2(b.y() - a.y(), b.x() - a.x());
+    const int steps = static_cast<int>(std::round((b - a).norm() / 0.006));  // 6 mm per 20 ms sample
+    for (int i = leg == 0 ? 0 : 1; i <= steps; ++i) {
+      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(i) / steps);
+      if (i > 0 || leg > 0) s_m += (b - a).norm() / steps, t_s += 0.02;
+      const core::Pose2 exact{p.x(), p.y(), heading};
+      // Sideways drift, to the left of the direction of travel, growing with the distance.
+      const double drift_m = kDriftMmPerM * 1e-3 * s_m;
+      const core::Pose2 drifted{p.x() - drift_m * std::sin(heading), p.y() + drift_m * std::cos(heading), heading};
+      const core::Pose2 in_odom = start.Inverse() * drifted;
+      sim::TruthSample sample;
+      sample.host_time_s = t_s;
+      sample.true_pose = exact;
+      sample.odometry_pose = in_odom;
+      sample.floor_from_odom = start;
+      d.truth.push_back(sample);
+      camera.push_back({t_s, exact.x_m, exact.y_m, exact.theta_rad});
+      odometry.push_back({t_s, in_odom.x_m, in_odom.y_m, in_odom.theta_rad});
+    }
+  }
+  d.camera = core::Trajectory(camera, true);
+  d.odometry = core::Trajectory(odometry, true);
+  return d;
 }
 
-void WriteSyntheticCsvs(const fs::path& dir) {
-  // A 2 m straight run with the odometry drifting sideways by 3 mm/m.
-  std::string errors = "t_s,s_m,error_mm,heading_error_deg,x_ref_mm,y_ref_mm,x_est_mm,y_est_mm\n";
-  for (int i = 0; i <= 20; ++i) {
-    const double s = 0.1 * i;
-    errors += std::to_string(0.5 * i) + "," + std::to_string(s) + "," + std::to_string(3.0 * s) + "," +
-              std::to_string(0.4 * s) + "," + std::to_string(300 + 1000 * s) + ",800," +
-              std::to_string(300 + 1000 * s) + "," + std::to_string(800 + 3.0 * s) + "\n";
+// A floor calibration fitted to a 6 x 3 grid seen by an ideal 3.5 mm/px camera with a slight
+// barrel term, and four control points, as the simulated procedure gives them.
+struct Calibration {
+  core::FloorCalibrationResult fit;
+  std::vector<core::ReferencePoint> reference;
+  std::vector<sim::PointObservation> control;
+};
+
+Eigen::Vector2d PixelOf(const Eigen::Vector2d& floor_m) {
+  const Eigen::Vector2d mm = 1000.0 * floor_m;
+  const Eigen::Vector2d centred(mm.x() / 3.5 - 320.0, 240.0 - mm.y() / 3.5);
+  return Eigen::Vector2d(320.0, 240.0) + centred * (1.0 + 2e-7 * centred.squaredNorm());
+}
+
+Calibration GridCalibration() {
+  Calibration c;
+  int id = 1;
+  for (double y : {0.472, 0.890, 1.259})
+    for (double x : {0.330, 0.647, 0.964, 1.281, 1.598, 1.915}) {
+      // 1 mm tape error, deterministic: the same points every run.
+      const Eigen::Vector2d measured(x + 1e-3 * std::sin(7.0 * id), y + 1e-3 * std::cos(5.0 * id));
+      c.reference.push_back({std::to_string(id++), PixelOf({x, y}), measured});
+    }
+  for (const Eigen::Vector2d& p :
+       {Eigen::Vector2d(0.5, 0.6), Eigen::Vector2d(1.1, 1.0), Eigen::Vector2d(1.7, 0.7), Eigen::Vector2d(0.8, 1.2)}) {
+    sim::PointObservation o;
+    o.id = "C" + std::to_string(c.control.size() + 1);
+    o.pixel_in_image = PixelOf(p);
+    o.true_in_floor_m = p;
+    o.measured_in_floor_m = p + Eigen::Vector2d(0.8e-3, -0.6e-3);
+    c.control.push_back(o);
   }
-  core::WriteFileAtomic((dir / "errors.csv").string(), errors);
+  c.fit = core::CalibrateFloor(c.reference, core::FloorCalibrationConfig{});
+  return c;
+}
+
+// What `navcal run` writes for this drive and calibration, built by the same functions.
+RunReport SimulatedRunReport(const sim::PaperFigures& paper) {
+  const Drive drive = RectangleDrive();
+  const core::EvaluationConfig config;
+  const core::EvaluationResult result = core::EvaluateTrajectories(drive.camera, drive.odometry, config);
+  RunReport report = MakeRunReport(result, config);
+  report.scenario_name = "synthetic <test> & co";
+  report.field = FieldReport{2230.0, 1630.0};
+  const Calibration c = GridCalibration();
+  CalibrationReport calibration = MakeCalibrationReport(c.fit, c.reference);
+  for (auto& row : calibration.orders) {
+    for (const auto& f : c.fit.orders)
+      if (row.order == f.order) row.control = ControlPointFigures(f, c.control);
+  }
+  calibration.chosen.control = ControlPointFigures(c.fit.chosen, c.control);
+  AddPaperFigures(paper, calibration);
+  report.calibration = calibration;
+  const auto exact = sim::ExactDrift(drive.truth);
+  const DriftReport e = MakeDriftReport(*exact, 0.0);
+  report.truth = TruthReport{
+      e.rate_mm_per_m, e.max_error_mm, e.final_error_mm, e.heading_rate_deg_per_m, exact->distance_m, 0.0, 0.0};
+  report.timing = TimingReport{20.0, 0.5, 500};
+  return report;
+}
+
+sim::PaperFigures PaperTable3() { return {{8.178, 6.958, 18.273, 179.337}}; }
+
+// The calibration CSVs `navcal run` writes beside report.json, in their column format.
+void WriteCalibrationCsvs(const fs::path& dir) {
   std::string ref = "id,px,py,x_mm,y_mm,x_true_mm,y_true_mm,pixel_sd_px,residual_x_mm,residual_y_mm,outlier\n";
   int id = 1;
   for (double y : {472.0, 890.0, 1259.0})
@@ -143,6 +179,18 @@ void WriteSyntheticCsvs(const fs::path& dir) {
                         "2,400,150,1330,1085,1329,1086,0.1,-0.7,0.9\n");
 }
 
+// What `navcal run` writes for the rectangle drive: report.json and errors.csv by the writer, and
+// the calibration CSVs; returns the report.
+RunReport WriteRun(const fs::path& dir, const sim::PaperFigures& paper) {
+  const Drive drive = RectangleDrive();
+  const core::EvaluationConfig config;
+  const core::EvaluationResult result = core::EvaluateTrajectories(drive.camera, drive.odometry, config);
+  const RunReport report = SimulatedRunReport(paper);
+  WriteEvaluationOutputs(dir.string(), report, result);
+  WriteCalibrationCsvs(dir);
+  return report;
+}
+
 // The src of every <img src="plots/...svg"> (plain scanning: std::regex trips GCC 12 warnings under ASan).
 std::set<std::string> ImgSources(const std::string& html) {
   std::set<std::string> out;
@@ -158,23 +206,31 @@ std::set<std::string> ImgSources(const std::string& html) {
 
 TEST(ReportHtmlTest, FullDirectoryGivesPageWithTableAndPlots) {
   TempDir dir("full");
-  WriteSyntheticCsvs(dir.path());
-  WriteReportHtml(dir.path().string(), SyntheticReport());
+  const RunReport report = WriteRun(dir.path(), PaperTable3());
+  WriteReportHtml(dir.path().string(), report);
 
   const fs::path page = dir.path() / "report.html";
   ASSERT_TRUE(fs::exists(page));
   const std::string html = ReadAll(page);
-  // Table 3: the paper's four figures beside ours, the null orders shown as a dash with the note.
-  for (const char* text : {"8.178", "6.958", "18.273", "179.337", "7.500", "rank 9 of 10", "—"})
+  // Table 3: the paper's four figures (the scenario declares them) beside ours; an order the
+  // three rows of points cannot support shown as a dash with its note.
+  for (const char* text : {"8.178", "6.958", "18.273", "179.337", "paper: validation RMS", "—"})
     EXPECT_NE(html.find(text), std::string::npos) << text;
   EXPECT_NE(html.find("class=\"table3\""), std::string::npos);
+  ASSERT_TRUE(report.calibration && report.calibration->orders.size() >= 4);
+  const auto& order4 = report.calibration->orders[3];
+  ASSERT_TRUE(order4.note) << "order 4 from 3 rows of points is not determined";
+  EXPECT_NE(html.find(HtmlEscape(*order4.note)), std::string::npos);
   // All text escaped: the scenario name's markup never reaches the page raw.
   EXPECT_EQ(html.find("<test>"), std::string::npos);
   EXPECT_NE(html.find("synthetic &lt;test&gt; &amp; co"), std::string::npos);
-  // Drift beside the exact figures.
-  EXPECT_NE(html.find("<td>3.1</td>"), std::string::npos);  // the exact rate
-  EXPECT_NE(html.find("(-3.2%)"), std::string::npos);       // (3.0 - 3.1) / 3.1
-  EXPECT_NE(html.find("covers the exact rate"), std::string::npos);
+  // Drift beside the exact figures, as the writer computed them.
+  const auto k = report.evaluation.drift.rate_mm_per_m;
+  const auto exact = report.truth->drift_rate_mm_per_m;
+  ASSERT_TRUE(k && exact);
+  EXPECT_NE(html.find(fmt::format("({:+.1f}%)", 100.0 * (*k - *exact) / *exact)), std::string::npos);
+  EXPECT_TRUE(html.find("covers the exact rate") != std::string::npos ||
+              html.find("misses the exact rate") != std::string::npos);
 
   const std::set<std::string> images = ImgSources(html);
   EXPECT_GE(images.size(), 5u) << html;
@@ -190,7 +246,7 @@ TEST(ReportHtmlTest, FullDirectoryGivesPageWithTableAndPlots) {
     gp.replace_extension(".gp");
     EXPECT_TRUE(fs::exists(gp)) << gp;
   }
-  // The six plots of this synthetic dir (heading errors are non-zero here).
+  // The six plots of this directory (the reference heading makes the heading errors real).
   for (const char* name :
        {"trajectories", "error_vs_distance", "heading_error", "calibration_residuals", "rms_by_order", "segments"})
     EXPECT_EQ(images.count(std::string("plots/") + name + ".svg"), 1u) << name;
@@ -199,11 +255,70 @@ TEST(ReportHtmlTest, FullDirectoryGivesPageWithTableAndPlots) {
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
 }
 
+TEST(ReportHtmlTest, WithoutDeclaredPaperFiguresThereIsNoPaperColumn) {
+  TempDir dir("no_paper");
+  const RunReport report = WriteRun(dir.path(), sim::PaperFigures{});
+  WriteReportHtml(dir.path().string(), report);
+  const std::string html = ReadAll(dir.path() / "report.html");
+  for (const char* text : {"8.178", "6.958", "paper: validation RMS", "the paper's best"})
+    EXPECT_EQ(html.find(text), std::string::npos) << text;
+  EXPECT_EQ(ReadAll(dir.path() / "report.json").find("paper_control_rms_mm"), std::string::npos);
+}
+
+TEST(ReportHtmlTest, ExactDriftIsTheDriftAddedToTheInputs) {
+  // Known-start alignment of noise-free odometry: the exact slope is the drift put into the
+  // inputs, less what the 10 mm path chords cut off the three corners (< 10 mm of 5 m: 0.2%).
+  const RunReport report = SimulatedRunReport(sim::PaperFigures{});
+  ASSERT_TRUE(report.truth->drift_rate_mm_per_m);
+  EXPECT_NEAR(*report.truth->drift_rate_mm_per_m, kDriftMmPerM, 0.01);
+}
+
+TEST(ReportJsonTest, HasTheDesignKeys) {
+  // DESIGN.md's report.json keys are a contract: renaming a field of the report structs breaks this.
+  const nlohmann::json j = SimulatedRunReport(PaperTable3());
+  const auto has = [&j](const std::string& pointer) {
+    EXPECT_TRUE(j.contains(nlohmann::json::json_pointer(pointer))) << pointer;
+  };
+  for (const char* key : {"chosen_order", "chosen", "orders", "points", "outliers", "radial", "chosen_model"})
+    has(std::string("/calibration/") + key);
+  for (const char* key : {"order", "n_coeffs", "fit_rms_mm", "loo_rms_mm", "condition_number", "control_rms_mm",
+                          "control_rms_truth_mm", "paper_control_rms_mm"})
+    has(std::string("/calibration/orders/0/") + key);
+  for (const char* key : {"model", "order", "control_rms_mm", "control_rms_truth_mm"})
+    has(std::string("/calibration/chosen/") + key);
+  for (const char* key : {"id", "px", "py", "x_mm", "y_mm", "residual_mm", "loo_residual_mm", "outlier"})
+    has(std::string("/calibration/points/0/") + key);
+  for (const char* key : {"distance_m", "rate_mm_per_m", "rate_ci95_mm_per_m", "max_error_mm", "final_error_mm",
+                          "heading_rate_deg_per_m", "time_offset_s"})
+    has(std::string("/drift/") + key);
+  for (const char* key : {"drift_rate_mm_per_m", "time_offset_s"}) has(std::string("/truth/") + key);
+  for (const char* key : {"simulated_s", "wall_s", "frames"}) has(std::string("/timing/") + key);
+  for (const char* key :
+       {"/sync/time_offset_s", "/alignment/method", "/segments/0/translation_pct", "/reanchor/0/threshold_mm",
+        "/odometry_calibration/drift_before_mm_per_m", "/gyro/allan", "/samples/paired", "/heading_source"})
+    has(key);
+}
+
+TEST(ReportJsonTest, RoundTripIsIdentical) {
+  RunReport report = SimulatedRunReport(PaperTable3());
+  report.inputs = {{"truth", "a.tum"}, {"estimate", "b.tum"}};
+  report.other["live"] = {{"stopped_by", "signal"}, {"frames", 12}};  // a key of another writer survives
+  const nlohmann::json first = report;
+  const nlohmann::json second = first.get<RunReport>();
+  EXPECT_EQ(first.dump(2), second.dump(2));
+  // And the calibration report alone (`navcal calibrate --json`).
+  const nlohmann::json calibration = *report.calibration;
+  EXPECT_EQ(nlohmann::json(calibration.get<CalibrationReport>()).dump(), calibration.dump());
+}
+
 TEST(ReportHtmlTest, OnlyJsonGivesPageWithSkippedPlotNotes) {
   TempDir dir("json_only");
-  nlohmann::json report = SyntheticReport();
-  core::WriteFileAtomic((dir.path() / "report.json").string(), report.dump(2));
-  WriteReportHtml(dir.path().string(), report);
+  const RunReport report = WriteRun(dir.path(), PaperTable3());
+  fs::remove(dir.path() / "errors.csv");
+  fs::remove_all(dir.path() / "calibration");
+  // The page of report.json as read back (what the live loop hands over).
+  std::ifstream in(dir.path() / "report.json");
+  WriteReportHtml(dir.path().string(), nlohmann::json::parse(in));
   const std::string html = ReadAll(dir.path() / "report.html");
   ASSERT_FALSE(html.empty());
   EXPECT_NE(html.find("plot skipped: errors.csv not found"), std::string::npos);
@@ -222,16 +337,16 @@ TEST(ReportHtmlTest, EmptyJsonStillGivesPage) {
   const std::string html = ReadAll(dir.path() / "report.html");
   EXPECT_NE(html.find("</html>"), std::string::npos);
   EXPECT_TRUE(ImgSources(html).empty());
-  EXPECT_NE(html.find("report.json has no calibration.orders"), std::string::npos);
+  EXPECT_NE(html.find("report.json has no calibration"), std::string::npos);
 }
 
 TEST(ReportHtmlTest, MissingGnuplotThrowsClearErrorButWritesPage) {
   TempDir dir("no_gnuplot");
-  WriteSyntheticCsvs(dir.path());
+  const RunReport report = WriteRun(dir.path(), PaperTable3());
   ReportHtmlConfig config;
   config.gnuplot.executable = "navcal-no-such-gnuplot";
   try {
-    WriteReportHtml(dir.path().string(), SyntheticReport(), config);
+    WriteReportHtml(dir.path().string(), report, config);
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("gnuplot not found"), std::string::npos) << e.what();

@@ -54,7 +54,8 @@ int RunCalibrate(const CalibrateOptions& o) {
   }
   std::cout << CalibrationText(result, points);
   WriteCalibrationFile(o.out, MakeCalibrationFile(result, o.points, image_size));
-  if (!o.json.empty()) core::WriteFileAtomic(o.json, CalibrationJson(result, points).dump(2) + "\n");
+  if (!o.json.empty())
+    core::WriteFileAtomic(o.json, nlohmann::json(MakeCalibrationReport(result, points)).dump(2) + "\n");
   return 0;
 }
 

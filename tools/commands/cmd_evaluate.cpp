@@ -7,7 +7,7 @@
 #include "core/evaluation/trajectory.hpp"
 #include "tools/commands/command.hpp"
 #include "tools/pipeline/recording_evaluation.hpp"
-#include "tools/report/evaluation_json.hpp"
+#include "tools/report/evaluation_outputs.hpp"
 #include "tools/report/report_html.hpp"
 
 namespace navcal::tools {
@@ -39,8 +39,8 @@ int RunEvaluateRecording(const EvaluateOptions& o) {
   const core::EvaluationConfig config = MakeConfig(o);
   const RecordingEvaluation evaluation =
       EvaluateRecordingDir(o.recording, calibration, core::CameraTrackConfig{}, config);
-  nlohmann::json report = evaluation.report;
-  report["inputs"] = {{"recording", o.recording}, {"calib", o.calib}};
+  RunReport report = evaluation.report;
+  report.inputs = {{"recording", o.recording}, {"calib", o.calib}};
   WriteEvaluationDir(o.out, evaluation, report);
   WriteReportHtml(o.out, report);
   return 0;
@@ -51,8 +51,8 @@ int RunEvaluateTrajectories(const EvaluateOptions& o) {
   const core::Trajectory estimate = core::ReadTrajectory(o.estimate);
   const core::EvaluationConfig config = MakeConfig(o);
   const core::EvaluationResult result = core::EvaluateTrajectories(truth, estimate, config);
-  nlohmann::json report = EvaluationReportJson(result, config);
-  report["inputs"] = {{"truth", o.truth}, {"estimate", o.estimate}};
+  RunReport report = MakeRunReport(result, config);
+  report.inputs = {{"truth", o.truth}, {"estimate", o.estimate}};
   WriteEvaluationOutputs(o.out, report, result);
   return 0;
 }

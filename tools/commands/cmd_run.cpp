@@ -15,27 +15,24 @@ struct RunOptions {
   std::optional<std::uint64_t> seed;
 };
 
-std::string Figure(const nlohmann::json& j, const char* fmt_text) {
-  return j.is_number() ? fmt::format(fmt::runtime(fmt_text), j.get<double>()) : std::string("n/a");
-}
-
 int RunRun(const RunOptions& o) {
   sim::Scenario scenario = sim::LoadScenario(o.scenario);
   if (o.seed) scenario.seed = *o.seed;
-  const nlohmann::json report = RunExperiment(scenario, o.out, true);
-  const auto& chosen = report["calibration"]["chosen"];
-  std::cout << fmt::format(
-      "calibration: {} {} control RMS {} mm against truth ({} mm against the measured points)\n",
-      chosen["model"].get<std::string>(), chosen["order"].is_null() ? "" : std::to_string(chosen["order"].get<int>()),
-      Figure(chosen["control_rms_truth_mm"], "{:.2f}"), Figure(chosen["control_rms_mm"], "{:.2f}"));
-  std::cout << fmt::format(
-      "drift: {} mm/m over {} m (exact {} mm/m), max error {} mm\n", Figure(report["drift"]["rate_mm_per_m"], "{:.3f}"),
-      Figure(report["drift"]["distance_m"], "{:.1f}"), Figure(report["truth"]["drift_rate_mm_per_m"], "{:.3f}"),
-      Figure(report["drift"]["max_error_mm"], "{:.1f}"));
-  const double speed = report["timing"]["simulated_s"].get<double>() / report["timing"]["wall_s"].get<double>();
+  // RunExperiment fills calibration, truth and timing.
+  const RunReport report = RunExperiment(scenario, o.out, true);
+  const ModelFitReport& chosen = report.calibration->chosen;
+  const DriftReport& drift = report.evaluation.drift;
+  const TimingReport& timing = *report.timing;
+  std::cout << fmt::format("calibration: {} {} control RMS {} mm against truth ({} mm against the measured points)\n",
+                           chosen.model, chosen.order ? std::to_string(*chosen.order) : "",
+                           FormatFigure(chosen.control ? chosen.control->control_rms_truth_mm : std::nullopt, "{:.2f}"),
+                           FormatFigure(chosen.control ? chosen.control->control_rms_mm : std::nullopt, "{:.2f}"));
+  std::cout << fmt::format("drift: {} mm/m over {} m (exact {} mm/m), max error {} mm\n",
+                           FormatFigure(drift.rate_mm_per_m, "{:.3f}"), FormatFigure(drift.distance_m, "{:.1f}"),
+                           FormatFigure(report.truth->drift_rate_mm_per_m, "{:.3f}"),
+                           FormatFigure(drift.max_error_mm, "{:.1f}"));
   std::cout << fmt::format("{:.0f} s simulated in {:.1f} s ({:.1f}x real time); report: {}/report.html\n",
-                           report["timing"]["simulated_s"].get<double>(), report["timing"]["wall_s"].get<double>(),
-                           speed, o.out);
+                           timing.simulated_s, timing.wall_s, timing.simulated_s / timing.wall_s, o.out);
   return 0;
 }
 

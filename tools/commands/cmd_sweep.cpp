@@ -13,6 +13,7 @@
 #include "core/base/atomic_file.hpp"
 #include "core/base/error.hpp"
 #include "tools/commands/command.hpp"
+#include "tools/report/run_report.hpp"
 #include "tools/sweep/sweep_job.hpp"
 #include "tools/sweep/sweep_results.hpp"
 #include "tools/sweep/sweep_runner.hpp"
@@ -119,16 +120,11 @@ int RunSweepJobCommand(const std::string& sweep, std::size_t index, const std::s
   ::setenv("LP_NUM_THREADS", "1", 0);
   cv::setNumThreads(1);
   const SweepJob job = SweepJobAt(spec, index);
-  const nlohmann::json result = RunSweepJob(spec, job, out);
-  core::WriteFileAtomic(SweepJobFile(out, job.id), result.dump(2) + "\n");
-  const nlohmann::json& m = result["metrics"];
-  const auto figure = [&m](const char* key) {
-    const auto& v = m.value(key, nlohmann::json(nullptr));
-    return v.is_number() ? fmt::format("{:.3f}", v.get<double>()) : std::string("n/a");
-  };
+  const SweepJobResult result = RunSweepJob(spec, job, out);
+  core::WriteFileAtomic(SweepJobFile(out, job.id), nlohmann::json(result).dump(2) + "\n");
   std::cout << fmt::format("job {}: {}, control RMS vs truth {} mm, detection rate {}, {:.2f} s\n", job.id,
-                           result["status"].get<std::string>(), figure("control_rms_truth_mm"),
-                           figure("detection_rate"), result["timing"]["wall_s"].get<double>());
+                           result.status, FormatFigure(result.metrics.control_rms_truth_mm, "{:.3f}"),
+                           FormatFigure(result.metrics.detection_rate, "{:.3f}"), result.timing.wall_s);
   return 0;
 }
 

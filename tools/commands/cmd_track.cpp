@@ -10,6 +10,7 @@
 #include "core/base/error.hpp"
 #include "tools/commands/command.hpp"
 #include "tools/pipeline/live_tracking.hpp"
+#include "tools/report/run_report.hpp"
 
 namespace navcal::tools {
 namespace {
@@ -40,22 +41,18 @@ class StopSignals {
   struct sigaction old_term_ {};
 };
 
-std::string Figure(const nlohmann::json& j, const char* fmt_text) {
-  return j.is_number() ? fmt::format(fmt::runtime(fmt_text), j.get<double>()) : std::string("n/a");
-}
-
 int RunTrack(LiveTrackingConfig config) {
   if (!(config.duration_s >= 0)) throw core::InputError("--duration: must be >= 0 seconds");
   const CalibrationFile calibration = ReadCalibrationFile(config.calib_path);
   g_stop.store(false);
   const StopSignals signals;
   const LiveTrackingResult result = RunLiveTracking(config, calibration, g_stop);
-  const auto& drift = result.report["drift"];
+  const DriftReport drift = result.report.get<RunReport>().evaluation.drift;
   std::cout << fmt::format("track: {} frames, {} telemetry lines in {:.1f} s (stopped by {})\n", result.frames,
                            result.telemetry_lines, result.wall_s, result.stopped_by);
   std::cout << fmt::format("drift: {} mm/m over {} m, max error {} mm; report: {}/report.html\n",
-                           Figure(drift["rate_mm_per_m"], "{:.3f}"), Figure(drift["distance_m"], "{:.2f}"),
-                           Figure(drift["max_error_mm"], "{:.1f}"), config.out_dir);
+                           FormatFigure(drift.rate_mm_per_m, "{:.3f}"), FormatFigure(drift.distance_m, "{:.2f}"),
+                           FormatFigure(drift.max_error_mm, "{:.1f}"), config.out_dir);
   return 0;
 }
 

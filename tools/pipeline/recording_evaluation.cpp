@@ -8,29 +8,10 @@
 #include "core/base/atomic_file.hpp"
 #include "core/base/error.hpp"
 #include "core/io/recording.hpp"
-#include "tools/report/evaluation_json.hpp"
+#include "tools/report/evaluation_outputs.hpp"
 
 namespace navcal::tools {
 namespace {
-
-nlohmann::json TelemetryJson(const core::TelemetryStats& s) {
-  nlohmann::json j = {
-      {"lines", s.lines}, {"samples", s.samples}, {"bad_lines", s.bad_lines}, {"duplicates", s.duplicates}};
-  j["bad_by_kind"] = s.bad_by_kind;
-  return j;
-}
-
-nlohmann::json CameraJson(const core::CameraTrack& c) {
-  std::int64_t locks = 0, losses = 0;
-  for (const auto& e : c.events) (e.kind == core::TrackEvent::Kind::kLock ? locks : losses)++;
-  return {{"frames", c.frames},
-          {"detections", c.points.size()},
-          {"detection_rate", c.frames > 0 ? static_cast<double>(c.points.size()) / static_cast<double>(c.frames) : 0.0},
-          {"corrupt_frames", c.corrupt_frames},
-          {"extrapolated", c.extrapolated},
-          {"locks", locks},
-          {"losses", losses}};
-}
 
 std::string TrajectoryCsv(const std::vector<double>& t, const std::vector<core::Pose2>& poses) {
   std::ostringstream out;
@@ -89,9 +70,9 @@ RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::Te
     throw core::InputError("the marker was seen in fewer than 2 frames: nothing to evaluate");
   if (e.telemetry.samples.empty()) throw core::InputError("no valid telemetry lines: nothing to evaluate");
   e.result = core::EvaluateRecording(e.camera.track, e.telemetry.samples, config);
-  e.report = EvaluationReportJson(e.result, config);
-  e.report["telemetry"] = TelemetryJson(e.telemetry.stats);
-  e.report["camera"] = CameraJson(e.camera);
+  e.report = MakeRunReport(e.result, config);
+  e.report.telemetry = MakeTelemetryReport(e.telemetry.stats);
+  e.report.camera = MakeCameraReport(e.camera);
   return e;
 }
 
@@ -108,7 +89,7 @@ RecordingEvaluation EvaluateRecordingDir(const std::string& dir, const Calibrati
   }
 }
 
-void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& e, const nlohmann::json& report) {
+void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& e, const RunReport& report) {
   std::filesystem::create_directories(dir);
   std::vector<double> camera_t;
   std::vector<core::Pose2> camera_poses;
@@ -121,6 +102,10 @@ void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& e, co
   core::WriteFileAtomic(dir + "/trajectory_odometry.csv", TrajectoryCsv(e.result.paired_t_s, e.result.paired_estimate));
   core::WriteFileAtomic(dir + "/trajectory_odometry.tum", TrajectoryTum(e.result.paired_t_s, e.result.paired_estimate));
   WriteEvaluationOutputs(dir, report, e.result);
+}
+
+void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& e, const nlohmann::json& report) {
+  WriteEvaluationDir(dir, e, report.get<RunReport>());
 }
 
 }  // namespace navcal::tools

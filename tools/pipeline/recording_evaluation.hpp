@@ -8,6 +8,7 @@
 #include "core/evaluation/evaluation.hpp"
 #include "core/telemetry/telemetry_log.hpp"
 #include "tools/io/calibration_file.hpp"
+#include "tools/report/run_report.hpp"
 
 namespace navcal::tools {
 
@@ -16,7 +17,7 @@ struct RecordingEvaluation {
   core::CameraTrack camera;
   core::TelemetryLog telemetry;
   core::EvaluationResult result;
-  nlohmann::json report;  ///< report.json without `calibration`, `truth`, `timing` (callers add them)
+  RunReport report;  ///< report.json: the evaluation, `telemetry` and `camera` (callers add the rest)
 };
 
 /// The nominal odometry parameters a recording's meta.yaml states (odometry_* keys), or the
@@ -37,6 +38,10 @@ RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::Te
 /// Writes DIR/report.json, DIR/errors.csv, the camera and odometry trajectories as CSV
 /// (t_s,x_mm,y_mm[,theta_rad]) and TUM (trajectory_camera.*, trajectory_odometry.*), and
 /// DIR/report.html with its plots.
+void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& evaluation, const RunReport& report);
+
+/// The same for a report already turned into JSON (the live loop, until it builds a RunReport):
+/// read back into a RunReport, so that report.json is written by the one writer.
 void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& evaluation, const nlohmann::json& report);
 
 }  // namespace navcal::tools

@@ -26,32 +26,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The paper's Table 3: RMS error on its 10 validation points, mm, by order.
-const double kPaperControlRmsMm[] = {8.178, 6.958, 18.273, 179.337};
-
 double RmsMm(const std::vector<Eigen::Vector2d>& errors_m) {
   double sum = 0.0;
   for (const auto& e : errors_m) sum += e.squaredNorm();
   return errors_m.empty() ? NAN : 1000.0 * std::sqrt(sum / static_cast<double>(errors_m.size()));
 }
 
-// An orders row of the calibration JSON plus the control-point figures of that model.
-nlohmann::json RowWithControl(const core::ModelFit& fit, const std::vector<sim::PointObservation>& control) {
-  nlohmann::json row = ModelFitJson(fit);
-  if (!fit.supported || control.empty()) {
-    row["control_rms_mm"] = nullptr;
-    row["control_rms_truth_mm"] = nullptr;
-    if (row["note"].is_null()) row["note"] = control.empty() ? "no control points" : "not fitted";
-    return row;
-  }
-  std::vector<Eigen::Vector2d> measured, truth;
-  for (const auto& c : control) {
-    const Eigen::Vector2d mapped = fit.model.Map(c.pixel_in_image);
-    measured.push_back(mapped - c.measured_in_floor_m);
-    truth.push_back(mapped - c.true_in_floor_m);
-  }
-  row["control_rms_mm"] = RmsMm(measured);
-  row["control_rms_truth_mm"] = RmsMm(truth);
+// An orders row of the calibration report plus the control-point figures of that model.
+ModelFitReport RowWithControl(const core::ModelFit& fit, const std::vector<sim::PointObservation>& control) {
+  ModelFitReport row = MakeModelFitReport(fit);
+  row.control = ControlPointFigures(fit, control);
+  if (!row.note && (!fit.supported || control.empty())) row.note = control.empty() ? "no control points" : "not fitted";
   return row;
 }
 
@@ -78,12 +63,12 @@ std::string PointsCsv(const std::vector<sim::PointObservation>& points, const co
 // The exact offset the evaluation should find: t_reference = t_estimate + offset, where the
 // camera stamps frames at their true mid-exposure time and the estimate's times come from the
 // fitted robot clock. Mean over the truth samples of true time minus fitted time.
-nlohmann::json TrueTimeOffset(const core::EvaluationResult& result, const std::vector<sim::TruthSample>& truth) {
-  if (!result.sync.clock || truth.empty()) return nullptr;
+std::optional<double> TrueTimeOffset(const core::EvaluationResult& result, const std::vector<sim::TruthSample>& truth) {
+  if (!result.sync.clock || truth.empty()) return std::nullopt;
   double sum = 0.0;
   for (const auto& t : truth)
     sum += t.host_time_s - result.sync.clock->HostTime(1e-6 * static_cast<double>(t.robot_time_us));
-  return sum / static_cast<double>(truth.size());
+  return Finite(sum / static_cast<double>(truth.size()));
 }
 
 class Progress {
@@ -101,6 +86,26 @@ class Progress {
 };
 
 }  // namespace
+
+void AddPaperFigures(const sim::PaperFigures& paper, CalibrationReport& calibration) {
+  for (auto& row : calibration.orders)
+    if (row.order && *row.order >= 1 && static_cast<std::size_t>(*row.order) <= paper.control_rms_mm.size())
+      row.paper_control_rms_mm = paper.control_rms_mm[static_cast<std::size_t>(*row.order) - 1];
+}
+
+ControlFigures ControlPointFigures(const core::ModelFit& fit, const std::vector<sim::PointObservation>& control) {
+  ControlFigures figures;
+  if (!fit.supported || control.empty()) return figures;
+  std::vector<Eigen::Vector2d> measured, truth;
+  for (const auto& c : control) {
+    const Eigen::Vector2d mapped = fit.model.Map(c.pixel_in_image);
+    measured.push_back(mapped - c.measured_in_floor_m);
+    truth.push_back(mapped - c.true_in_floor_m);
+  }
+  figures.control_rms_mm = Finite(RmsMm(measured));
+  figures.control_rms_truth_mm = Finite(RmsMm(truth));
+  return figures;
+}
 
 std::uint64_t DriveCameraSeed(const sim::Scenario& scenario) { return scenario.seed ^ sim::StableHash("drive.camera"); }
 
@@ -229,7 +234,7 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
   return session;
 }
 
-nlohmann::json RunExperiment(const sim::Scenario& s, const std::string& out, bool progress_enabled) {
+RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool progress_enabled) {
   const auto wall_start = Clock::now();
   const Progress progress(progress_enabled);
   std::filesystem::create_directories(out);
@@ -252,17 +257,16 @@ nlohmann::json RunExperiment(const sim::Scenario& s, const std::string& out, boo
   core::WriteFileAtomic(out + "/calibration/reference_points.csv",
                         PointsCsv(session.reference, fit.chosen, &fit.outlier));
   core::WriteFileAtomic(out + "/calibration/control_points.csv", PointsCsv(session.control, fit.chosen, nullptr));
-  nlohmann::json calibration = CalibrationJson(fit, reference);
-  calibration["orders"] = nlohmann::json::array();
-  for (const auto& f : fit.orders) calibration["orders"].push_back(RowWithControl(f, session.control));
-  for (std::size_t i = 0; i < 4; ++i) calibration["orders"][i]["paper_control_rms_mm"] = kPaperControlRmsMm[i];
-  if (fit.radial) calibration["radial"] = RowWithControl(*fit.radial, session.control);
-  calibration["chosen"] = RowWithControl(fit.chosen, session.control);
-  calibration["reference_points"] = session.reference.size();
-  calibration["control_points"] = session.control.size();
-  calibration["missing_points"] = session.missing;
-  calibration["detection"] = {
-      {"frames", session.frames}, {"led_frames", session.led_frames}, {"false_markers", session.false_markers}};
+  CalibrationReport calibration = MakeCalibrationReport(fit, reference);
+  calibration.orders.clear();
+  for (const auto& f : fit.orders) calibration.orders.push_back(RowWithControl(f, session.control));
+  AddPaperFigures(s.paper, calibration);
+  if (fit.radial) calibration.radial = RowWithControl(*fit.radial, session.control);
+  calibration.chosen = RowWithControl(fit.chosen, session.control);
+  calibration.procedure = CalibrationProcedureReport{session.reference.size(),
+                                                     session.control.size(),
+                                                     session.missing,
+                                                     {session.frames, session.led_frames, session.false_markers}};
 
   // 4. The drives, recorded as a real capture would be.
   progress.Say("drive: route and operator drive");
@@ -287,25 +291,29 @@ nlohmann::json RunExperiment(const sim::Scenario& s, const std::string& out, boo
   const RecordingEvaluation evaluation =
       EvaluateTrackAndTelemetry(tracker.Finish(), written.ReadTelemetry(), evaluation_config);
 
-  nlohmann::json report = evaluation.report;
-  report["scenario_name"] = s.name;
-  report["seed"] = s.seed;
-  report["calibration"] = calibration;
-  report["field"] = {{"width_mm", s.scene.field_length_mm}, {"height_mm", s.scene.field_width_mm}};
-  report["truth"] = {{"drift_rate_mm_per_m", sim::ExactDriftRateMmPerM(drive.truth)},
-                     {"max_error_mm", 1000.0 * sim::ExactMaxErrorM(drive.truth)},
-                     {"distance_m", drive.path_length_m},
-                     {"time_offset_s", TrueTimeOffset(evaluation.result, drive.truth)},
-                     {"route_end_s", drive.route_end_s}};
-  report["radio"] = {{"sent", drive.radio.sent},
-                     {"lost", drive.radio.lost},
-                     {"overflowed", drive.radio.overflowed},
-                     {"corrupted", drive.radio.corrupted},
-                     {"delivered", drive.radio.delivered}};
+  RunReport report = evaluation.report;
+  report.scenario_name = s.name;
+  report.seed = s.seed;
+  report.calibration = calibration;
+  report.field = FieldReport{s.scene.field_length_mm, s.scene.field_width_mm};
+  // The exact figures by the same definition as the measured ones (core's drift evaluation, the
+  // same configuration), of the odometry placed at the exact start pose against the exact poses.
+  TruthReport truth;
+  if (const auto exact = sim::ExactDrift(drive.truth, evaluation_config.drift)) {
+    const DriftReport figures = MakeDriftReport(*exact, 0.0);
+    truth.drift_rate_mm_per_m = figures.rate_mm_per_m;
+    truth.max_error_mm = figures.max_error_mm;
+    truth.final_error_mm = figures.final_error_mm;
+    truth.heading_rate_deg_per_m = figures.heading_rate_deg_per_m;
+  }
+  truth.distance_m = drive.path_length_m;
+  truth.time_offset_s = TrueTimeOffset(evaluation.result, drive.truth);
+  truth.route_end_s = drive.route_end_s;
+  report.truth = truth;
+  report.radio = RadioReport{drive.radio.sent, drive.radio.lost, drive.radio.overflowed, drive.radio.corrupted,
+                             drive.radio.delivered};
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  report["timing"] = {{"simulated_s", session.simulated_s + drive.simulated_s},
-                      {"wall_s", wall_s},
-                      {"frames", session.frames + drive.frames}};
+  report.timing = TimingReport{session.simulated_s + drive.simulated_s, wall_s, session.frames + drive.frames};
   WriteEvaluationDir(out, evaluation, report);
   WriteReportHtml(out, report);
   return report;

@@ -3,10 +3,9 @@
 #include <functional>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "sim/scenario/experiment.hpp"
 #include "sim/scenario/scenario.hpp"
+#include "tools/report/run_report.hpp"
 
 namespace navcal::tools {
 
@@ -21,9 +20,18 @@ sim::DriveSession SimulateRecording(const sim::Scenario& scenario, sim::Simulate
 /// sensor noise is independent.
 std::uint64_t DriveCameraSeed(const sim::Scenario& scenario);
 
+/// The control-point figures of one fitted model: RMS distance of its mapped control pixels to
+/// their measured and to their exact floor positions, mm; null when the model is not fitted or
+/// there are no control points.
+ControlFigures ControlPointFigures(const core::ModelFit& fit, const std::vector<sim::PointObservation>& control);
+
+/// The publication's figures a scenario declares, on the calibration rows of the polynomial
+/// orders they are for (`paper_control_rms_mm`); nothing when it declares none.
+void AddPaperFigures(const sim::PaperFigures& paper, CalibrationReport& calibration);
+
 /// Everything `navcal run` does: calibration procedure, fit, drive, evaluation, report.
-/// Returns report.json; writes DIR/{report.json, report.html, plots/, calib.yaml, calibration/,
+/// Returns what it wrote to report.json; writes DIR/{report.json, report.html, plots/, calib.yaml, calibration/,
 /// recording/, trajectories}.
-nlohmann::json RunExperiment(const sim::Scenario& scenario, const std::string& out_dir, bool progress);
+RunReport RunExperiment(const sim::Scenario& scenario, const std::string& out_dir, bool progress);
 
 }  // namespace navcal::tools

@@ -1,59 +1,114 @@
 #include "tools/report/calibration_report.hpp"
 
-#include <cmath>
-
 #include <fmt/format.h>
 
 namespace navcal::tools {
-namespace {
 
-nlohmann::json Millimetres(double metres) {
-  return std::isfinite(metres) ? nlohmann::json(1000.0 * metres) : nlohmann::json(nullptr);
-}
-
-}  // namespace
-
-nlohmann::json ModelFitJson(const core::ModelFit& fit) {
-  nlohmann::json row;
-  row["model"] = fit.kind == core::FloorModelKind::kPolynomial ? "poly" : "radial";
-  row["order"] = fit.kind == core::FloorModelKind::kPolynomial ? nlohmann::json(fit.order) : nlohmann::json(nullptr);
-  row["n_coeffs"] = fit.n_coeffs;
-  row["supported"] = fit.supported;
-  row["ill_conditioned"] = fit.ill_conditioned;
-  row["rank"] = fit.rank;
-  row["fit_rms_mm"] = fit.supported ? Millimetres(fit.fit_rms_m) : nullptr;
-  row["loo_rms_mm"] = fit.supported ? Millimetres(fit.loo_rms_m) : nullptr;
-  row["condition_number"] = std::isfinite(fit.condition_number) && fit.condition_number > 0
-                                ? nlohmann::json(fit.condition_number)
-                                : nlohmann::json(nullptr);
-  row["note"] = fit.note.empty() ? nlohmann::json(nullptr) : nlohmann::json(fit.note);
+ModelFitReport MakeModelFitReport(const core::ModelFit& fit) {
+  ModelFitReport row;
+  const bool poly = fit.kind == core::FloorModelKind::kPolynomial;
+  row.model = poly ? "poly" : "radial";
+  if (poly) row.order = fit.order;
+  row.n_coeffs = fit.n_coeffs;
+  row.supported = fit.supported;
+  row.ill_conditioned = fit.ill_conditioned;
+  row.rank = fit.rank;
+  if (fit.supported) {
+    row.fit_rms_mm = Finite(fit.fit_rms_m, 1000.0);
+    row.loo_rms_mm = Finite(fit.loo_rms_m, 1000.0);
+  }
+  if (fit.condition_number > 0) row.condition_number = Finite(fit.condition_number);
+  row.note = NoteOrNull(fit.note);
   return row;
 }
 
-nlohmann::json CalibrationJson(const core::FloorCalibrationResult& result,
-                               const std::vector<core::ReferencePoint>& points) {
-  nlohmann::json j;
-  const bool poly = result.chosen.kind == core::FloorModelKind::kPolynomial;
-  j["chosen_order"] = poly ? nlohmann::json(result.chosen.order) : nlohmann::json(nullptr);
-  j["chosen_model"] = poly ? "poly" : "radial";
-  j["chosen"] = ModelFitJson(result.chosen);
-  j["orders"] = nlohmann::json::array();
-  for (const auto& f : result.orders) j["orders"].push_back(ModelFitJson(f));
-  j["radial"] = result.radial ? ModelFitJson(*result.radial) : nlohmann::json(nullptr);
-  j["points"] = nlohmann::json::array();
+CalibrationReport MakeCalibrationReport(const core::FloorCalibrationResult& result,
+                                        const std::vector<core::ReferencePoint>& points) {
+  CalibrationReport r;
+  r.chosen = MakeModelFitReport(result.chosen);
+  r.chosen_order = r.chosen.order;
+  r.chosen_model = r.chosen.model;
+  for (const auto& f : result.orders) r.orders.push_back(MakeModelFitReport(f));
+  if (result.radial) r.radial = MakeModelFitReport(*result.radial);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& p = points[i];
-    j["points"].push_back({{"id", p.id},
-                           {"px", p.pixel_in_image.x()},
-                           {"py", p.pixel_in_image.y()},
-                           {"x_mm", 1000.0 * p.point_in_floor_m.x()},
-                           {"y_mm", 1000.0 * p.point_in_floor_m.y()},
-                           {"residual_mm", Millimetres(result.chosen.residuals_m[i].norm())},
-                           {"loo_residual_mm", Millimetres(result.chosen.loo_residuals_m[i].norm())},
-                           {"outlier", static_cast<bool>(result.outlier[i])}});
+    r.points.push_back({p.id, p.pixel_in_image.x(), p.pixel_in_image.y(), 1000.0 * p.point_in_floor_m.x(),
+                        1000.0 * p.point_in_floor_m.y(), Finite(result.chosen.residuals_m[i].norm(), 1000.0),
+                        Finite(result.chosen.loo_residuals_m[i].norm(), 1000.0), static_cast<bool>(result.outlier[i])});
   }
-  j["outliers"] = result.outlier_ids;
-  return j;
+  r.outliers = result.outlier_ids;
+  return r;
+}
+
+void to_json(nlohmann::json& j, const ModelFitReport& r) {
+  j = {{"model", r.model},
+       {"order", r.order},
+       {"n_coeffs", r.n_coeffs},
+       {"supported", r.supported},
+       {"ill_conditioned", r.ill_conditioned},
+       {"rank", r.rank},
+       {"fit_rms_mm", r.fit_rms_mm},
+       {"loo_rms_mm", r.loo_rms_mm},
+       {"condition_number", r.condition_number},
+       {"note", r.note}};
+  if (r.control) {
+    j["control_rms_mm"] = r.control->control_rms_mm;
+    j["control_rms_truth_mm"] = r.control->control_rms_truth_mm;
+  }
+  if (r.paper_control_rms_mm) j["paper_control_rms_mm"] = *r.paper_control_rms_mm;
+}
+
+void from_json(const nlohmann::json& j, ModelFitReport& r) {
+  r = ModelFitReport{};
+  r.model = j.value("model", r.model);
+  r.order = j.value("order", r.order);
+  r.n_coeffs = j.value("n_coeffs", 0);
+  r.supported = j.value("supported", false);
+  r.ill_conditioned = j.value("ill_conditioned", false);
+  r.rank = j.value("rank", 0);
+  r.fit_rms_mm = j.value("fit_rms_mm", r.fit_rms_mm);
+  r.loo_rms_mm = j.value("loo_rms_mm", r.loo_rms_mm);
+  r.condition_number = j.value("condition_number", r.condition_number);
+  r.note = j.value("note", r.note);
+  if (j.contains("control_rms_mm") || j.contains("control_rms_truth_mm"))
+    r.control = ControlFigures{j.value("control_rms_mm", std::optional<double>()),
+                               j.value("control_rms_truth_mm", std::optional<double>())};
+  r.paper_control_rms_mm = j.value("paper_control_rms_mm", r.paper_control_rms_mm);
+}
+
+void to_json(nlohmann::json& j, const CalibrationReport& r) {
+  j = {{"chosen_order", r.chosen_order},
+       {"chosen_model", r.chosen_model},
+       {"chosen", r.chosen},
+       {"orders", r.orders},
+       {"radial", r.radial},
+       {"points", r.points},
+       {"outliers", r.outliers}};
+  if (r.procedure) {
+    j["reference_points"] = r.procedure->reference_points;
+    j["control_points"] = r.procedure->control_points;
+    j["missing_points"] = r.procedure->missing_points;
+    j["detection"] = r.procedure->detection;
+  }
+}
+
+void from_json(const nlohmann::json& j, CalibrationReport& r) {
+  r = CalibrationReport{};
+  r.chosen_order = j.value("chosen_order", r.chosen_order);
+  r.chosen_model = j.value("chosen_model", r.chosen_model);
+  r.chosen = j.value("chosen", r.chosen);
+  r.orders = j.value("orders", r.orders);
+  r.radial = j.value("radial", r.radial);
+  r.points = j.value("points", r.points);
+  r.outliers = j.value("outliers", r.outliers);
+  if (j.contains("reference_points")) {
+    CalibrationProcedureReport p;
+    p.reference_points = j.value("reference_points", std::size_t{0});
+    p.control_points = j.value("control_points", std::size_t{0});
+    p.missing_points = j.value("missing_points", p.missing_points);
+    p.detection = j.value("detection", p.detection);
+    r.procedure = p;
+  }
 }
 
 std::string CalibrationText(const core::FloorCalibrationResult& result,

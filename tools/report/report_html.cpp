@@ -23,42 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-// The paper's Table 3: validation RMS (mm) of the polynomial of each order on its control points.
-constexpr double kPaperRmsMm[] = {8.178, 6.958, 18.273, 179.337};
 constexpr const char* kDash = "—";
-
-// ---- JSON access ---------------------------------------------------------------------------
-
-// The member at a dotted path, or nullptr.
-const Json* At(const Json& j, const std::string& path) {
-  const Json* node = &j;
-  std::size_t start = 0;
-  while (start <= path.size()) {
-    const std::size_t dot = path.find('.', start);
-    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!node->is_object()) return nullptr;
-    const auto it = node->find(key);
-    if (it == node->end()) return nullptr;
-    node = &*it;
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  return node;
-}
-
-std::optional<double> Num(const Json* j) {
-  if (j && j->is_number()) {
-    const double v = j->get<double>();
-    if (std::isfinite(v)) return v;
-  }
-  return std::nullopt;
-}
-std::optional<double> Num(const Json& j, const std::string& path) { return Num(At(j, path)); }
-
-std::string Str(const Json& j, const std::string& path) {
-  const Json* v = At(j, path);
-  return v && v->is_string() ? v->get<std::string>() : std::string();
-}
 
 // ---- formatting ----------------------------------------------------------------------------
 
@@ -168,11 +133,10 @@ std::string KeyValueTable(const Json& obj, const std::vector<std::string>& first
 std::string Note(const std::string& text) { return "<p class=\"note\">" + HtmlEscape(text) + "</p>\n"; }
 
 // A table cell for a figure: "—" with the row's note as tooltip when null.
-std::string Cell(const Json* v, const std::string& note, bool fixed3 = false) {
-  if (!v || v->is_null())
+std::string Cell(const std::optional<double>& v, const std::string& note, bool fixed3 = false) {
+  if (!v)
     return "<td class=\"null\" title=\"" + HtmlEscape(note.empty() ? "not available" : note) + "\">" + kDash + "</td>";
-  if (fixed3 && v->is_number_float()) return "<td>" + FormatFixed3(v->get<double>()) + "</td>";
-  return "<td>" + FormatScalar(*v) + "</td>";
+  return "<td>" + (fixed3 ? FormatFixed3(*v) : FormatDouble(*v)) + "</td>";
 }
 
 // ---- CSV input -----------------------------------------------------------------------------
@@ -298,7 +262,7 @@ struct ErrorsCsvFigures {
   std::size_t rows = 0, plotted = 0;
 };
 
-ErrorsCsvFigures ErrorFigures(PlotMaker& maker, const fs::path& dir, const Json& report, std::size_t max_points) {
+ErrorsCsvFigures ErrorFigures(PlotMaker& maker, const fs::path& dir, const RunReport& report, std::size_t max_points) {
   ErrorsCsvFigures out;
   const std::string traj_caption = "Trajectories on the floor: camera (blue) against odometry (red)";
   const std::string error_caption =
@@ -322,11 +286,11 @@ ErrorsCsvFigures ErrorFigures(PlotMaker& maker, const fs::path& dir, const Json&
     TrajectoryPlot p;
     p.reference_mm = Pairs(Column(t, "x_ref_mm"), Column(t, "y_ref_mm"), keep);
     p.estimate_mm = Pairs(Column(t, "x_est_mm"), Column(t, "y_est_mm"), keep);
-    const auto w = Num(report, "field.width_mm"), h = Num(report, "field.height_mm");
-    if (w && h && *w > 0 && *h > 0) p.field_size_mm = PlotPoint{*w, *h};
-    if (At(report, "inputs.truth")) {
-      p.reference_label = "truth: " + Str(report, "inputs.truth");
-      p.estimate_label = "estimate: " + Str(report, "inputs.estimate");
+    if (report.field && report.field->width_mm > 0 && report.field->height_mm > 0)
+      p.field_size_mm = PlotPoint{report.field->width_mm, report.field->height_mm};
+    if (report.inputs && report.inputs->contains("truth")) {
+      p.reference_label = "truth: " + report.inputs->at("truth");
+      p.estimate_label = "estimate: " + (report.inputs->contains("estimate") ? report.inputs->at("estimate") : "");
     } else {
       p.reference_label = "camera (reference)";
       p.estimate_label = "odometry (aligned to the floor)";
@@ -345,10 +309,11 @@ ErrorsCsvFigures ErrorFigures(PlotMaker& maker, const fs::path& dir, const Json&
   } else {
     ErrorPlot p;
     p.error_mm = Pairs(s, Column(t, "error_mm"), keep);
-    p.rate_mm_per_m = Num(report, "drift.rate_mm_per_m");
-    if (const Json* ci = At(report, "drift.rate_ci95_mm_per_m"); ci && ci->is_array() && ci->size() == 2) {
-      p.rate_lo_mm_per_m = Num(&(*ci)[0]);
-      p.rate_hi_mm_per_m = Num(&(*ci)[1]);
+    const DriftReport& drift = report.evaluation.drift;
+    p.rate_mm_per_m = drift.rate_mm_per_m;
+    if (const auto& ci = drift.rate_ci95_mm_per_m) {
+      p.rate_lo_mm_per_m = (*ci)[0];
+      p.rate_hi_mm_per_m = (*ci)[1];
     }
     if (p.error_mm.empty())
       out.error = maker.Skip("error_vs_distance", error_caption, "errors.csv has no finite errors");
@@ -361,7 +326,7 @@ ErrorsCsvFigures ErrorFigures(PlotMaker& maker, const fs::path& dir, const Json&
   const std::vector<double> heading = Column(t, "heading_error_deg");
   HeadingPlot hp;
   if (!s.empty() && !heading.empty()) hp.error_deg = Pairs(s, heading, keep);
-  hp.rate_deg_per_m = Num(report, "drift.heading_rate_deg_per_m");
+  hp.rate_deg_per_m = report.evaluation.drift.heading_rate_deg_per_m;
   // Without a measured reference heading the evaluation writes zeros and a null heading rate.
   const bool all_zero =
       std::all_of(hp.error_deg.begin(), hp.error_deg.end(), [](const PlotPoint& p) { return p.y == 0; });
@@ -452,68 +417,82 @@ Figure ResidualFigure(PlotMaker& maker, const fs::path& dir) {
   });
 }
 
-bool IsPolynomialRow(const Json& row) {
-  const std::string model = row.is_object() && row.contains("model") && row["model"].is_string()
-                                ? row["model"].get<std::string>()
-                                : std::string("poly");
-  return (model == "poly" || model == "polynomial") && Num(At(row, "order"));
+// ---- the calibration rows ------------------------------------------------------------------
+
+std::string ModelName(const ModelFitReport& row) {
+  if (row.model == "radial") return "radial";
+  if (row.order) return fmt::format("polynomial order {}", *row.order);
+  return row.model.empty() ? "model" : row.model;
 }
 
-std::string ModelName(const Json& row) {
-  const std::string model = Str(row, "model");
-  const auto order = Num(row, "order");
-  if (model == "radial") return "radial";
-  if (order) return fmt::format("polynomial order {}", static_cast<int>(*order));
-  return model.empty() ? "model" : model;
+// The rows of the calibration table: the polynomial orders as fitted, then the radial model.
+std::vector<const ModelFitReport*> CalibrationRows(const CalibrationReport& c) {
+  std::vector<const ModelFitReport*> rows;
+  for (const auto& row : c.orders) rows.push_back(&row);
+  if (c.radial) rows.push_back(&*c.radial);
+  return rows;
 }
 
-Figure RmsFigure(PlotMaker& maker, const Json& report) {
-  const std::string caption = "Calibration RMS by polynomial order (log scale), ours and the paper's Table 3";
-  const Json* orders = At(report, "calibration.orders");
-  if (!orders || !orders->is_array() || orders->empty())
+// True when the scenario declared the paper's figures (report.json has them on its rows).
+bool HasPaperFigures(const CalibrationReport& c) {
+  return std::any_of(c.orders.begin(), c.orders.end(), [](const ModelFitReport& r) { return r.paper_control_rms_mm; });
+}
+
+std::optional<double> ControlRms(const ModelFitReport& row) {
+  return row.control ? row.control->control_rms_mm : std::nullopt;
+}
+std::optional<double> ControlRmsTruth(const ModelFitReport& row) {
+  return row.control ? row.control->control_rms_truth_mm : std::nullopt;
+}
+
+Figure RmsFigure(PlotMaker& maker, const RunReport& report) {
+  const bool paper = report.calibration && HasPaperFigures(*report.calibration);
+  const std::string caption =
+      std::string("Calibration RMS by polynomial order (log scale)") + (paper ? ", ours and the paper's Table 3" : "");
+  if (!report.calibration || report.calibration->orders.empty())
     return maker.Skip("rms_by_order", caption, "report.json has no calibration.orders");
+  const CalibrationReport& c = *report.calibration;
   RmsByOrderPlot plot;
-  const std::pair<const char*, const char*> keys[] = {{"fit_rms_mm", "ours: fit RMS (reference points)"},
-                                                      {"loo_rms_mm", "ours: leave-one-out RMS"},
-                                                      {"control_rms_mm", "ours: control points vs measured"},
-                                                      {"control_rms_truth_mm", "ours: control points vs exact truth"}};
-  for (const auto& [key, label] : keys) {
+  using Getter = std::optional<double> (*)(const ModelFitReport&);
+  const std::pair<Getter, const char*> series[] = {
+      {[](const ModelFitReport& r) { return r.fit_rms_mm; }, "ours: fit RMS (reference points)"},
+      {[](const ModelFitReport& r) { return r.loo_rms_mm; }, "ours: leave-one-out RMS"},
+      {&ControlRms, "ours: control points vs measured"},
+      {&ControlRmsTruth, "ours: control points vs exact truth"}};
+  for (const auto& [get, label] : series) {
     RmsSeries s{label, {}};
-    for (const auto& row : *orders)
-      if (IsPolynomialRow(row))
-        if (const auto v = Num(row, key)) s.points.push_back({*Num(row, "order"), *v});
+    for (const auto& row : c.orders)
+      if (const auto v = get(row); v && row.order) s.points.push_back({static_cast<double>(*row.order), *v});
     plot.series.push_back(s);
   }
   plot.paper.label = "paper: validation RMS (Table 3)";
-  for (int i = 0; i < 4; ++i) plot.paper.points.push_back({i + 1.0, kPaperRmsMm[i]});
-  if (const Json* chosen = At(report, "calibration.chosen"); chosen && chosen->is_object()) {
-    if (const auto v = Num(*chosen, "control_rms_truth_mm")) {
-      plot.chosen_rms_mm = v;
-      plot.chosen_label = fmt::format("chosen ({}): control vs truth {:.3f} mm", ModelName(*chosen), *v);
-    } else if (const auto m = Num(*chosen, "control_rms_mm")) {
-      plot.chosen_rms_mm = m;
-      plot.chosen_label = fmt::format("chosen ({}): control vs measured {:.3f} mm", ModelName(*chosen), *m);
-    }
+  for (const auto& row : c.orders)
+    if (row.order && row.paper_control_rms_mm)
+      plot.paper.points.push_back({static_cast<double>(*row.order), *row.paper_control_rms_mm});
+  if (const auto v = ControlRmsTruth(c.chosen)) {
+    plot.chosen_rms_mm = v;
+    plot.chosen_label = fmt::format("chosen ({}): control vs truth {:.3f} mm", ModelName(c.chosen), *v);
+  } else if (const auto m = ControlRms(c.chosen)) {
+    plot.chosen_rms_mm = m;
+    plot.chosen_label = fmt::format("chosen ({}): control vs measured {:.3f} mm", ModelName(c.chosen), *m);
   }
   return maker.Make("rms_by_order", caption,
                     [&](const std::string& d) { PlotRmsByOrder(d, "rms_by_order", plot, maker.gnuplot()); });
 }
 
-Figure SegmentFigure(PlotMaker& maker, const Json& report) {
+Figure SegmentFigure(PlotMaker& maker, const RunReport& report) {
   const std::string caption = "Segment errors (KITTI style) against segment length";
-  const Json* segments = At(report, "segments");
+  const auto& segments = report.evaluation.segments;
   SegmentPlot plot;
-  if (segments && segments->is_array())
-    for (const auto& s : *segments) {
-      const auto length = Num(s, "length_m");
-      if (!length) continue;
-      if (const auto t = Num(s, "translation_pct")) plot.translation_pct.push_back({*length, *t});
-      if (const auto r = Num(s, "rotation_deg_per_m")) plot.rotation_deg_per_m.push_back({*length, *r});
-    }
+  for (const auto& s : segments) {
+    if (s.translation_pct) plot.translation_pct.push_back({s.length_m, *s.translation_pct});
+    if (s.rotation_deg_per_m) plot.rotation_deg_per_m.push_back({s.length_m, *s.rotation_deg_per_m});
+  }
   if (plot.translation_pct.empty())
     return maker.Skip("segments", caption,
-                      segments ? "no segment with a translation error (the path is shorter than every segment)"
-                               : "report.json has no segments");
+                      segments.empty()
+                          ? "report.json has no segments"
+                          : "no segment with a translation error (the path is shorter than every segment)");
   return maker.Make("segments", caption,
                     [&](const std::string& d) { PlotSegments(d, "segments", plot, maker.gnuplot()); });
 }
@@ -561,153 +540,134 @@ std::string Fmt(const std::optional<double>& v, const char* unit = "") {
   return v ? FormatDouble(*v) + (unit[0] ? std::string(" ") + unit : std::string()) : std::string(kDash);
 }
 
-std::string Summary(const Json& report) {
+std::string Summary(const RunReport& report) {
   std::vector<Card> cards;
-  if (const Json* chosen = At(report, "calibration.chosen"); chosen && chosen->is_object()) {
-    const auto truth = Num(*chosen, "control_rms_truth_mm");
-    const auto measured = Num(*chosen, "control_rms_mm");
-    cards.push_back({"chosen calibration: " + ModelName(*chosen), truth ? Fmt(truth, "mm") : Fmt(measured, "mm"),
-                     std::string(truth ? "control RMS vs exact truth" : "control RMS vs measured") +
-                         "; the paper's best: 6.958 mm"});
+  if (report.calibration) {
+    const CalibrationReport& c = *report.calibration;
+    const auto truth = ControlRmsTruth(c.chosen);
+    const auto measured = ControlRms(c.chosen);
+    std::string detail = truth ? "control RMS vs exact truth" : "control RMS vs measured";
+    std::optional<double> paper_best;
+    for (const auto& row : c.orders)
+      if (row.paper_control_rms_mm && (!paper_best || *row.paper_control_rms_mm < *paper_best))
+        paper_best = row.paper_control_rms_mm;
+    if (paper_best) detail += "; the paper's best: " + FormatFixed3(*paper_best) + " mm";
+    cards.push_back(
+        {"chosen calibration: " + ModelName(c.chosen), truth ? Fmt(truth, "mm") : Fmt(measured, "mm"), detail});
   }
-  if (At(report, "drift")) {
-    const auto k = Num(report, "drift.rate_mm_per_m");
-    std::string ci;
-    if (const Json* c = At(report, "drift.rate_ci95_mm_per_m"); c && c->is_array() && c->size() == 2)
-      ci = "95% interval [" + Fmt(Num(&(*c)[0])) + ", " + Fmt(Num(&(*c)[1])) + "] mm/m";
-    cards.push_back({"drift rate (camera-measured)", Fmt(k, "mm/m"), ci});
-    if (const auto exact = Num(report, "truth.drift_rate_mm_per_m")) {
-      const std::string diff =
-          k && *exact != 0 ? fmt::format("measured − exact: {:+.1f}%", 100.0 * (*k - *exact) / *exact) : "";
-      cards.push_back({"drift rate (exact, from true poses)", Fmt(exact, "mm/m"), diff});
-    }
-    cards.push_back({"maximum position error", Fmt(Num(report, "drift.max_error_mm"), "mm"),
-                     "over " + Fmt(Num(report, "drift.distance_m"), "m") + " travelled"});
+  const DriftReport& drift = report.evaluation.drift;
+  const auto k = drift.rate_mm_per_m;
+  std::string ci;
+  if (const auto& c = drift.rate_ci95_mm_per_m) ci = "95% interval [" + Fmt((*c)[0]) + ", " + Fmt((*c)[1]) + "] mm/m";
+  cards.push_back({"drift rate (camera-measured)", Fmt(k, "mm/m"), ci});
+  if (const auto exact = report.truth ? report.truth->drift_rate_mm_per_m : std::nullopt) {
+    const std::string diff =
+        k && *exact != 0 ? fmt::format("measured − exact: {:+.1f}%", 100.0 * (*k - *exact) / *exact) : "";
+    cards.push_back({"drift rate (exact, from true poses)", Fmt(exact, "mm/m"), diff});
   }
-  if (const Json* re = At(report, "reanchor"); re && re->is_array())
-    for (const auto& a : *re)
-      if (const auto thr = Num(a, "threshold_mm")) {
-        const auto d = Num(a, "distance_m");
-        cards.push_back({"re-anchor after (" + FormatDouble(*thr) + " mm)",
-                         d ? Fmt(d, "m") : std::string("not reached"),
-                         Num(a, "time_s") ? Fmt(Num(a, "time_s"), "s") : Str(a, "note")});
-        break;
-      }
-  const auto sim = Num(report, "timing.simulated_s"), wall = Num(report, "timing.wall_s");
-  if (sim && wall && *wall > 0)
-    cards.push_back({"speed", fmt::format("{:.1f}× real time", *sim / *wall),
-                     Fmt(sim, "s") + " simulated in " + Fmt(wall, "s") + " wall"});
-  if (const auto lines = Num(report, "telemetry.lines"))
-    cards.push_back({"telemetry lines", fmt::format("{:.0f}", *lines),
-                     (At(report, "telemetry.bad_lines") ? FormatScalar(*At(report, "telemetry.bad_lines")) : kDash) +
-                         " bad lines"});
-  if (cards.empty()) return Note("report.json has no headline figures (no calibration, drift or timing)");
+  cards.push_back(
+      {"maximum position error", Fmt(drift.max_error_mm, "mm"), "over " + Fmt(drift.distance_m, "m") + " travelled"});
+  if (!report.evaluation.reanchor.empty()) {
+    const ReanchorReport& a = report.evaluation.reanchor.front();
+    cards.push_back({"re-anchor after (" + FormatDouble(a.threshold_mm) + " mm)",
+                     a.distance_m ? Fmt(a.distance_m, "m") : std::string("not reached"),
+                     a.time_s ? Fmt(a.time_s, "s") : a.note.value_or("")});
+  }
+  if (report.timing && report.timing->wall_s > 0)
+    cards.push_back(
+        {"speed", fmt::format("{:.1f}× real time", report.timing->simulated_s / report.timing->wall_s),
+         Fmt(report.timing->simulated_s, "s") + " simulated in " + Fmt(report.timing->wall_s, "s") + " wall"});
+  if (report.telemetry)
+    cards.push_back({"telemetry lines", std::to_string(report.telemetry->lines),
+                     std::to_string(report.telemetry->bad_lines) + " bad lines"});
   return Cards(cards);
 }
 
-std::string Table3(const Json& report) {
-  const Json* orders = At(report, "calibration.orders");
-  const Json* chosen = At(report, "calibration.chosen");
-  std::string out;
+std::string Table3(const RunReport& report) {
+  if (!report.calibration) return Note("report.json has no calibration (not a simulated run)");
+  const CalibrationReport& c = *report.calibration;
+  const bool paper = HasPaperFigures(c);
+  std::string out = "<p>";
+  if (paper)
+    out +=
+        "The paper's column is its validation RMS on control points measured with a laser rangefinder; compare it "
+        "with <i>control vs measured</i>. ";
   out +=
-      "<p>The paper's column is its validation RMS on control points measured with a laser rangefinder; compare it "
-      "with <i>control vs measured</i>. <i>Control vs truth</i> uses the exact positions that only the simulator "
-      "knows. A figure that the data cannot support (for example terms of degree 3 or more in y from reference points "
-      "on three rows: see rank and condition number) is shown as " +
+      "<i>Control vs truth</i> uses the exact positions that only the simulator knows. A figure that the data cannot "
+      "support (for example terms of degree 3 or more in y from reference points on three rows: see rank and "
+      "condition number) is shown as " +
       std::string(kDash) + " with the reason in the note column.</p>\n";
+  out += "<table class=\"table3\"><tr><th>model</th>";
+  if (paper) out += "<th>paper: validation RMS (mm)</th>";
   out +=
-      "<table class=\"table3\"><tr><th>model</th><th>paper: validation RMS (mm)</th><th>fit RMS (mm)</th>"
-      "<th>LOO RMS (mm)</th><th>control vs measured (mm)</th><th>control vs truth (mm)</th>"
+      "<th>fit RMS (mm)</th><th>LOO RMS (mm)</th><th>control vs measured (mm)</th><th>control vs truth (mm)</th>"
       "<th>condition number</th><th>rank</th><th>note</th></tr>\n";
-  std::vector<const Json*> rows_by_order(4, nullptr);
-  std::vector<const Json*> others;
-  if (orders && orders->is_array())
-    for (const auto& row : *orders) {
-      const auto order = Num(row, "order");
-      if (IsPolynomialRow(row) && *order >= 1 && *order <= 4 && !rows_by_order[static_cast<int>(*order) - 1])
-        rows_by_order[static_cast<int>(*order) - 1] = &row;
-      else
-        others.push_back(&row);
-    }
-  const auto is_chosen = [&](const Json& row) {
-    return chosen && chosen->is_object() && Str(row, "model") == Str(*chosen, "model") &&
-           Num(row, "order") == Num(*chosen, "order");
+  const auto is_chosen = [&](const ModelFitReport& row) {
+    return row.model == c.chosen.model && row.order == c.chosen.order;
   };
-  const auto row_html = [&](const std::string& name, const Json* row, std::optional<double> paper) {
-    const std::string note = row ? Str(*row, "note") : "no row for this order in report.json";
-    const bool ch = row && is_chosen(*row);
-    std::string tr = std::string(ch ? "<tr class=\"chosen\">" : "<tr>") + "<td class=\"text\">" + HtmlEscape(name) +
-                     (ch ? " (chosen)" : "") + "</td>";
-    tr += paper ? "<td>" + FormatFixed3(*paper) + "</td>" : std::string("<td class=\"null\">") + kDash + "</td>";
-    for (const char* key : {"fit_rms_mm", "loo_rms_mm", "control_rms_mm", "control_rms_truth_mm"})
-      tr += Cell(row ? At(*row, key) : nullptr, note, true);
-    if (const auto c = row ? Num(*row, "condition_number") : std::nullopt)
-      tr += fmt::format("<td>{:.3g}</td>", *c);
-    else
-      tr += Cell(nullptr, note);
-    tr += Cell(row ? At(*row, "rank") : nullptr, note);
+  for (const ModelFitReport* row : CalibrationRows(c)) {
+    const std::string note = row->note.value_or("");
+    const bool ch = is_chosen(*row);
+    std::string tr = std::string(ch ? "<tr class=\"chosen\">" : "<tr>") + "<td class=\"text\">" +
+                     HtmlEscape(ModelName(*row)) + (ch ? " (chosen)" : "") + "</td>";
+    if (paper) tr += Cell(row->paper_control_rms_mm, "the paper has no figure for this model", true);
+    for (const auto& v : {row->fit_rms_mm, row->loo_rms_mm, ControlRms(*row), ControlRmsTruth(*row)})
+      tr += Cell(v, note, true);
+    tr += row->condition_number ? fmt::format("<td>{:.3g}</td>", *row->condition_number) : Cell(std::nullopt, note);
+    tr += "<td>" + std::to_string(row->rank) + "</td>";
     tr += "<td class=\"text\">" + HtmlEscape(note) + "</td></tr>\n";
-    return tr;
-  };
-  for (int i = 0; i < 4; ++i)
-    out += row_html(fmt::format("polynomial order {}", i + 1), rows_by_order[i], kPaperRmsMm[i]);
-  for (const Json* row : others) out += row_html(ModelName(*row), row, std::nullopt);
+    out += tr;
+  }
   out += "</table>\n";
-  if (!orders) out += Note("report.json has no calibration.orders: only the paper's column is shown");
   return out;
 }
 
-std::string DriftTable(const Json& report) {
-  const Json* drift = At(report, "drift");
-  const Json* truth = At(report, "truth");
-  if (!drift || !drift->is_object()) return Note("report.json has no drift section");
+std::string DriftTable(const RunReport& report) {
+  const DriftReport& drift = report.evaluation.drift;
+  const std::optional<TruthReport>& truth = report.truth;
+  const std::string drift_note = drift.note.value_or("");
+  const std::string no_truth = "no exact poses (not a simulation)";
   std::string out =
       "<table class=\"list\"><tr><th>figure</th><th>camera-measured</th><th>exact (true poses)</th>"
       "<th>measured − exact</th></tr>\n";
   // `relative`: also the difference in % (not for offsets, whose zero is arbitrary).
-  const auto row = [&](const std::string& label, const char* key, const char* truth_key, bool relative = true) {
-    const Json* m = At(*drift, key);
-    const Json* e = truth && truth_key ? At(*truth, truth_key) : nullptr;
+  const auto row = [&](const std::string& label, const std::optional<double>& m, const std::optional<double>& e,
+                       bool has_exact, bool relative = true) {
     std::string diff = kDash;
-    if (Num(m) && Num(e)) {
-      diff = FormatDouble(*Num(m) - *Num(e));
-      if (relative && *Num(e) != 0) diff += fmt::format(" ({:+.1f}%)", 100.0 * (*Num(m) - *Num(e)) / *Num(e));
+    if (m && e) {
+      diff = FormatDouble(*m - *e);
+      if (relative && *e != 0) diff += fmt::format(" ({:+.1f}%)", 100.0 * (*m - *e) / *e);
     }
-    out += "<tr><td class=\"text\">" + HtmlEscape(label) + "</td>" + Cell(m, Str(*drift, "note")) +
-           (truth_key ? Cell(e, truth ? "" : "no exact poses (not a simulation)") : "<td></td>") + "<td>" + diff +
-           "</td></tr>\n";
+    out += "<tr><td class=\"text\">" + HtmlEscape(label) + "</td>" + Cell(m, drift_note) +
+           (has_exact ? Cell(e, truth ? "" : no_truth) : "<td></td>") + "<td>" + diff + "</td></tr>\n";
   };
-  row("distance travelled (m)", "distance_m", "distance_m");
-  row("drift rate k (mm/m)", "rate_mm_per_m", "drift_rate_mm_per_m");
+  const auto exact = [&](std::optional<double> TruthReport::*field) { return truth ? (*truth).*field : std::nullopt; };
+  row("distance travelled (m)", drift.distance_m, truth ? std::optional<double>(truth->distance_m) : std::nullopt,
+      true);
+  row("drift rate k (mm/m)", drift.rate_mm_per_m, exact(&TruthReport::drift_rate_mm_per_m), true);
   {
-    const Json* ci = At(*drift, "rate_ci95_mm_per_m");
     std::string text = kDash, covers;
-    if (ci && ci->is_array() && ci->size() == 2) {
-      text = "[" + FormatScalar((*ci)[0]) + ", " + FormatScalar((*ci)[1]) + "]";
-      const std::optional<double> lo = Num(&(*ci)[0]), hi = Num(&(*ci)[1]);
-      const std::optional<double> exact = Num(truth ? At(*truth, "drift_rate_mm_per_m") : nullptr);
-      if (lo.has_value() && hi.has_value() && exact.has_value())
-        covers = exact.value() >= lo.value() && exact.value() <= hi.value() ? "covers the exact rate"
-                                                                            : "misses the exact rate";
+    if (const auto& ci = drift.rate_ci95_mm_per_m) {
+      text = "[" + FormatDouble((*ci)[0]) + ", " + FormatDouble((*ci)[1]) + "]";
+      if (const auto k = exact(&TruthReport::drift_rate_mm_per_m))
+        covers = *k >= (*ci)[0] && *k <= (*ci)[1] ? "covers the exact rate" : "misses the exact rate";
     }
     out += "<tr><td class=\"text\">95% interval of k, block bootstrap (mm/m)</td><td>" + text + "</td><td>" +
            HtmlEscape(covers) + "</td><td></td></tr>\n";
   }
-  row("maximum error (mm)", "max_error_mm", "max_error_mm");
-  row("final error (mm)", "final_error_mm", "final_error_mm");
-  row("heading drift (deg/m)", "heading_rate_deg_per_m", "heading_rate_deg_per_m");
-  row("time offset camera − telemetry (s)", "time_offset_s", "time_offset_s", false);
+  row("maximum error (mm)", drift.max_error_mm, exact(&TruthReport::max_error_mm), true);
+  row("final error (mm)", drift.final_error_mm, exact(&TruthReport::final_error_mm), true);
+  row("heading drift (deg/m)", drift.heading_rate_deg_per_m, exact(&TruthReport::heading_rate_deg_per_m), true);
+  row("time offset camera − telemetry (s)", drift.time_offset_s, exact(&TruthReport::time_offset_s), true, false);
   out += "</table>\n";
-  if (const std::string note = Str(*drift, "note"); !note.empty()) out += Note(note);
-  const std::vector<std::string> shown = {
-      "distance_m",     "rate_mm_per_m",          "rate_ci95_mm_per_m", "max_error_mm",
-      "final_error_mm", "heading_rate_deg_per_m", "time_offset_s",      "note"};
-  bool more = false;
-  for (const auto& [k, unused] : drift->items()) more = more || std::find(shown.begin(), shown.end(), k) == shown.end();
-  if (more)
-    out += "<details><summary>other drift figures</summary>" + KeyValueTable(*drift, {}, shown) + "</details>\n";
-  if (truth && truth->is_object())
-    out += "<details><summary>all exact (truth) figures</summary>" + KeyValueTable(*truth) + "</details>\n";
+  if (!drift_note.empty()) out += Note(drift_note);
+  out += "<details><summary>other drift figures</summary>" +
+         KeyValueTable(Json(drift), {},
+                       {"distance_m", "rate_mm_per_m", "rate_ci95_mm_per_m", "max_error_mm", "final_error_mm",
+                        "heading_rate_deg_per_m", "time_offset_s", "note"}) +
+         "</details>\n";
+  if (truth)
+    out += "<details><summary>all exact (truth) figures</summary>" + KeyValueTable(Json(*truth)) + "</details>\n";
   return out;
 }
 
@@ -715,11 +675,11 @@ std::string Section(const std::string& id, const std::string& title, const std::
   return "<section id=\"" + HtmlEscape(id) + "\"><h2>" + HtmlEscape(title) + "</h2>\n" + body + "</section>\n";
 }
 
-std::string GenericSection(const Json& report, const std::string& key, const std::vector<std::string>& first = {}) {
-  const Json* v = At(report, key);
-  if (!v) return Note("report.json has no " + key + " section");
-  if (v->is_null()) return Note(key + " is null");
-  return v->is_object() ? KeyValueTable(*v, first) : "<div>" + RenderValue(*v, false, 0) + "</div>\n";
+// A section the page shows as a table of its fields (written by the section's own to_json).
+template <typename Section>
+std::string SectionTable(const std::optional<Section>& section, const std::string& key,
+                         const std::vector<std::string>& first = {}) {
+  return section ? KeyValueTable(Json(*section), first) : Note("report.json has no " + key + " section");
 }
 
 }  // namespace
@@ -751,9 +711,13 @@ std::string HtmlEscape(const std::string& text) {
   return out;
 }
 
-void WriteReportHtml(const std::string& dir, const nlohmann::json& report) { WriteReportHtml(dir, report, {}); }
+void WriteReportHtml(const std::string& dir, const RunReport& report) { WriteReportHtml(dir, report, {}); }
 
-void WriteReportHtml(const std::string& dir, const nlohmann::json& report, const ReportHtmlConfig& config) {
+void WriteReportHtml(const std::string& dir, const nlohmann::json& report) {
+  WriteReportHtml(dir, report.get<RunReport>(), {});
+}
+
+void WriteReportHtml(const std::string& dir, const RunReport& report, const ReportHtmlConfig& config) {
   const fs::path root(dir);
   fs::create_directories(root / "plots");
   PlotMaker maker(root / "plots", config.gnuplot);
@@ -763,22 +727,25 @@ void WriteReportHtml(const std::string& dir, const nlohmann::json& report, const
   const Figure segments = SegmentFigure(maker, report);
 
   std::string title = "navcal report";
-  if (const std::string name = Str(report, "scenario.name"); !name.empty()) title += ": " + name;
+  if (report.scenario_name) title += ": " + *report.scenario_name;
+  const EvaluationReport& evaluation = report.evaluation;
 
   std::string body;
   body += Section("summary", "Summary", Summary(report));
 
   std::string calib = Table3(report);
-  if (const Json* chosen = At(report, "calibration.chosen"); chosen && chosen->is_object()) {
-    calib += "<h3>Chosen model</h3>\n" +
-             KeyValueTable(*chosen, {"model", "order", "control_rms_truth_mm", "control_rms_mm", "loo_rms_mm",
-                                     "fit_rms_mm", "condition_number", "rank", "note"});
-  }
-  if (const Json* cal = At(report, "calibration"); cal && cal->is_object())
+  if (report.calibration) {
+    calib +=
+        "<h3>Chosen model</h3>\n" + KeyValueTable(Json(report.calibration->chosen),
+                                                  {"model", "order", "control_rms_truth_mm", "control_rms_mm",
+                                                   "loo_rms_mm", "fit_rms_mm", "condition_number", "rank", "note"});
     calib += "<details><summary>other calibration figures</summary>" +
-             KeyValueTable(*cal, {}, {"orders", "chosen", "points"}) + "</details>\n";
+             KeyValueTable(Json(*report.calibration), {}, {"orders", "chosen", "points"}) + "</details>\n";
+  }
   calib += FigureHtml(rms) + FigureHtml(residuals);
-  body += Section("calibration", "Floor calibration: the paper's Table 3 and ours", calib);
+  const bool paper = report.calibration && HasPaperFigures(*report.calibration);
+  body +=
+      Section("calibration", paper ? "Floor calibration: the paper's Table 3 and ours" : "Floor calibration", calib);
 
   std::string drift =
       DriftTable(report) + FigureHtml(err.trajectories) + FigureHtml(err.error) + FigureHtml(err.heading);
@@ -788,48 +755,45 @@ void WriteReportHtml(const std::string& dir, const nlohmann::json& report, const
   body += Section("drift", "Drift: camera-measured against exact", drift);
 
   std::string seg;
-  if (const Json* s = At(report, "segments"); s && s->is_array() && !s->empty())
-    seg = RenderObjectList(*s, false, 0, {"length_m", "count", "translation_pct", "rotation_deg_per_m", "note"});
+  if (!evaluation.segments.empty())
+    seg = RenderObjectList(Json(evaluation.segments), false, 0,
+                           {"length_m", "count", "translation_pct", "rotation_deg_per_m", "note"});
   else
     seg = Note("report.json has no segments");
   body += Section("segments", "Segment errors", seg + FigureHtml(segments));
 
   std::string re;
-  if (const Json* r = At(report, "reanchor"); r && r->is_array() && !r->empty())
+  if (!evaluation.reanchor.empty())
     re = "<p>How far and how long the robot can go before its odometry error first exceeds each bound.</p>\n" +
-         RenderObjectList(*r, false, 0, {"threshold_mm", "distance_m", "time_s", "predicted_distance_m", "note"});
+         RenderObjectList(Json(evaluation.reanchor), false, 0,
+                          {"threshold_mm", "distance_m", "time_s", "predicted_distance_m", "note"});
   else
     re = Note("report.json has no reanchor figures");
   body += Section("reanchor", "Re-anchoring distance", re);
 
   body += Section("sync", "Clock synchronisation and latency",
-                  GenericSection(report, "sync", {"clock", "latency_s", "latency_signal", "time_offset_s"}));
-  body += Section("odometry", "Odometry calibration: before and after",
-                  GenericSection(report, "odometry_calibration",
-                                 {"drift_before_mm_per_m", "drift_after_mm_per_m", "max_error_before_mm",
-                                  "max_error_after_mm", "nominal"}));
-  body += Section("gyro", "Gyro", GenericSection(report, "gyro"));
-  body += Section("telemetry", "Telemetry", GenericSection(report, "telemetry", {"lines", "bad_lines"}));
-  std::string timing = GenericSection(report, "timing", {"simulated_s", "wall_s", "frames"});
-  const auto sim = Num(report, "timing.simulated_s"), wall = Num(report, "timing.wall_s");
-  if (sim && wall && *wall > 0)
-    timing += "<p>" + HtmlEscape(fmt::format("{:.1f}× faster than real time", *sim / *wall)) + "</p>\n";
+                  KeyValueTable(Json(evaluation.sync), {"clock", "latency_s", "latency_signal", "time_offset_s"}));
+  body += Section(
+      "odometry", "Odometry calibration: before and after",
+      KeyValueTable(Json(evaluation.odometry_calibration), {"drift_before_mm_per_m", "drift_after_mm_per_m",
+                                                            "max_error_before_mm", "max_error_after_mm", "nominal"}));
+  body += Section("gyro", "Gyro", KeyValueTable(Json(evaluation.gyro)));
+  body += Section("telemetry", "Telemetry", SectionTable(report.telemetry, "telemetry", {"lines", "bad_lines"}));
+  std::string timing = SectionTable(report.timing, "timing", {"simulated_s", "wall_s", "frames"});
+  if (report.timing && report.timing->wall_s > 0)
+    timing +=
+        "<p>" +
+        HtmlEscape(fmt::format("{:.1f}× faster than real time", report.timing->simulated_s / report.timing->wall_s)) +
+        "</p>\n";
   body += Section("timing", "Timing", timing);
 
-  const std::vector<std::string> handled = {
-      "calibration",          "drift", "truth",     "segments", "reanchor", "sync",
-      "odometry_calibration", "gyro",  "telemetry", "timing",   "scenario"};
-  Json rest = Json::object();
-  if (report.is_object())
-    for (const auto& [k, v] : report.items())
-      if (std::find(handled.begin(), handled.end(), k) == handled.end()) rest[k] = v;
+  // What the sections above do not show: the other evaluation sections, the recording's camera
+  // counts, the radio, the inputs, and keys of other writers.
+  Json rest = Json(report);
+  for (const char* shown : {"calibration", "drift", "truth", "segments", "reanchor", "sync", "odometry_calibration",
+                            "gyro", "telemetry", "timing", "scenario_name"})
+    rest.erase(shown);
   if (!rest.empty()) body += Section("other", "Other results", RenderValue(rest, true, 1));
-
-  if (const Json* scenario = At(report, "scenario"); scenario && !scenario->is_null())
-    body += Section("parameters", "Parameters used",
-                    "<details open><summary>scenario</summary>" + RenderValue(*scenario, true, 0) + "</details>\n");
-  else
-    body += Section("parameters", "Parameters used", Note("report.json has no scenario parameters"));
 
   std::string nav = "<nav>";
   for (const auto& [id, label] : std::vector<std::pair<std::string, std::string>>{{"summary", "summary"},
@@ -841,8 +805,7 @@ void WriteReportHtml(const std::string& dir, const nlohmann::json& report, const
                                                                                   {"odometry", "odometry"},
                                                                                   {"gyro", "gyro"},
                                                                                   {"telemetry", "telemetry"},
-                                                                                  {"timing", "timing"},
-                                                                                  {"parameters", "parameters"}})
+                                                                                  {"timing", "timing"}})
     nav += "<a href=\"#" + id + "\">" + label + "</a>";
   nav += "</nav>\n";
 

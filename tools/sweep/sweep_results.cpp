@@ -12,25 +12,11 @@
 namespace navcal::tools {
 namespace {
 
+// One results.csv column of a job's metrics: its name (the metric's report key) and its cell.
 struct Column {
   const char* key;
-  const char* format;  // for numbers; integers are written as integers
+  std::string (*cell)(const SweepJobMetrics& m);
 };
-
-const Column kMetricColumns[] = {{"chosen_model", ""},
-                                 {"chosen_order", ""},
-                                 {"control_rms_truth_mm", "{:.4f}"},
-                                 {"control_rms_mm", "{:.4f}"},
-                                 {"loo_rms_mm", "{:.4f}"},
-                                 {"fit_rms_mm", "{:.4f}"},
-                                 {"reference_points", ""},
-                                 {"control_points", ""},
-                                 {"missing_points", ""},
-                                 {"frames", ""},
-                                 {"detection_rate", "{:.4f}"},
-                                 {"false_markers", ""}};
-const Column kDriftColumns[] = {
-    {"drift_rate_mm_per_m", "{:.4f}"}, {"drift_truth_mm_per_m", "{:.4f}"}, {"drift_error_mm_per_m", "{:.4f}"}};
 
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
@@ -42,27 +28,42 @@ std::string CsvField(const std::string& text) {
   return out + "\"";
 }
 
-std::string Cell(const nlohmann::json& value, const char* format) {
-  if (value.is_null()) return "";
-  if (value.is_string()) return CsvField(value.get<std::string>());
-  if (value.is_boolean()) return value.get<bool>() ? "1" : "0";
-  if (value.is_number_integer()) return std::to_string(value.get<std::int64_t>());
-  if (value.is_number_unsigned()) return std::to_string(value.get<std::uint64_t>());
-  if (value.is_number()) return fmt::format(fmt::runtime(*format ? format : "{:.6g}"), value.get<double>());
-  return CsvField(value.dump());
+// Fixed formatting so that a merge of cluster results and a local run give the same bytes.
+std::string Cell(const std::optional<double>& v) { return v ? fmt::format("{:.4f}", *v) : ""; }
+template <typename Integer>
+std::string Cell(const std::optional<Integer>& v) {
+  return v ? std::to_string(*v) : "";
 }
+std::string Cell(const std::optional<std::string>& v) { return v ? CsvField(*v) : ""; }
+
+#define NAVCAL_METRIC_COLUMN(name)                               \
+  Column {                                                       \
+#name, [](const SweepJobMetrics& m) { return Cell(m.name); } \
+  }
+const Column kMetricColumns[] = {NAVCAL_METRIC_COLUMN(chosen_model),         NAVCAL_METRIC_COLUMN(chosen_order),
+                                 NAVCAL_METRIC_COLUMN(control_rms_truth_mm), NAVCAL_METRIC_COLUMN(control_rms_mm),
+                                 NAVCAL_METRIC_COLUMN(loo_rms_mm),           NAVCAL_METRIC_COLUMN(fit_rms_mm),
+                                 NAVCAL_METRIC_COLUMN(reference_points),     NAVCAL_METRIC_COLUMN(control_points),
+                                 NAVCAL_METRIC_COLUMN(missing_points),       NAVCAL_METRIC_COLUMN(frames),
+                                 NAVCAL_METRIC_COLUMN(detection_rate),       NAVCAL_METRIC_COLUMN(false_markers)};
+const Column kDriftColumns[] = {NAVCAL_METRIC_COLUMN(drift_rate_mm_per_m), NAVCAL_METRIC_COLUMN(drift_truth_mm_per_m),
+                                NAVCAL_METRIC_COLUMN(drift_error_mm_per_m)};
+#undef NAVCAL_METRIC_COLUMN
 
 }  // namespace
 
-std::optional<nlohmann::json> ReadJobResult(const std::string& out_dir, const SweepJob& job) {
+std::optional<SweepJobResult> ReadJobResult(const std::string& out_dir, const SweepJob& job) {
   std::ifstream in(SweepJobFile(out_dir, job.id), std::ios::binary);
   if (!in) return std::nullopt;
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || j.value("id", "") != job.id ||
-      j.value("index", std::size_t{0} - 1) != job.index || !j.contains("metrics")) {
-    return std::nullopt;
+  if (j.is_discarded() || !j.is_object() || !j.contains("metrics")) return std::nullopt;
+  try {
+    SweepJobResult result = j.get<SweepJobResult>();
+    if (result.id != job.id || result.index != job.index) return std::nullopt;
+    return result;
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;  // not a job result (or a damaged one): the job runs again
   }
-  return j;
 }
 
 SweepResults ReadSweepResults(const SweepSpec& spec, const std::string& out_dir) {
@@ -88,17 +89,16 @@ std::string ResultsCsv(const SweepSpec& spec, const SweepResults& results) {
   out += ",note\n";
   for (std::size_t i = 0; i < results.jobs.size(); ++i) {
     if (!results.jobs[i]) continue;
-    const nlohmann::json& j = *results.jobs[i];
+    const SweepJobResult& j = *results.jobs[i];
     const SweepJob job = SweepJobAt(spec, i);
     out += fmt::format("{},{},{},{}", job.index, job.id, job.replicate, job.seed);
     for (std::size_t a = 0; a < spec.axes.size(); ++a) out += "," + CsvField(spec.axes[a].labels[job.value_index[a]]);
-    out += "," + Cell(j.value("status", nlohmann::json(nullptr)), "");
-    const nlohmann::json& m = j["metrics"];
-    for (const Column& c : kMetricColumns) out += "," + Cell(m.value(c.key, nlohmann::json(nullptr)), c.format);
+    out += "," + CsvField(j.status);
+    for (const Column& c : kMetricColumns) out += "," + c.cell(j.metrics);
     if (drift) {
-      for (const Column& c : kDriftColumns) out += "," + Cell(m.value(c.key, nlohmann::json(nullptr)), c.format);
+      for (const Column& c : kDriftColumns) out += "," + c.cell(j.metrics);
     }
-    out += "," + Cell(j.value("note", nlohmann::json(nullptr)), "") + "\n";
+    out += "," + Cell(j.note) + "\n";
   }
   return out;
 }

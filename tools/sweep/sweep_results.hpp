@@ -4,20 +4,19 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "tools/sweep/sweep_job.hpp"
 #include "tools/sweep/sweep_spec.hpp"
 
 namespace navcal::tools {
 
 /// The finished jobs of a sweep's output folder.
 struct SweepResults {
-  std::vector<std::optional<nlohmann::json>> jobs;  ///< by job index; empty where the job has not finished
+  std::vector<std::optional<SweepJobResult>> jobs;  ///< by job index; empty where the job has not finished
   std::vector<std::string> missing_ids;             ///< ids of the jobs without a result, in index order
 };
 
 /// The result of job `job` in DIR/jobs/, if it is there and belongs to it (its id and index match).
-std::optional<nlohmann::json> ReadJobResult(const std::string& out_dir, const SweepJob& job);
+std::optional<SweepJobResult> ReadJobResult(const std::string& out_dir, const SweepJob& job);
 
 /// Every job's result that DIR/jobs/ holds.
 SweepResults ReadSweepResults(const SweepSpec& spec, const std::string& out_dir);

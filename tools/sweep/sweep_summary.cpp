@@ -43,28 +43,35 @@ struct Stats {
 
 using Key = std::vector<std::size_t>;  // value indices of the grouping axes
 
-double Metric(const nlohmann::json& job, const std::string& metric) {
-  const nlohmann::json& m = job["metrics"];
-  if (metric == "detection_failure") {
-    const auto& r = m.value("detection_rate", nlohmann::json(nullptr));
-    return r.is_number() ? 1.0 - r.get<double>() : kNaN;
-  }
-  if (metric == "false_markers_per_frame") {
-    const auto& f = m.value("false_markers", nlohmann::json(nullptr));
-    const auto& n = m.value("frames", nlohmann::json(nullptr));
-    return f.is_number() && n.is_number() && n.get<double>() > 0 ? f.get<double>() / n.get<double>() : kNaN;
-  }
-  if (metric == "abs_drift_error_mm_per_m") {
-    const auto& r = m.value("drift_error_mm_per_m", nlohmann::json(nullptr));
-    return r.is_number() ? std::abs(r.get<double>()) : kNaN;
-  }
-  const auto& v = m.value(metric, nlohmann::json(nullptr));
-  return v.is_number() ? v.get<double>() : kNaN;
-}
+// A figure of a job that the summary groups: its name and how it follows from the job's metrics
+// (NaN when the job has none).
+struct Metric {
+  const char* name;
+  double (*of)(const SweepJobMetrics& m);
+};
+
+const Metric kControlRmsTruth{"control_rms_truth_mm",
+                              [](const SweepJobMetrics& m) { return m.control_rms_truth_mm.value_or(kNaN); }};
+const Metric kLooRms{"loo_rms_mm", [](const SweepJobMetrics& m) { return m.loo_rms_mm.value_or(kNaN); }};
+const Metric kDetectionFailure{
+    "detection_failure", [](const SweepJobMetrics& m) { return m.detection_rate ? 1.0 - *m.detection_rate : kNaN; }};
+const Metric kFalseMarkers{"false_markers", [](const SweepJobMetrics& m) {
+                             return m.false_markers ? static_cast<double>(*m.false_markers) : kNaN;
+                           }};
+const Metric kFalseMarkersPerFrame{"false_markers_per_frame", [](const SweepJobMetrics& m) {
+                                     return m.false_markers && m.frames && *m.frames > 0
+                                                ? static_cast<double>(*m.false_markers) / static_cast<double>(*m.frames)
+                                                : kNaN;
+                                   }};
+const Metric kDriftError{"drift_error_mm_per_m",
+                         [](const SweepJobMetrics& m) { return m.drift_error_mm_per_m.value_or(kNaN); }};
+const Metric kAbsDriftError{"abs_drift_error_mm_per_m", [](const SweepJobMetrics& m) {
+                              return m.drift_error_mm_per_m ? std::abs(*m.drift_error_mm_per_m) : kNaN;
+                            }};
 
 // Groups the finished jobs by the values of `axes` and collects `metric`.
 std::map<Key, Stats> Group(const SweepSpec& spec, const SweepResults& results, const std::vector<std::size_t>& axes,
-                           const std::string& metric) {
+                           const Metric& metric) {
   std::map<Key, Stats> groups;
   for (std::size_t i = 0; i < results.jobs.size(); ++i) {
     if (!results.jobs[i]) continue;
@@ -73,8 +80,8 @@ std::map<Key, Stats> Group(const SweepSpec& spec, const SweepResults& results, c
     for (std::size_t a : axes) key.push_back(job.value_index[a]);
     Stats& s = groups[key];
     ++s.jobs;
-    const double v = Metric(*results.jobs[i], metric);
-    if (results.jobs[i]->value("status", "") != "ok" || !std::isfinite(v)) {
+    const double v = metric.of(results.jobs[i]->metrics);
+    if (results.jobs[i]->status != "ok" || !std::isfinite(v)) {
       ++s.failed;
     } else {
       s.values.push_back(v);
@@ -114,7 +121,8 @@ std::string Values(const SweepSpec& spec, const std::vector<std::size_t>& axes, 
 // One plot: `metric` against the values of axis `x` (categorical), one line per value of axis
 // `series`, the mean over the other axes and seeds with bars from the smallest to the largest.
 struct MetricPlot {
-  std::string name, title, ylabel, metric;
+  std::string name, title, ylabel;
+  Metric metric;
   std::size_t x = 0;
   std::optional<std::size_t> series;
   bool log_y = false;
@@ -148,7 +156,7 @@ std::string DrawPlot(const SweepSpec& spec, const SweepResults& results, const M
     const std::string title = p.series ? spec.axes[*p.series].path + " = " + spec.axes[*p.series].labels[s] : "";
     plot += (plot.empty() ? "plot " : ", \\\n     ") +
             fmt::format("${} using 1:2:3:4 with yerrorlines lw 2 pt 7 title {} noenhanced", d.name,
-                        GnuplotQuote(title.empty() ? p.metric : title));
+                        GnuplotQuote(title.empty() ? p.metric.name : title));
     data.push_back(std::move(d));
   }
   if (!any) return "<p class=\"note\">" + HtmlEscape(p.title) + ": no finished job has this figure.</p>";
@@ -183,7 +191,7 @@ std::string Recommendation(const SweepSpec& spec, const SweepResults& results) {
   if (tuning.empty()) tuning.swap(other);
   std::vector<std::size_t> all = tuning;
   all.insert(all.end(), other.begin(), other.end());
-  const std::string metric = "control_rms_truth_mm";
+  const Metric& metric = kControlRmsTruth;
   const auto pooled = Group(spec, results, tuning, metric);
   const auto cells = Group(spec, results, all, metric);
   // Seed-to-seed spread of a tuning choice: the median of its standard deviations over the seeds
@@ -264,11 +272,11 @@ std::string Table(const SweepSpec& spec, const SweepResults& results) {
   std::vector<std::size_t> all;
   for (std::size_t a = 0; a < spec.axes.size(); ++a) all.push_back(a);
   const bool drift = spec.metrics == SweepMetrics::kDrift;
-  const auto control = Group(spec, results, all, "control_rms_truth_mm");
-  const auto loo = Group(spec, results, all, "loo_rms_mm");
-  const auto failure = Group(spec, results, all, "detection_failure");
-  const auto false_markers = Group(spec, results, all, "false_markers");
-  const auto drift_error = Group(spec, results, all, "drift_error_mm_per_m");
+  const auto control = Group(spec, results, all, kControlRmsTruth);
+  const auto loo = Group(spec, results, all, kLooRms);
+  const auto failure = Group(spec, results, all, kDetectionFailure);
+  const auto false_markers = Group(spec, results, all, kFalseMarkers);
+  const auto drift_error = Group(spec, results, all, kDriftError);
   std::string html = "<h2>Every combination</h2>\n<table><tr>";
   for (const SweepAxis& axis : spec.axes) html += "<th>" + HtmlEscape(axis.path) + "</th>";
   html +=
@@ -301,7 +309,7 @@ void WriteSweepSummary(const SweepSpec& spec, const SweepResults& results, const
   for (const auto& j : results.jobs) {
     if (!j) continue;
     ++finished;
-    wall_s += j->contains("timing") ? (*j)["timing"].value("wall_s", 0.0) : 0.0;
+    wall_s += j->timing.wall_s;
   }
   std::string html =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>navcal sweep " + HtmlEscape(spec.name) +
@@ -323,25 +331,25 @@ void WriteSweepSummary(const SweepSpec& spec, const SweepResults& results, const
     const std::size_t x1 = order.value_or(0);
     auto s1 = FindAxis(spec, "camera.", x1);
     if (!s1 && spec.axes.size() > 1) s1 = x1 == 0 ? 1 : 0;
-    html += DrawPlot(spec, results,
-                     {"control_error", "Control error against truth", "control RMS vs truth (mm)",
-                      "control_rms_truth_mm", x1, s1, true},
-                     out_dir);
+    html += DrawPlot(
+        spec, results,
+        {"control_error", "Control error against truth", "control RMS vs truth (mm)", kControlRmsTruth, x1, s1, true},
+        out_dir);
     const std::size_t x2 = FindAxis(spec, "detector.threshold").value_or(0);
     auto s2 = FindAxis(spec, "scene.glare_level", x2);
     if (!s2 && spec.axes.size() > 1) s2 = x2 == 0 ? 1 : 0;
     html += DrawPlot(spec, results,
                      {"detection_failure", "Detection failure rate (frames without the LED)",
-                      "share of frames without the LED", "detection_failure", x2, s2, false},
+                      "share of frames without the LED", kDetectionFailure, x2, s2, false},
                      out_dir);
     html += DrawPlot(spec, results,
                      {"false_markers", "False markers per frame (glare detected as markers)", "false markers per frame",
-                      "false_markers_per_frame", x2, s2, false},
+                      kFalseMarkersPerFrame, x2, s2, false},
                      out_dir);
     if (spec.metrics == SweepMetrics::kDrift) {
       html += DrawPlot(spec, results,
                        {"drift_error", "Drift rate error: camera against exact", "|camera - exact| (mm/m)",
-                        "abs_drift_error_mm_per_m", x1, s1, false},
+                        kAbsDriftError, x1, s1, false},
                        out_dir);
     }
     html += Table(spec, results);
