@@ -1,8 +1,10 @@
 // End to end: `navcal run scenarios/quick.yaml` writes the report DESIGN.md promises, and
 // `navcal evaluate` on its recording gives the same figures, twice in a row.
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -64,6 +66,42 @@ TEST_F(QuickRun, ReportHasTheDesignKeys) {
                         "recording/truth.csv", "trajectory_camera.tum", "trajectory_odometry.tum"}) {
     EXPECT_TRUE(fs::exists(Root() / "run" / f)) << f;
   }
+}
+
+// The README's headline figures for scenarios/quick.yaml: the chosen calibration against the
+// exact control positions, and the camera-measured drift against the exact drift.
+TEST_F(QuickRun, HeadlineFiguresAgreeWithTheExactOnes) {
+  const auto j = Json(Root() / "run/report.json");
+  // Control RMS vs truth. The chosen model is fitted to 18 reference points whose floor
+  // coordinates carry the tape's 1 mm noise (calibration.tape_sigma_mm): a fit with p = 12
+  // parameters to n = 36 coordinates keeps sigma * sqrt(p / n) = 0.58 mm of it; the RMS over 4
+  // control points (8 coordinates) stays below sqrt(26.1 / 8) = 1.8 times that with 99.9%
+  // probability (chi-square, 8 degrees of freedom): 1.05 mm. Marker noise (~0.2 mm per point
+  // before averaging frames) is below that rounding.
+  const double control_mm = j["calibration"]["chosen"]["control_rms_truth_mm"].get<double>();
+  EXPECT_LT(control_mm, 1.05);
+
+  // Drift. Both figures come from core::EvaluateDrift; they differ by where the odometry frame is
+  // put and by the camera's position error. The exact figure uses the exact start pose (quick.yaml:
+  // (500, 500) mm, heading 0); the measured one the initial-segment fit `alignment.floor_from_odom`.
+  // A rotation error d_theta moves a point at straight-line distance r <= s from the start by
+  // d_theta * r, so it changes the slope through the origin by at most d_theta (rad = m/m); a
+  // constant position error d (the fit's translation error plus the camera's, the control RMS)
+  // changes it by at most 1.5 d / L over a path of length L sampled evenly (sum s / sum s^2).
+  const double measured = j["drift"]["rate_mm_per_m"].get<double>();
+  const double exact = j["truth"]["drift_rate_mm_per_m"].get<double>();
+  const double length_m = j["drift"]["distance_m"].get<double>();
+  const auto& fit = j["alignment"]["floor_from_odom"];
+  const double rotation_mm_per_m = std::abs(fit["theta_deg"].get<double>()) * std::numbers::pi / 180.0 * 1000.0;
+  const double offset_mm = std::hypot(fit["x_mm"].get<double>() - 500.0, fit["y_mm"].get<double>() - 500.0);
+  const double tolerance = rotation_mm_per_m + 1.5 * (offset_mm + control_mm) / length_m;
+  EXPECT_NEAR(measured, exact, tolerance) << "rotation " << rotation_mm_per_m << " mm/m, offset " << offset_mm << " mm";
+  // The exact drift is the simulated robot's own: inside the range its defaults are tuned to
+  // (tests/sim/robot_simulation_test.cpp: 1.5..4 mm/m on long drives; a 3 m loop varies more).
+  EXPECT_GT(exact, 0.5);
+  EXPECT_LT(exact, 4.0);
+  // The paper's Table 3 is not quick.yaml's: no paper figures in its report.
+  EXPECT_EQ(j.dump().find("paper_control_rms_mm"), std::string::npos);
 }
 
 TEST_F(QuickRun, EvaluatingTheRecordingReproducesTheRunTwice) {
