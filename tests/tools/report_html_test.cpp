@@ -16,6 +16,7 @@
 #include "core/evaluation/evaluation.hpp"
 #include "core/evaluation/trajectory.hpp"
 #include "sim/robot/robot_simulation.hpp"
+#include "sim/scenario/scenario.hpp"
 #include "tools/pipeline/simulation_run.hpp"
 #include "tools/report/evaluation_outputs.hpp"
 #include "tools/report/plots.hpp"
@@ -271,6 +272,12 @@ TEST(ReportHtmlTest, ExactDriftIsTheDriftAddedToTheInputs) {
   const RunReport report = SimulatedRunReport(sim::PaperFigures{});
   ASSERT_TRUE(report.truth->drift_rate_mm_per_m);
   EXPECT_NEAR(*report.truth->drift_rate_mm_per_m, kDriftMmPerM, 0.01);
+}
+
+TEST(ReportHtmlTest, OnlyThePaperScenarioDeclaresThePaperFigures) {
+  const std::string scenarios = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/";
+  EXPECT_EQ(sim::LoadScenario(scenarios + "paper_2017.yaml").paper.control_rms_mm, PaperTable3().control_rms_mm);
+  EXPECT_TRUE(sim::LoadScenario(scenarios + "quick.yaml").paper.control_rms_mm.empty());
 }
 
 TEST(ReportJsonTest, HasTheDesignKeys) {
