@@ -29,6 +29,7 @@ target_sources(navcal_core PRIVATE
   evaluation/clock_sync.cpp
   evaluation/drift.cpp
   evaluation/evaluation.cpp
+  evaluation/motion_plane.cpp
   evaluation/odometry_calibration.cpp
   evaluation/odometry_position_calibration.cpp
   evaluation/trajectory.cpp
@@ -46,7 +47,24 @@ target_sources(navcal_core PRIVATE
   io/recording.cpp
   io/track_csv.cpp
 )
+target_sources(navcal_core PRIVATE
+  # trajectory: trajectory files from other tools (TUM, KITTI, CSV, MCAP bags with CDR messages)
+  trajectory/cdr.cpp
+  trajectory/chunk_compression.cpp
+  trajectory/csv_format.cpp
+  trajectory/kitti_format.cpp
+  trajectory/mcap_format.cpp
+  trajectory/mcap_reader.cpp
+  trajectory/mcap_trajectory.cpp
+  trajectory/mcap_writer.cpp
+  trajectory/pose_track.cpp
+  trajectory/ros_pose_messages.cpp
+  trajectory/text_lines.cpp
+  trajectory/trajectory_file.cpp
+  trajectory/tum_format.cpp
+)
 navcal_include_root(navcal_core core)
 target_link_libraries(navcal_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 target_link_libraries(navcal_core PRIVATE PkgConfig::FFmpeg)  # io/lossless_video.cpp only
+target_link_libraries(navcal_core PRIVATE PkgConfig::Zstd PkgConfig::Lz4)  # trajectory/chunk_compression.cpp only
 navcal_set_warnings(navcal_core)

@@ -9,7 +9,7 @@ PACKAGES=(
   build-essential cmake g++ git pkg-config ca-certificates python3
   libopencv-dev libeigen3-dev libbox2d-dev libosmesa6-dev libavformat-dev libavcodec-dev libavutil-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libasio-dev libfmt-dev
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libasio-dev libfmt-dev libzstd-dev liblz4-dev
   gnuplot-nox clang-format socat
   slurmctld slurmd slurm-client munge
 )

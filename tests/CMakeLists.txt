@@ -52,8 +52,11 @@ navcal_add_test(sim_camera_test
 navcal_add_test(core_evaluation_test
   SOURCES core/trajectory_test.cpp core/clock_sync_test.cpp core/alignment_test.cpp core/drift_test.cpp
           core/odometry_calibration_test.cpp core/odometry_position_calibration_test.cpp core/allan_test.cpp
-          core/evaluation_test.cpp
+          core/evaluation_test.cpp core/trajectory_evaluation_test.cpp
   LIBS navcal_core)
+navcal_add_test(core_trajectory_files_test
+  SOURCES core/trajectory_files_test.cpp core/mcap_test.cpp
+  LIBS navcal_core PkgConfig::Zstd PkgConfig::Lz4)
 navcal_add_test(sim_robot_test
   SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp sim/firmware_test.cpp
           sim/robot_config_test.cpp sim/motor_test.cpp

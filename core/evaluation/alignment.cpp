@@ -6,7 +6,20 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
+#include "core/base/error.hpp"
+
 namespace navcal::core {
+
+void AlignmentConfig::Validate() const {
+  const auto check = [](const char* field, double value) {
+    if (!(value >= 0.0) || !std::isfinite(value))
+      throw InputError(std::string("alignment ") + field + ": " + std::to_string(value) +
+                       " is not a finite value >= 0");
+  };
+  check("initial_s", initial_s);
+  check("initial_m", initial_m);
+  check("min_extent_m", min_extent_m);
+}
 
 const char* AlignmentMethodName(AlignmentMethod method) {
   switch (method) {
@@ -50,6 +63,36 @@ std::optional<Pose2> FitRigid2D(const std::vector<Eigen::Vector2d>& a, const std
     *rms_m = std::sqrt(sum / static_cast<double>(a.size()));
   }
   return Pose2{t.x(), t.y(), std::atan2(r(1, 0), r(0, 0))};
+}
+
+// Umeyama: with centred points and Sigma = sum b_i a_i^T / n = U D V^T, R = U S V^T with
+// S = diag(1, 1, det U det V), s = trace(D S) / sigma_a^2 and t = mean(b) - s R mean(a).
+std::optional<Similarity3> FitSimilarity3D(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b,
+                                           bool with_scale, double min_extent_m) {
+  if (a.size() != b.size() || a.size() < 3) return std::nullopt;
+  const double n = static_cast<double>(a.size());
+  Eigen::Vector3d ma = Eigen::Vector3d::Zero(), mb = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i], mb += b[i];
+  ma /= n, mb /= n;
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  double var_a = 0.0, extent = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sigma += (b[i] - mb) * (a[i] - ma).transpose();
+    var_a += (a[i] - ma).squaredNorm();
+    extent = std::max(extent, (a[i] - ma).norm());
+  }
+  if (extent < min_extent_m) return std::nullopt;
+  sigma /= n, var_a /= n;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sigma, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Vector3d s(1.0, 1.0, svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0 ? -1.0 : 1.0);
+  Similarity3 out;
+  out.rotation = svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
+  out.scale = with_scale ? svd.singularValues().dot(s) / var_a : 1.0;
+  out.translation = mb - out.scale * out.rotation * ma;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) sum += (out(a[i]) - b[i]).squaredNorm();
+  out.rms_m = std::sqrt(sum / n);
+  return out;
 }
 
 std::optional<Alignment> AlignOdometry(const std::vector<double>& t_s, const std::vector<Pose2>& odom,

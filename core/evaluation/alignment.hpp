@@ -24,6 +24,9 @@ struct AlignmentConfig {
   double initial_s = 3.0;                                     ///< kInitialSegment: fit at least this long, seconds
   double initial_m = 0.3;      ///< kInitialSegment: and until the reference is this far from its start, metres
   double min_extent_m = 0.05;  ///< a fit whose points span less than this is refused (rotation unknown)
+  bool with_scale = false;     ///< 3-D inputs: the whole-path alignment also fits a scale (monocular estimates)
+  /// Throws InputError naming the field and its bad value.
+  void Validate() const;
 };
 
 /// A fitted floor_from_odom with its quality.
@@ -41,6 +44,21 @@ struct Alignment {
 /// `min_extent_m`. Optional `rms_m` receives the residual RMS.
 std::optional<Pose2> FitRigid2D(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
                                 double min_extent_m = 1e-6, double* rms_m = nullptr);
+
+/// b = scale * rotation * a + translation, with the fit's residual RMS.
+struct Similarity3 {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();  ///< metres
+  double scale = 1.0;
+  double rms_m = 0.0;  ///< residual RMS over the pairs, metres
+  Eigen::Vector3d operator()(const Eigen::Vector3d& a) const { return scale * (rotation * a) + translation; }
+};
+
+/// Umeyama (1991) in 3-D: the rotation, translation and (with `with_scale`) scale minimising
+/// sum |s R a_i + t - b_i|^2, R proper. nullopt when fewer than 3 pairs or the points of `a`
+/// span less than `min_extent_m`.
+std::optional<Similarity3> FitSimilarity3D(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b,
+                                           bool with_scale, double min_extent_m = 1e-6);
 
 /// Aligns an odometry track to the reference. All vectors are sample-paired (same times):
 /// `t_s` times, `odom` odometry poses, `reference` floor positions, `reference_heading` floor

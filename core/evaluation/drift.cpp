@@ -5,7 +5,34 @@
 #include <numbers>
 #include <random>
 
+#include "core/base/error.hpp"
+
 namespace navcal::core {
+
+namespace {
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+}  // namespace
+
+void DriftConfig::Validate() const {
+  const auto bad = [](const std::string& field, double value) {
+    throw InputError("drift " + field + ": " + std::to_string(value) + " is out of range");
+  };
+  for (std::size_t i = 0; i < segment_lengths_m.size(); ++i)
+    if (!(segment_lengths_m[i] > 0.0) || !std::isfinite(segment_lengths_m[i]))
+      bad("segment_lengths_m[" + std::to_string(i) + "]", segment_lengths_m[i]);
+  if (segment_definition == SegmentDefinition::kNavcal && segment_lengths_m.empty())
+    throw InputError("drift segment_lengths_m: empty (give at least one length)");
+  if (!(segment_step_m > 0.0) || !std::isfinite(segment_step_m)) bad("segment_step_m", segment_step_m);
+  if (!(segment_heading_window_m > 0.0) || !std::isfinite(segment_heading_window_m))
+    bad("segment_heading_window_m", segment_heading_window_m);
+  for (std::size_t i = 0; i < reanchor_thresholds_m.size(); ++i)
+    if (!(reanchor_thresholds_m[i] > 0.0) || !std::isfinite(reanchor_thresholds_m[i]))
+      bad("reanchor_thresholds_m[" + std::to_string(i) + "]", reanchor_thresholds_m[i]);
+  if (bootstrap_replicates < 0) bad("bootstrap_replicates", bootstrap_replicates);
+  if (bootstrap_blocks < 1) bad("bootstrap_blocks", bootstrap_blocks);
+  if (!(min_distance_m >= 0.0) || !std::isfinite(min_distance_m)) bad("min_distance_m", min_distance_m);
+  if (!(path_step_m >= 0.0) || !std::isfinite(path_step_m)) bad("path_step_m", path_step_m);
+}
 
 double SlopeThroughOrigin(const std::vector<double>& s, const std::vector<double>& e) {
   double se = 0.0, ss = 0.0;
@@ -67,6 +94,47 @@ std::vector<double> ChordPathLengths(const std::vector<Pose2>& path, double step
     }
   }
   return s;
+}
+
+std::vector<SegmentError> KittiSegmentErrors(const std::vector<Eigen::Isometry3d>& reference,
+                                             const std::vector<Eigen::Isometry3d>& estimate, SegmentsSummary& summary) {
+  summary = {};
+  summary.definition = "kitti";
+  const std::size_t n = std::min(reference.size(), estimate.size());
+  std::vector<double> dist(n, 0.0);
+  for (std::size_t i = 1; i < n; ++i)
+    dist[i] = dist[i - 1] + (reference[i].translation() - reference[i - 1].translation()).norm();
+  std::vector<SegmentError> per_length;
+  for (const double length : kKittiSegmentLengthsM) per_length.push_back({length, 0, 0.0, 0.0});
+  double pooled_t = 0.0, pooled_r = 0.0;
+  for (std::size_t first = 0; first < n; first += kKittiStepFrames) {
+    for (auto& seg : per_length) {
+      std::size_t last = first;
+      while (last < n && !(dist[last] > dist[first] + seg.length_m)) ++last;
+      if (last >= n) continue;
+      const Eigen::Isometry3d delta_ref = reference[first].inverse() * reference[last];
+      const Eigen::Isometry3d delta_est = estimate[first].inverse() * estimate[last];
+      const Eigen::Isometry3d error = delta_est.inverse() * delta_ref;
+      const double d = 0.5 * (error.linear().trace() - 1.0);
+      const double r = std::acos(std::clamp(d, -1.0, 1.0)) / seg.length_m;
+      const double t = error.translation().norm() / seg.length_m;
+      seg.translation_pct += t, seg.rotation_deg_per_m += r, ++seg.count;
+      pooled_t += t, pooled_r += r, ++summary.count;
+    }
+  }
+  for (auto& seg : per_length)
+    if (seg.count > 0) {
+      seg.translation_pct *= 100.0 / static_cast<double>(seg.count);
+      seg.rotation_deg_per_m *= kDegPerRad / static_cast<double>(seg.count);
+    }
+  if (summary.count > 0) {
+    summary.translation_pct = 100.0 * pooled_t / static_cast<double>(summary.count);
+    summary.rotation_deg_per_m = kDegPerRad * pooled_r / static_cast<double>(summary.count);
+  } else {
+    summary.note = "the path (" + std::to_string(n > 0 ? dist[n - 1] : 0.0) +
+                   " m) is shorter than the shortest KITTI segment (100 m)";
+  }
+  return per_length;
 }
 
 DriftResult EvaluateDrift(const std::vector<double>& t_s, const std::vector<Pose2>& reference,
@@ -163,9 +231,20 @@ DriftResult EvaluateDrift(const std::vector<double>& t_s, const std::vector<Pose
     }
     if (seg.count > 0) {
       seg.translation_pct = 100.0 * sum_t / static_cast<double>(seg.count);
-      seg.rotation_deg_per_m = has_heading ? sum_r / static_cast<double>(seg.count) * 180.0 / std::numbers::pi : 0.0;
+      seg.rotation_deg_per_m = has_heading ? sum_r / static_cast<double>(seg.count) * kDegPerRad : 0.0;
     }
     out.segments.push_back(seg);
+  }
+  SegmentsSummary& summary = out.segments_summary;
+  summary.definition = "navcal";
+  double sum_t = 0.0, sum_r = 0.0;
+  for (const auto& seg : out.segments)
+    if (seg.count > 0) sum_t += seg.translation_pct, sum_r += seg.rotation_deg_per_m, ++summary.count;
+  if (summary.count > 0) {
+    summary.translation_pct = sum_t / static_cast<double>(summary.count);
+    if (has_heading) summary.rotation_deg_per_m = sum_r / static_cast<double>(summary.count);
+  } else {
+    summary.note = "the path is shorter than every segment length";
   }
 
   for (const double bound : config.reanchor_thresholds_m) {

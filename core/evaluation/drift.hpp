@@ -5,11 +5,25 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "core/base/pose2.hpp"
 
 namespace navcal::core {
 
+/// Which definition the segment errors follow.
+enum class SegmentDefinition {
+  kNavcal,  ///< lab-sized `segment_lengths_m`, a start every `segment_step_m` of chord path length, in the plane
+  kKitti,   ///< the KITTI odometry devkit: 100..800 m, a start every 10 frames, 3-D poses
+};
+
+/// The KITTI devkit's segment lengths (evaluate_odometry.cpp), metres.
+inline const std::vector<double> kKittiSegmentLengthsM = {100, 200, 300, 400, 500, 600, 700, 800};
+/// The KITTI devkit's distance between segment starts, frames ("every second" at 10 Hz).
+inline constexpr std::size_t kKittiStepFrames = 10;
+
 struct DriftConfig {
+  SegmentDefinition segment_definition = SegmentDefinition::kNavcal;  ///< kKitti ignores the segment_* fields below
   std::vector<double> segment_lengths_m = {0.5, 1.0, 2.0, 3.0, 5.0, 7.5, 10.0};  ///< KITTI-style lengths, metres
   double segment_step_m = 0.1;             ///< distance between segment starts, metres
   double segment_heading_window_m = 0.25;  ///< no heading: rotation at a segment start fitted over +-this path, metres
@@ -19,6 +33,8 @@ struct DriftConfig {
   std::uint64_t bootstrap_seed = 20170137;  ///< fixed: the same data gives the same interval
   double min_distance_m = 0.5;              ///< a drift slope needs at least this much path, metres
   double path_step_m = 0.01;                ///< path length grows only in chords of at least this, metres (noise floor)
+  /// Throws InputError naming the field and its bad value.
+  void Validate() const;
 };
 
 /// The error at one sample, against the distance travelled along the reference.
@@ -35,6 +51,16 @@ struct SegmentError {
   std::size_t count = 0;            ///< segments averaged (0: the path is shorter)
   double translation_pct = 0.0;     ///< mean |t_E| / L * 100
   double rotation_deg_per_m = 0.0;  ///< mean |theta_E| / L (0 without heading)
+};
+
+/// One figure for all segments: for kKitti the devkit's pooled mean over every segment (its
+/// stats.txt), for kNavcal the mean of the per-length means over the lengths the path reaches.
+struct SegmentsSummary {
+  std::string definition;                    ///< "kitti" or "navcal"
+  std::optional<double> translation_pct;     ///< mean |t_E| / L * 100
+  std::optional<double> rotation_deg_per_m;  ///< mean |angle(R_E)| / L; nullopt without heading
+  std::size_t count = 0;                     ///< segments pooled (kKitti) or lengths averaged (kNavcal)
+  std::string note;                          ///< why a figure is missing
 };
 
 /// How far the robot goes before its error first exceeds a bound.
@@ -61,6 +87,7 @@ struct DriftResult {
   double max_heading_error_rad = 0.0;
   double final_heading_error_rad = 0.0;
   std::vector<SegmentError> segments;
+  SegmentsSummary segments_summary;
   std::vector<Reanchor> reanchor;
 };
 
@@ -77,6 +104,15 @@ std::pair<double, double> BootstrapSlopeInterval(const std::vector<double>& s, c
 /// from the last chord end. Plain summation of 25 Hz camera noise of 1 mm adds about
 /// 1 mm per sample, 1.5 m per minute on a standing robot; chords of 10 mm lose < 0.01% on curves.
 std::vector<double> ChordPathLengths(const std::vector<Pose2>& path, double step_m);
+
+/// Segment errors exactly as the KITTI odometry devkit (evaluate_odometry.cpp) defines them on
+/// frame-paired 3-D poses (world_from_body): path length summed frame by frame along the
+/// reference; a start every kKittiStepFrames frames; for each length L the first frame whose path
+/// length exceeds the start's by more than L; E = (Xe_i^-1 Xe_j)^-1 (Xr_i^-1 Xr_j); translation
+/// |t_E| / L, rotation acos((trace R_E - 1) / 2) / L; per-length means and, in `summary`, the
+/// pooled mean over all segments. The devkit computes in float; this in double.
+std::vector<SegmentError> KittiSegmentErrors(const std::vector<Eigen::Isometry3d>& reference,
+                                             const std::vector<Eigen::Isometry3d>& estimate, SegmentsSummary& summary);
 
 /// All drift figures for sample-paired reference and (already aligned) estimate poses.
 /// Headings are used only when `has_heading`.

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/base/error.hpp"
+#include "core/evaluation/motion_plane.hpp"
 #include "core/evaluation/odometry_position_calibration.hpp"
 
 namespace navcal::core {
@@ -64,12 +65,73 @@ void Components(const std::vector<Pose2>& poses, std::vector<double>& x, std::ve
   for (const auto& p : poses) x.push_back(p.x_m), y.push_back(p.y_m), h.push_back(p.theta_rad);
 }
 
+/// Two timed signals cross-correlated for the latency.
+struct Signals {
+  std::vector<double> ta, a, tb, b;
+};
+
+/// The samples of (t, v) with t in [lo, hi].
+void Slice(const std::vector<double>& t, const std::vector<double>& v, double lo, double hi, std::vector<double>& ts,
+           std::vector<double>& vs) {
+  const auto a = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), lo) - t.begin());
+  const auto b = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), hi) - t.begin());
+  ts.assign(t.begin() + static_cast<long>(a), t.begin() + static_cast<long>(b));
+  vs.assign(v.begin() + static_cast<long>(a), v.begin() + static_cast<long>(b));
+}
+
+/// Standard error of the lag: the spread of lags estimated on up to 4 disjoint blocks of the
+/// overlap (each at least min_overlap_s long), divided by sqrt(blocks). Errors of blocks this
+/// long are nearly independent, which is what the division assumes. nullopt below 2 blocks.
+std::optional<double> BlockLagStd(const Signals& s, const LatencyConfig& config) {
+  if (s.ta.empty() || s.tb.empty()) return std::nullopt;
+  const double lo = std::max(s.ta.front(), s.tb.front()), hi = std::min(s.ta.back(), s.tb.back());
+  constexpr int kMaxBlocks = 4;
+  const int blocks = hi > lo ? std::min(kMaxBlocks, static_cast<int>((hi - lo) / config.min_overlap_s)) : 0;
+  if (blocks < 2) return std::nullopt;
+  const double width = (hi - lo) / blocks;
+  std::vector<double> lags;
+  for (int k = 0; k < blocks; ++k) {
+    const double b0 = lo + k * width, b1 = b0 + width;
+    Signals part;
+    Slice(s.ta, s.a, b0 - config.max_lag_s, b1 + config.max_lag_s, part.ta, part.a);
+    Slice(s.tb, s.b, b0, b1, part.tb, part.b);
+    if (part.ta.size() < 3 || part.tb.size() < 3) continue;
+    if (const auto lag = EstimateLag(part.ta, part.a, part.tb, part.b, config)) lags.push_back(lag->lag_s);
+  }
+  if (lags.size() < 2) return std::nullopt;
+  double mean = 0.0, var = 0.0;
+  for (const double l : lags) mean += l;
+  mean /= static_cast<double>(lags.size());
+  for (const double l : lags) var += (l - mean) * (l - mean);
+  var /= static_cast<double>(lags.size() - 1);
+  return std::sqrt(var / static_cast<double>(lags.size()));
+}
+
+/// Applies the estimated lag unless it is within `latency_significance` standard errors of 0.
+void ApplyIfSignificant(const Signals& signals, const EvaluationConfig& config, SyncResult& sync) {
+  sync.latency_std_s = BlockLagStd(signals, config.latency);
+  const double lag = sync.latency->lag_s;
+  if (sync.latency_std_s && std::abs(lag) <= config.latency_significance * *sync.latency_std_s) {
+    sync.latency_note = "latency " + std::to_string(lag) + " s +- " + std::to_string(*sync.latency_std_s) +
+                        " s is within " + std::to_string(config.latency_significance) +
+                        " standard errors of 0: not applied";
+    return;
+  }
+  sync.time_offset_s = -lag;
+  sync.latency_applied = true;
+  if (!sync.latency_std_s)
+    sync.latency_note = "latency uncertainty unknown (fewer than 2 blocks of " +
+                        std::to_string(config.latency.min_overlap_s) + " s): applied";
+}
+
 /// Lag of the estimate behind the reference; tries heading rates first, then speed.
 void EstimateLatency(const Trajectory& reference, bool reference_heading, const Series& est,
                      const EvaluationConfig& config, SyncResult& sync) {
-  if (!config.estimate_latency) {
-    sync.time_offset_s = -config.latency_s;
-    sync.latency_note = "latency not estimated: " + std::to_string(config.latency_s) + " s applied as configured";
+  if (config.latency_mode == LatencyMode::kFixed) {
+    sync.time_offset_s = 0.0 - config.latency_s;  // +0 for 0, not -0
+    sync.latency_applied = true;
+    if (sync.latency_note.empty())
+      sync.latency_note = "latency not estimated: " + std::to_string(config.latency_s) + " s applied as configured";
     return;
   }
   std::vector<double> rt, rx, ry, rh;
@@ -79,13 +141,13 @@ void EstimateLatency(const Trajectory& reference, bool reference_heading, const 
   Components(est.pose, ex, ey, eh);
   const double w = config.rate_half_window_s;
   std::string why_heading;
+  Signals heading;
   if (reference_heading && (!est.gyro.empty() || est.has_heading)) {
-    const auto ref_rate = Rates(rt, Unwrap(rh), w);
     const bool gyro =
         !est.gyro.empty() && std::any_of(est.gyro.begin(), est.gyro.end(), [](double g) { return g != 0.0; });
-    const auto est_rate = gyro ? est.gyro : Rates(est.t, Unwrap(eh), w);
+    heading = {rt, Rates(rt, Unwrap(rh), w), est.t, gyro ? est.gyro : Rates(est.t, Unwrap(eh), w)};
     if (gyro || est.has_heading) {
-      sync.latency = EstimateLag(rt, ref_rate, est.t, est_rate, config.latency, &why_heading);
+      sync.latency = EstimateLag(heading.ta, heading.a, heading.tb, heading.b, config.latency, &why_heading);
       if (sync.latency) sync.latency_signal = gyro ? "gyro_rate" : "heading_rate";
     }
   }
@@ -94,17 +156,17 @@ void EstimateLatency(const Trajectory& reference, bool reference_heading, const 
   // the two disagree by more than kLatencyAgreementS and speed correlates better.
   constexpr double kLatencyAgreementS = 0.02;
   std::string why_speed;
-  const auto by_speed =
-      EstimateLag(rt, Speeds(rt, rx, ry, w), est.t, Speeds(est.t, ex, ey, w), config.latency, &why_speed);
+  const Signals speed{rt, Speeds(rt, rx, ry, w), est.t, Speeds(est.t, ex, ey, w)};
+  const auto by_speed = EstimateLag(speed.ta, speed.a, speed.tb, speed.b, config.latency, &why_speed);
   if (sync.latency && (!by_speed || std::abs(sync.latency->lag_s - by_speed->lag_s) <= kLatencyAgreementS ||
                        sync.latency->peak_correlation >= by_speed->peak_correlation)) {
-    sync.time_offset_s = -sync.latency->lag_s;
+    ApplyIfSignificant(heading, config, sync);
     return;
   }
   sync.latency = by_speed;
   if (sync.latency) {
     sync.latency_signal = "speed";
-    sync.time_offset_s = -sync.latency->lag_s;
+    ApplyIfSignificant(speed, config, sync);
     return;
   }
   sync.latency_note = (why_heading.empty() ? "" : why_heading + "; ") + why_speed + "; no latency applied";
@@ -246,17 +308,43 @@ void GyroFigures(const Series& est, const Pairing& pairing, const std::vector<En
 
 }  // namespace
 
-EvaluationResult EvaluateTrajectories(const Trajectory& reference, const Trajectory& estimate,
-                                      const EvaluationConfig& config) {
+namespace {
+
+/// Share of the estimate's time stamps that are also reference time stamps (to 1 us) for the
+/// estimate to count as frame-synchronous with the reference.
+constexpr double kSharedStampShare = 0.9;
+constexpr double kSharedStampToleranceS = 1e-6;
+
+bool ShareTimestamps(const PoseTrack& reference, const PoseTrack& estimate) {
+  std::size_t shared = 0;
+  std::size_t j = 0;
+  const auto& r = reference.poses;
+  for (const auto& e : estimate.poses) {
+    while (j + 1 < r.size() && r[j].t_s < e.t_s - kSharedStampToleranceS) ++j;
+    if (std::abs(r[j].t_s - e.t_s) <= kSharedStampToleranceS) ++shared;
+  }
+  return static_cast<double>(shared) >= kSharedStampShare * static_cast<double>(estimate.size());
+}
+
+Eigen::Isometry3d Isometry(const TimedPose3& p) {
+  Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
+  x.linear() = p.orientation.toRotationMatrix();
+  x.translation() = p.position_m;
+  return x;
+}
+
+/// The planar evaluation; `reference3` / `estimate3` are the same tracks as 3-D poses in the
+/// evaluation's frame (for the KITTI segments).
+EvaluationResult EvaluatePlanar(const Trajectory& reference, const Trajectory& estimate, const PoseTrack& reference3,
+                                const PoseTrack& estimate3, const EvaluationConfig& config) {
+  config.Validate();
   EvaluationResult out;
   const bool true_heading = reference.has_heading();
   const Trajectory ref = PrepareReference(reference, config, out.heading_source);
   if (estimate.size() < 2) throw InputError("estimate: fewer than 2 samples");
   Series est;
   for (const auto& p : estimate.poses()) est.t.push_back(p.t_s), est.pose.push_back(p.pose());
-  // A TUM file always has quaternions; identity ones everywhere mean "no heading".
-  est.has_heading = estimate.has_heading() && std::any_of(estimate.poses().begin(), estimate.poses().end(),
-                                                          [](const TimedPose& p) { return p.theta_rad != 0.0; });
+  est.has_heading = estimate.has_heading();
   out.reference_samples = reference.size();
   out.estimate_samples = estimate.size();
   out.sync.clock_note = "no robot clock: trajectories are compared on their own time stamps";
@@ -269,13 +357,129 @@ EvaluationResult EvaluateTrajectories(const Trajectory& reference, const Traject
   std::vector<Pose2> poses;
   for (const auto i : pairing.index) poses.push_back(est.pose[i]);
   Fill(out, pairing, AlignAndMeasure(pairing, poses, true_heading && est.has_heading, config));
+  if (config.drift.segment_definition == SegmentDefinition::kKitti) {
+    if (!reference3.has_orientation || !estimate3.has_orientation)
+      throw InputError("--segments kitti needs orientations in both trajectories (" +
+                       (reference3.has_orientation ? estimate3.source : reference3.source) + " has none)");
+    std::vector<Eigen::Isometry3d> r3, e3;
+    for (std::size_t k = 0; k < pairing.t.size(); ++k) {
+      const auto rp = InterpolatePose(reference3, pairing.t[k]);
+      const auto ep = InterpolatePose(estimate3, pairing.t[k] - out.sync.time_offset_s);
+      if (!rp || !ep) continue;
+      r3.push_back(Isometry(*rp));
+      e3.push_back(Isometry(*ep));
+    }
+    out.drift.segments = KittiSegmentErrors(r3, e3, out.drift.segments_summary);
+  }
   out.odometry.note = "no encoder data";
   out.gyro.note = "no gyro data";
   return out;
 }
 
+/// A track mapped by `b_from_a` and expressed in `plane` coordinates.
+PoseTrack InPlane(const PoseTrack& track, const MotionPlane& plane, const Similarity3& b_from_a) {
+  PoseTrack out = track;
+  const Eigen::Quaterniond plane_from_world(plane.world_from_plane.transpose());
+  const Eigen::Quaterniond rotation(b_from_a.rotation);
+  for (auto& p : out.poses) {
+    p.position_m = plane.ToPlane(b_from_a(p.position_m));
+    p.orientation = (plane_from_world * rotation * p.orientation).normalized();
+  }
+  return out;
+}
+
+}  // namespace
+
+void EvaluationConfig::Validate() const {
+  const auto check = [](const char* field, double value, double lo) {
+    if (!(value >= lo) || !std::isfinite(value))
+      throw InputError(std::string("evaluation ") + field + ": " + std::to_string(value) + " is out of range");
+  };
+  check("reference_smoothing_s", reference_smoothing_s, 0.0);
+  check("max_gap_s", max_gap_s, 0.0);
+  check("latency_s", latency_s, -1e6);
+  check("latency_significance", latency_significance, 0.0);
+  check("max_out_of_plane_share", max_out_of_plane_share, 0.0);
+  check("rate_half_window_s", rate_half_window_s, 0.0);
+  check("motion_heading_min_speed_m_s", motion_heading_min_speed_m_s, 0.0);
+  check("min_static_s", min_static_s, 0.0);
+  alignment.Validate();
+  drift.Validate();
+}
+
+EvaluationResult EvaluateTrajectories(const Trajectory& reference, const Trajectory& estimate,
+                                      const EvaluationConfig& config) {
+  return EvaluatePlanar(reference, estimate, ToPoseTrack(reference), ToPoseTrack(estimate), config);
+}
+
+EvaluationResult EvaluateTrajectories(const PoseTrack& reference, const PoseTrack& estimate,
+                                      const EvaluationConfig& config) {
+  config.Validate();
+  EvaluationConfig c = config;
+  std::string latency_note;
+  if (c.latency_mode == LatencyMode::kDefault) {
+    if (ShareTimestamps(reference, estimate)) {
+      c.latency_mode = LatencyMode::kFixed;
+      c.latency_s = 0.0;
+      latency_note =
+          "both inputs share their time stamps (frame-synchronous): latency 0 (--latency-s auto estimates it)";
+    } else {
+      c.latency_mode = LatencyMode::kAuto;
+    }
+  }
+  PlaneResult plane;
+  PoseTrack ref3 = reference, est3 = estimate;
+  if (reference.IsPlanarXY() && estimate.IsPlanarXY() && !c.alignment.with_scale) {
+    plane.note = "both inputs are planar in x-y: evaluated in x-y";
+  } else {
+    std::string why;
+    std::vector<Eigen::Vector3d> points;
+    for (const auto& p : reference.poses) points.push_back(p.position_m);
+    const auto fitted = FitMotionPlane(points, &why);
+    if (!fitted) throw InputError(reference.source + ": " + why);
+    plane.fitted = true;
+    plane.normal = fitted->normal();
+    plane.out_of_plane_rms_m = fitted->out_of_plane_rms_m;
+    plane.in_plane_extent_m = fitted->in_plane_extent_m;
+    const double share = fitted->out_of_plane_rms_m / std::max(fitted->in_plane_extent_m, 1e-12);
+    const std::string figures = "out-of-plane RMS " + std::to_string(fitted->out_of_plane_rms_m * 1e3) + " mm is " +
+                                std::to_string(100.0 * share) + "% of the in-plane extent " +
+                                std::to_string(fitted->in_plane_extent_m * 1e3) + " mm (limit " +
+                                std::to_string(100.0 * c.max_out_of_plane_share) + "%)";
+    if (share > c.max_out_of_plane_share && !c.allow_3d)
+      throw InputError(reference.source + ": the motion is not planar: " + figures +
+                       "; --allow-3d evaluates its in-plane part");
+    // The 3-D alignment pairs at the configured latency (0 when estimated: a few milliseconds of
+    // lag barely move a whole-path fit); the planar evaluation then estimates the latency.
+    const double offset = c.latency_mode == LatencyMode::kFixed ? -c.latency_s : 0.0;
+    std::vector<Eigen::Vector3d> a, b;
+    for (const auto& e : estimate.poses)
+      if (const auto r = InterpolatePose(reference, e.t_s + offset, c.max_gap_s))
+        a.push_back(e.position_m), b.push_back(r->position_m);
+    const auto sim = FitSimilarity3D(a, b, c.alignment.with_scale, c.alignment.min_extent_m);
+    if (!sim)
+      throw InputError(estimate.source +
+                       ": fewer than 3 samples overlap the reference in time, or they span less than " +
+                       std::to_string(c.alignment.min_extent_m) + " m: no 3-D alignment");
+    if (c.alignment.with_scale) plane.scale = sim->scale;
+    plane.alignment_rms_m = sim->rms_m;
+    ref3 = InPlane(reference, *fitted, Similarity3{});
+    est3 = InPlane(estimate, *fitted, *sim);
+    plane.note = std::string("plane fitted to the reference; estimate aligned in 3-D (") +
+                 (c.alignment.with_scale ? "with scale" : "rigid") + ") and both evaluated in it";
+    if (share > c.max_out_of_plane_share)
+      plane.note += "; --allow-3d: the motion is not planar (" + figures + "), only its in-plane part is evaluated";
+  }
+  EvaluationResult out = EvaluatePlanar(PlanarTrajectory(ref3), PlanarTrajectory(est3), ref3, est3, c);
+  if (!latency_note.empty()) out.sync.latency_note = latency_note;
+  out.plane = plane;
+  out.duplicates_dropped = reference.duplicates_dropped + estimate.duplicates_dropped;
+  return out;
+}
+
 EvaluationResult EvaluateRecording(const Trajectory& reference, const std::vector<TelemetryRecord>& telemetry,
                                    const EvaluationConfig& config) {
+  config.Validate();
   EvaluationResult out;
   const bool true_heading = reference.has_heading();
   const Trajectory ref = PrepareReference(reference, config, out.heading_source);

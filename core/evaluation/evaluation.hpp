@@ -18,13 +18,23 @@ namespace navcal::core {
 /// One received telemetry sample with the host time it arrived (what the telemetry log reader gives).
 using TelemetryRecord = TimedSample;
 
+/// How the latency of the estimate behind the reference is found.
+enum class LatencyMode {
+  kDefault,  ///< 0 when both inputs share their time stamps (frame-synchronous, as KITTI), else kAuto
+  kAuto,     ///< cross-correlated, applied only when significant
+  kFixed,    ///< `latency_s` as given
+};
+
 /// Everything the evaluation can be told; the defaults are the report's.
 struct EvaluationConfig {
   double reference_smoothing_s = 0.0;  ///< centred moving-average window on the camera track, seconds (0: none)
   double max_gap_s = 0.25;             ///< no interpolation across camera gaps longer than this, seconds
-  bool estimate_latency = true;        ///< cross-correlate; otherwise apply `latency_s`
-  double latency_s = 0.0;              ///< telemetry-minus-camera latency when not estimated, seconds
-  double rate_half_window_s = 0.1;     ///< rates (heading rate, speed) by central differences over +-this
+  LatencyMode latency_mode = LatencyMode::kDefault;
+  double latency_s = 0.0;                ///< kFixed: estimate-minus-reference latency, seconds
+  double latency_significance = 2.0;     ///< kAuto applies a lag only beyond this many standard errors
+  bool allow_3d = false;                 ///< evaluate the in-plane part of motion that is not planar
+  double max_out_of_plane_share = 0.05;  ///< planar: out-of-plane RMS at most this share of the in-plane extent
+  double rate_half_window_s = 0.1;       ///< rates (heading rate, speed) by central differences over +-this
   LatencyConfig latency;
   AlignmentConfig alignment;
   DriftConfig drift;
@@ -32,6 +42,8 @@ struct EvaluationConfig {
   OdometryCalibrationConfig odometry_calibration;
   double motion_heading_min_speed_m_s = 0.02;  ///< single-marker tracks: heading from motion above this speed
   double min_static_s = 10.0;                  ///< a static segment for the Allan deviation must last this long
+  /// Throws InputError naming the field and its bad value (and those of the nested configs).
+  void Validate() const;
 };
 
 /// Clock offset/skew (telemetry only) and the remaining latency.
@@ -40,8 +52,21 @@ struct SyncResult {
   std::string clock_note;                  ///< why there is none
   std::optional<LatencyEstimate> latency;  ///< lag of the estimate behind the reference
   std::string latency_signal;              ///< "heading_rate", "gyro_rate" or "speed"
-  std::string latency_note;                ///< why it was not estimated
+  std::optional<double> latency_std_s;     ///< standard error of `latency` from independent blocks, seconds
+  bool latency_applied = false;            ///< false: estimated but not significant, or not estimated
+  std::string latency_note;                ///< why it was not estimated or not applied
   double time_offset_s = 0.0;              ///< applied: t_reference = t_estimate + time_offset_s
+};
+
+/// The plane the evaluation works in (3-D inputs) and how the estimate was put into it.
+struct PlaneResult {
+  bool fitted = false;                                ///< false: both inputs were planar in x-y
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< in the reference's frame
+  double out_of_plane_rms_m = 0.0;                    ///< reference positions from the plane, metres
+  double in_plane_extent_m = 0.0;                     ///< RMS in-plane distance from the centroid, metres
+  std::optional<double> scale;                        ///< fitted scale of the estimate (--align-scale)
+  std::optional<double> alignment_rms_m;              ///< residual of the 3-D whole-path alignment, metres
+  std::string note;
 };
 
 /// Gyro figures against the camera heading.
@@ -77,6 +102,8 @@ struct EvaluationResult {
   std::size_t reference_samples = 0;
   std::size_t estimate_samples = 0;
   std::size_t paired_samples = 0;
+  std::size_t duplicates_dropped = 0;   ///< samples dropped from the inputs for a repeated time stamp
+  PlaneResult plane;                    ///< trajectory pairs
   OdometryReport odometry;              ///< recordings only
   GyroResult gyro;                      ///< recordings only
   std::vector<double> paired_t_s;       ///< reference times of the paired samples (host clock)
@@ -90,9 +117,17 @@ struct EvaluationResult {
 EvaluationResult EvaluateRecording(const Trajectory& reference, const std::vector<TelemetryRecord>& telemetry,
                                    const EvaluationConfig& config = {});
 
-/// A ground truth against any estimate (TUM or CSV files): latency, interpolation, alignment,
-/// drift. The estimate's times are on the truth's clock up to the estimated offset.
+/// A planar ground truth against a planar estimate: latency, interpolation, alignment, drift.
+/// The estimate's times are on the truth's clock up to the latency.
 EvaluationResult EvaluateTrajectories(const Trajectory& reference, const Trajectory& estimate,
+                                      const EvaluationConfig& config = {});
+
+/// Trajectory files of any dimension: inputs both planar in x-y are evaluated as they are;
+/// otherwise the reference's plane of motion is fitted (refused, InputError naming the
+/// reference's file, when its out-of-plane RMS exceeds max_out_of_plane_share of its in-plane
+/// extent, unless allow_3d), the estimate is aligned to the reference in 3-D (whole path, rigid
+/// or with scale), and both are evaluated in that plane; KITTI segments use the 3-D poses.
+EvaluationResult EvaluateTrajectories(const PoseTrack& reference, const PoseTrack& estimate,
                                       const EvaluationConfig& config = {});
 
 }  // namespace navcal::core

@@ -2,12 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
-#include "core/base/csv.hpp"
 #include "core/base/error.hpp"
 
 namespace navcal::core {
@@ -60,30 +56,6 @@ std::optional<Pose2> Trajectory::PoseAt(double t_s, double max_gap_s) const {
   const auto p = PositionAt(t_s, max_gap_s);
   if (!p) return std::nullopt;
   return Pose2{p->x(), p->y(), has_heading_ ? *HeadingAt(t_s, max_gap_s) : 0.0};
-}
-
-std::vector<double> Trajectory::PathLengths() const {
-  std::vector<double> s(poses_.size(), 0.0);
-  for (std::size_t i = 1; i < poses_.size(); ++i)
-    s[i] = s[i - 1] + (poses_[i].position() - poses_[i - 1].position()).norm();
-  return s;
-}
-
-Trajectory Trajectory::Shifted(double dt_s) const {
-  auto p = poses_;
-  for (auto& q : p) q.t_s += dt_s;
-  return Trajectory(std::move(p), has_heading_);
-}
-
-Trajectory Trajectory::Transformed(const Pose2& a_from_this) const {
-  auto p = poses_;
-  for (auto& q : p) {
-    const Pose2 m = a_from_this * q.pose();
-    q.x_m = m.x_m;
-    q.y_m = m.y_m;
-    if (has_heading_) q.theta_rad = m.theta_rad;
-  }
-  return Trajectory(std::move(p), has_heading_);
 }
 
 std::vector<double> Trajectory::UnwrappedHeadings() const {
@@ -149,120 +121,23 @@ Trajectory Trajectory::WithMotionHeading(double half_window_s, double min_speed_
   return Trajectory(std::move(out), true);
 }
 
-namespace {
-
-std::string ReadWhole(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+PoseTrack ToPoseTrack(const Trajectory& trajectory) {
+  PoseTrack track;
+  track.has_orientation = trajectory.has_heading();
+  for (const auto& p : trajectory.poses())
+    track.poses.push_back(PlanarPose(p.t_s, p.x_m, p.y_m, trajectory.has_heading() ? p.theta_rad : 0.0));
+  return track;
 }
 
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-/// Checks order and builds the trajectory, naming the offending line.
-Trajectory Build(std::vector<TimedPose> poses, const std::vector<std::size_t>& lines, bool heading,
-                 const std::string& source) {
-  if (poses.size() < 2) throw InputError(source + ": a trajectory needs at least 2 samples");
-  for (std::size_t i = 1; i < poses.size(); ++i)
-    if (!(poses[i].t_s > poses[i - 1].t_s))
-      throw InputError(source + ":" + std::to_string(lines[i]) + ": time is not after the previous sample's");
-  return Trajectory(std::move(poses), heading);
-}
-
-}  // namespace
-
-Trajectory ParseTumTrajectory(const std::string& text, const std::string& source) {
+Trajectory PlanarTrajectory(const PoseTrack& track) {
   std::vector<TimedPose> poses;
-  std::vector<std::size_t> lines;
-  std::istringstream in(text);
-  std::string line;
-  std::size_t number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
-    const auto first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::istringstream fields(line);
-    std::vector<double> v;
-    std::string token;
-    while (fields >> token) {
-      const auto d = ParseFiniteDouble(token);
-      if (!d) throw InputError(source + ":" + std::to_string(number) + ": '" + token + "' is not a finite number");
-      v.push_back(*d);
-    }
-    if (v.size() != 8)
-      throw InputError(source + ":" + std::to_string(number) + ": expected 8 fields (t x y z qx qy qz qw), found " +
-                       std::to_string(v.size()));
-    const double qx = v[4], qy = v[5], qz = v[6], qw = v[7];
-    if (qx * qx + qy * qy + qz * qz + qw * qw < 1e-12)
-      throw InputError(source + ":" + std::to_string(number) + ": zero quaternion");
-    const double yaw = std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
-    poses.push_back({v[0], v[1], v[2], yaw});
-    lines.push_back(number);
+  for (const auto& p : track.poses)
+    poses.push_back({p.t_s, p.position_m.x(), p.position_m.y(), track.has_orientation ? YawOf(p.orientation) : 0.0});
+  try {
+    return Trajectory(std::move(poses), track.has_orientation);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(track.source + ": " + e.what());
   }
-  return Build(std::move(poses), lines, true, source);
-}
-
-Trajectory ReadTumTrajectory(const std::string& path) { return ParseTumTrajectory(ReadWhole(path), path); }
-
-Trajectory ReadCsvTrajectory(const std::string& path) {
-  const CsvTable table = CsvTable::Read(path);
-  const std::size_t ct = table.RequireColumn("t_s"), cx = table.RequireColumn("x_mm"), cy = table.RequireColumn("y_mm");
-  const auto ch = table.FindColumn("theta_rad");
-  std::vector<TimedPose> poses;
-  std::vector<std::size_t> lines;
-  for (std::size_t r = 0; r < table.rows(); ++r) {
-    poses.push_back(
-        {table.Number(r, ct), table.Number(r, cx) * 1e-3, table.Number(r, cy) * 1e-3, ch ? table.Number(r, *ch) : 0.0});
-    lines.push_back(table.LineOf(r));
-  }
-  return Build(std::move(poses), lines, ch.has_value(), path);
-}
-
-Trajectory ReadTrajectory(const std::string& path) {
-  if (EndsWith(path, ".csv")) return ReadCsvTrajectory(path);
-  if (EndsWith(path, ".tum") || EndsWith(path, ".txt")) return ReadTumTrajectory(path);
-  const std::string text = ReadWhole(path);
-  // Sniff: a CSV has a header with commas, a TUM file has numbers separated by spaces.
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    if (line.find(',') != std::string::npos) return ReadCsvTrajectory(path);
-    break;
-  }
-  return ParseTumTrajectory(text, path);
-}
-
-std::string FormatTumTrajectory(const Trajectory& trajectory) {
-  std::string out = "# t x y z qx qy qz qw (metres, yaw-only quaternion)\n";
-  char buf[256];
-  for (const auto& p : trajectory.poses()) {
-    const double half = trajectory.has_heading() ? p.theta_rad / 2.0 : 0.0;
-    std::snprintf(buf, sizeof buf, "%.9f %.9f %.9f 0 0 0 %.9f %.9f\n", p.t_s, p.x_m, p.y_m, std::sin(half),
-                  std::cos(half));
-    out += buf;
-  }
-  return out;
-}
-
-std::string FormatCsvTrajectory(const Trajectory& trajectory) {
-  std::string out = trajectory.has_heading() ? "t_s,x_mm,y_mm,theta_rad\n" : "t_s,x_mm,y_mm\n";
-  char buf[256];
-  for (const auto& p : trajectory.poses()) {
-    if (trajectory.has_heading())
-      std::snprintf(buf, sizeof buf, "%.6f,%.4f,%.4f,%.7f\n", p.t_s, p.x_m * 1e3, p.y_m * 1e3, p.theta_rad);
-    else
-      std::snprintf(buf, sizeof buf, "%.6f,%.4f,%.4f\n", p.t_s, p.x_m * 1e3, p.y_m * 1e3);
-    out += buf;
-  }
-  return out;
 }
 
 }  // namespace navcal::core

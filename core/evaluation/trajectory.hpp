@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "core/base/pose2.hpp"
+#include "core/trajectory/pose_track.hpp"
 
 namespace navcal::core {
 
@@ -44,12 +45,6 @@ class Trajectory {
   /// Position and heading (heading 0 without heading).
   std::optional<Pose2> PoseAt(double t_s, double max_gap_s = 1e9) const;
 
-  /// Cumulative path length s_k = sum_{i<k} |p_{i+1} - p_i|, metres, one per sample.
-  std::vector<double> PathLengths() const;
-  /// The same path with every time shifted by `dt_s` (t' = t + dt).
-  Trajectory Shifted(double dt_s) const;
-  /// Every pose mapped by `a_from_this` (positions and headings).
-  Trajectory Transformed(const Pose2& a_from_this) const;
   /// Centred moving average over +-window_s/2 (positions; headings averaged unwrapped). On
   /// straight or uniformly curved motion at constant speed it does not shift the path in time;
   /// on a curve of radius R it pulls the path inward by about (v w)^2 / (24 R). window_s <= 0
@@ -70,19 +65,10 @@ class Trajectory {
   bool has_heading_ = false;
 };
 
-/// Reads a TUM trajectory `t x y z qx qy qz qw` (metres, whitespace separated, '#' comments);
-/// the heading is the yaw of the quaternion. Throws InputError naming the file and line.
-Trajectory ReadTumTrajectory(const std::string& path);
-/// Reads a CSV trajectory with columns `t_s,x_mm,y_mm` and optional `theta_rad`.
-Trajectory ReadCsvTrajectory(const std::string& path);
-/// TUM when the file name ends in .tum or .txt or its first data line has 8 numbers; else CSV.
-Trajectory ReadTrajectory(const std::string& path);
-/// Parses TUM text (`source` names it in messages).
-Trajectory ParseTumTrajectory(const std::string& text, const std::string& source);
-
-/// Formats TUM text (z = 0, yaw-only quaternion), 9 significant decimals.
-std::string FormatTumTrajectory(const Trajectory& trajectory);
-/// Formats CSV `t_s,x_mm,y_mm[,theta_rad]`.
-std::string FormatCsvTrajectory(const Trajectory& trajectory);
+/// The trajectory as 3-D poses (z = 0, rotations about z; identity without heading).
+PoseTrack ToPoseTrack(const Trajectory& trajectory);
+/// x, y and the yaw of a track (z dropped); a heading only when the track has orientations.
+/// Throws InputError naming the track's file when its times are not strictly increasing.
+Trajectory PlanarTrajectory(const PoseTrack& track);
 
 }  // namespace navcal::core

@@ -240,7 +240,7 @@ TEST(Evaluation, TrajectoriesWithAnOffsetAndNoHeading) {
 TEST(Evaluation, NoOverlapIsAnInputError) {
   const Trajectory a({{0, 0, 0, 0}, {1, 1, 0, 0}}, false), b({{10, 0, 0, 0}, {11, 1, 0, 0}}, false);
   EvaluationConfig cfg;
-  cfg.estimate_latency = false;
+  cfg.latency_mode = LatencyMode::kFixed;
   EXPECT_THROW(EvaluateTrajectories(a, b, cfg), InputError);
 }
 

@@ -1,24 +1,12 @@
 #include "core/evaluation/trajectory.hpp"
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <numbers>
 
 #include <gtest/gtest.h>
 
-#include "core/base/error.hpp"
-
 namespace navcal::core {
 namespace {
-
-std::string WriteTemp(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::path(NAVCAL_BINARY_DIR) / "test_tmp";
-  std::filesystem::create_directories(dir);
-  const auto path = (dir / name).string();
-  std::ofstream(path) << text;
-  return path;
-}
 
 TEST(Trajectory, InterpolatesPositionLinearlyAndHeadingAcrossTheWrap) {
   const Trajectory t({{0.0, 0.0, 0.0, 3.0}, {1.0, 1.0, 2.0, -3.0}}, true);
@@ -79,39 +67,16 @@ TEST(Trajectory, MotionHeadingFollowsACircle) {
   }
 }
 
-TEST(Trajectory, TumAndCsvRoundTrip) {
+TEST(Trajectory, PoseTrackRoundTripKeepsHeadingOrItsAbsence) {
   const Trajectory t({{10.0, 1.25, -0.5, 2.5}, {10.04, 1.26, -0.49, -3.1}, {10.08, 1.27, -0.48, 0.1}}, true);
-  const auto tum = ReadTumTrajectory(WriteTemp("rt.tum", FormatTumTrajectory(t)));
-  const auto csv = ReadCsvTrajectory(WriteTemp("rt.csv", FormatCsvTrajectory(t)));
-  ASSERT_EQ(tum.size(), 3u);
-  ASSERT_EQ(csv.size(), 3u);
-  EXPECT_TRUE(csv.has_heading());
+  const Trajectory back = PlanarTrajectory(ToPoseTrack(t));
+  ASSERT_TRUE(back.has_heading());
   for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_NEAR(tum.poses()[i].x_m, t.poses()[i].x_m, 1e-9);
-    EXPECT_NEAR(tum.poses()[i].theta_rad, t.poses()[i].theta_rad, 1e-8);
-    EXPECT_NEAR(csv.poses()[i].y_m, t.poses()[i].y_m, 1e-7);  // 4 decimals of mm
-    EXPECT_NEAR(csv.poses()[i].theta_rad, t.poses()[i].theta_rad, 1e-7);
+    EXPECT_DOUBLE_EQ(back.poses()[i].x_m, t.poses()[i].x_m);
+    EXPECT_NEAR(WrapAngle(back.poses()[i].theta_rad - t.poses()[i].theta_rad), 0.0, 1e-15);
   }
-  // Sniffing without an extension.
-  EXPECT_EQ(ReadTrajectory(WriteTemp("rt_noext", FormatCsvTrajectory(t))).size(), 3u);
-  EXPECT_EQ(ReadTrajectory(WriteTemp("rt_noext2", FormatTumTrajectory(t))).size(), 3u);
-}
-
-TEST(Trajectory, ReadErrorsNameFileAndLine) {
-  const auto check = [](const std::string& path, const std::string& expected) {
-    try {
-      ReadTrajectory(path);
-      FAIL() << path << " was accepted";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
-    }
-  };
-  check(WriteTemp("bad1.tum", "# c\n0 0 0 0 0 0 0 1\n1 0 0 0 0 0\n"), "bad1.tum:3");
-  check(WriteTemp("bad2.tum", "0 0 0 0 0 0 0 1\n1 x 0 0 0 0 0 1\n"), "bad2.tum:2");
-  check(WriteTemp("bad3.tum", "0 0 0 0 0 0 0 1\n0 0 0 0 0 0 0 1\n"), "bad3.tum:2");
-  check(WriteTemp("bad4.csv", "t_s,x_mm\n0,1\n1,2\n"), "missing column 'y_mm'");
-  check(WriteTemp("bad5.csv", "t_s,x_mm,y_mm\n0,1,2\n1,abc,2\n"), "bad5.csv:3");
-  check(WriteTemp("bad6.csv", "t_s,x_mm,y_mm\n0,1,2\n"), "at least 2");
+  const Trajectory none({{0.0, 0, 0, 0}, {1.0, 1, 0, 0}}, false);
+  EXPECT_FALSE(PlanarTrajectory(ToPoseTrack(none)).has_heading());
 }
 
 }  // namespace

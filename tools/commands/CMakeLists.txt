@@ -9,6 +9,7 @@ target_sources(navcal PRIVATE
   cmd_map.cpp
   cmd_detect.cpp
   cmd_evaluate.cpp
+  cmd_convert.cpp
   cmd_bench.cpp
   cmd_replay_telemetry.cpp
   cmd_track.cpp

@@ -17,6 +17,7 @@ void AddCalibrateCommand(CLI::App& app, CommandRun* run);
 void AddMapCommand(CLI::App& app, CommandRun* run);
 void AddDetectCommand(CLI::App& app, CommandRun* run);
 void AddEvaluateCommand(CLI::App& app, CommandRun* run);
+void AddConvertCommand(CLI::App& app, CommandRun* run);
 void AddBenchCommand(CLI::App& app, CommandRun* run);
 void AddReplayTelemetryCommand(CLI::App& app, CommandRun* run);
 void AddTrackCommand(CLI::App& app, CommandRun* run);

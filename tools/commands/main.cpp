@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   navcal::tools::AddMapCommand(app, &run);
   navcal::tools::AddDetectCommand(app, &run);
   navcal::tools::AddEvaluateCommand(app, &run);
+  navcal::tools::AddConvertCommand(app, &run);
   navcal::tools::AddTrackCommand(app, &run);
   navcal::tools::AddReplayTelemetryCommand(app, &run);
   navcal::tools::AddCapturePointsCommand(app, &run);

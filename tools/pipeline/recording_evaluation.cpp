@@ -1,13 +1,14 @@
 #include "tools/pipeline/recording_evaluation.hpp"
 
 #include <filesystem>
-#include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
 #include "core/base/atomic_file.hpp"
 #include "core/base/error.hpp"
 #include "core/io/recording.hpp"
+#include "core/trajectory/csv_format.hpp"
+#include "core/trajectory/tum_format.hpp"
 #include "tools/report/evaluation_json.hpp"
 
 namespace navcal::tools {
@@ -32,26 +33,11 @@ nlohmann::json CameraJson(const core::CameraTrack& c) {
           {"losses", losses}};
 }
 
-std::string TrajectoryCsv(const std::vector<double>& t, const std::vector<core::Pose2>& poses) {
-  std::ostringstream out;
-  out.precision(10);
-  out << "t_s,x_mm,y_mm,theta_rad\n";
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    out << t[i] << "," << poses[i].x_m * 1000.0 << "," << poses[i].y_m * 1000.0 << "," << poses[i].theta_rad << "\n";
-  }
-  return out.str();
-}
-
-// TUM: t x y z qx qy qz qw, metres; a planar pose is a rotation about z.
-std::string TrajectoryTum(const std::vector<double>& t, const std::vector<core::Pose2>& poses) {
-  std::ostringstream out;
-  out.precision(10);
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    const double half = 0.5 * poses[i].theta_rad;
-    out << t[i] << " " << poses[i].x_m << " " << poses[i].y_m << " 0 0 0 " << std::sin(half) << " " << std::cos(half)
-        << "\n";
-  }
-  return out.str();
+/// A trajectory file written through the core formats: without a heading the CSV's theta_rad is
+/// empty and the TUM file carries navcal's no-heading comment, so nobody reads heading 0.
+void WriteTrajectoryFiles(const std::string& stem, const core::PoseTrack& track) {
+  core::WriteFileAtomic(stem + ".csv", core::FormatCsvTrajectory(track));
+  core::WriteFileAtomic(stem + ".tum", core::FormatTum(track));
 }
 
 }  // namespace
@@ -110,16 +96,14 @@ RecordingEvaluation EvaluateRecordingDir(const std::string& dir, const Calibrati
 
 void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& e, const nlohmann::json& report) {
   std::filesystem::create_directories(dir);
-  std::vector<double> camera_t;
-  std::vector<core::Pose2> camera_poses;
-  for (const auto& p : e.camera.track.poses()) {
-    camera_t.push_back(p.t_s);
-    camera_poses.push_back(p.pose());
+  WriteTrajectoryFiles(dir + "/trajectory_camera", core::ToPoseTrack(e.camera.track));
+  core::PoseTrack odometry;
+  odometry.has_orientation = true;
+  for (std::size_t i = 0; i < e.result.paired_t_s.size(); ++i) {
+    const auto& p = e.result.paired_estimate[i];
+    odometry.poses.push_back(core::PlanarPose(e.result.paired_t_s[i], p.x_m, p.y_m, p.theta_rad));
   }
-  core::WriteFileAtomic(dir + "/trajectory_camera.csv", TrajectoryCsv(camera_t, camera_poses));
-  core::WriteFileAtomic(dir + "/trajectory_camera.tum", TrajectoryTum(camera_t, camera_poses));
-  core::WriteFileAtomic(dir + "/trajectory_odometry.csv", TrajectoryCsv(e.result.paired_t_s, e.result.paired_estimate));
-  core::WriteFileAtomic(dir + "/trajectory_odometry.tum", TrajectoryTum(e.result.paired_t_s, e.result.paired_estimate));
+  WriteTrajectoryFiles(dir + "/trajectory_odometry", odometry);
   WriteEvaluationOutputs(dir, report, e.result);
 }
 
