@@ -81,6 +81,10 @@ navcal_add_test(tools_run_test
   SOURCES tools/run_test.cpp
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(tools_run_test navcal)
+navcal_add_test(tools_evaluate_files_test
+  SOURCES tools/evaluate_files_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(tools_evaluate_files_test navcal)
 
 # The Slurm round trip (tests/slurm/round_trip.sh): a private single-node Slurm cluster (own munged,
 # slurmctld, slurmd, ports and state in a temporary folder) runs an emitted sweep; the merged
