@@ -15,6 +15,8 @@ namespace navcal::core {
 struct CameraTrackConfig {
   MarkerDetectorConfig detector;
   MarkerTrackerConfig tracker;
+  /// Throws InputError naming the first bad field of the detector or tracker and its value.
+  void Validate() const;
 };
 
 /// One detection of the robot's marker, in the image and on the floor.

@@ -403,8 +403,14 @@ void EvaluationConfig::Validate() const {
   check("rate_half_window_s", rate_half_window_s, 0.0);
   check("motion_heading_min_speed_m_s", motion_heading_min_speed_m_s, 0.0);
   check("min_static_s", min_static_s, 0.0);
+  // LatencyConfig lives with the cross-correlation (clock_sync.hpp); its fields are checked here.
+  check("latency.grid_period_s", latency.grid_period_s, 1e-6);
+  check("latency.max_lag_s", latency.max_lag_s, 0.0);
+  check("latency.min_overlap_s", latency.min_overlap_s, 1e-6);
+  check("latency.min_correlation", latency.min_correlation, -1.0);
   alignment.Validate();
   drift.Validate();
+  odometry_calibration.Validate();
 }
 
 EvaluationResult EvaluateTrajectories(const Trajectory& reference, const Trajectory& estimate,

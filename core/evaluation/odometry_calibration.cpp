@@ -5,6 +5,8 @@
 
 #include <Eigen/Dense>
 
+#include "core/base/error.hpp"
+
 namespace navcal::core {
 
 namespace {
@@ -45,6 +47,21 @@ std::vector<Pose2> IntegrateEncoders(const std::vector<EncoderSample>& encoders,
     out.push_back(p);
   }
   return out;
+}
+
+void OdometryCalibrationConfig::Validate() const {
+  const auto check = [](const char* field, double value, double lo) {
+    if (!(value >= lo) || !std::isfinite(value))
+      throw InputError(std::string("odometry_calibration ") + field + ": " + std::to_string(value) +
+                       " is out of range (at least " + std::to_string(lo) + ")");
+  };
+  check("interval_s", interval_s, 1e-6);
+  check("min_total_rotation_rad", min_total_rotation_rad, 0.0);
+  check("max_condition", max_condition, 1.0);
+  check("min_distance_m", min_distance_m, 0.0);
+  check("window_s", window_s, 1e-6);
+  check("min_window_extent_m", min_window_extent_m, 0.0);
+  check("max_position_condition", max_position_condition, 1.0);
 }
 
 OdometryCalibrationOutcome CalibrateOdometry(const std::vector<EncoderSample>& encoders,

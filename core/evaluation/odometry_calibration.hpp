@@ -43,6 +43,8 @@ struct OdometryCalibrationConfig {
   double min_window_extent_m = 0.1;     ///< windows whose marker path spans less are skipped, metres
   bool fit_marker_offset = true;        ///< also fit where the marker sits on the robot (seen in spins)
   double max_position_condition = 1e4;  ///< position system refused above this condition number
+  /// Throws InputError naming the field and its bad value.
+  void Validate() const;
 };
 
 /// Wheel radii and track with their covariance.

@@ -176,5 +176,34 @@ TEST(TrajectoryEvaluation3D, AnAutomaticLatencyIsAppliedWithItsUncertainty) {
   EXPECT_LT(*r.sync.latency_std_s, 0.005);
 }
 
+TEST(EvaluationConfig, ValidateNamesTheFieldAndItsValue) {
+  const auto message = [](const EvaluationConfig& c) {
+    try {
+      c.Validate();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("valid");
+  };
+  EXPECT_EQ(message({}), "valid");
+  EvaluationConfig c;
+  c.drift.segment_lengths_m = {1.0, -2.0};
+  EXPECT_NE(message(c).find("segment_lengths_m[1]: -2"), std::string::npos) << message(c);
+  c = {};
+  c.alignment.initial_s = std::nan("");
+  EXPECT_NE(message(c).find("initial_s: nan"), std::string::npos) << message(c);
+  c = {};
+  c.odometry_calibration.interval_s = 0.0;
+  EXPECT_NE(message(c).find("interval_s: 0"), std::string::npos) << message(c);
+  c = {};
+  c.latency.grid_period_s = -0.01;
+  EXPECT_NE(message(c).find("latency.grid_period_s: -0.01"), std::string::npos) << message(c);
+  c = {};
+  c.max_gap_s = -1.0;
+  EXPECT_THROW(EvaluateTrajectories(Trajectory({{0, 0, 0, 0}, {1, 1, 0, 0}}, false),
+                                    Trajectory({{0, 0, 0, 0}, {1, 1, 0, 0}}, false), c),
+               InputError);
+}
+
 }  // namespace
 }  // namespace navcal::core
