@@ -1,5 +1,5 @@
 // `navcal evaluate` on a run's own trajectory files (camera track without heading, aligned
-// odometry at the camera's frame times) reproduces the run's figures, in TUM and in CSV, and
+// odometry on the camera's clock) reproduces the run's figures, in TUM and in CSV, and
 // `navcal convert` carries them through an MCAP bag.
 #include <cstdlib>
 #include <filesystem>
@@ -42,28 +42,29 @@ class OwnFiles : public ::testing::Test {
 
   static void ExpectSameSegments(const std::string& ext) {
     const fs::path run = Root() / "run";
-    const fs::path out = Root() / ("eval_" + ext);
-    ASSERT_EQ(Navcal("evaluate --truth " + (run / ("trajectory_camera." + ext)).string() + " --estimate " +
-                     (run / ("trajectory_odometry." + ext)).string() + " --out " + out.string()),
-              0);
-    const auto ran = Json(run / "report.json"), again = Json(out / "report.json");
+    const std::string pair = "--truth " + (run / ("trajectory_camera." + ext)).string() + " --estimate " +
+                             (run / ("trajectory_odometry." + ext)).string();
+    // The odometry file is already on the camera's clock: with no further latency the pairing is
+    // the run's own.
+    ASSERT_EQ(Navcal("evaluate " + pair + " --latency-s 0 --out " + (Root() / ("fixed_" + ext)).string()), 0);
+    const auto ran = Json(run / "report.json"), again = Json(Root() / ("fixed_" + ext) / "report.json");
     // The camera track has no heading: it must not read back as heading 0.
     EXPECT_EQ(again["heading_source"], "motion");
-    // Frame-synchronous files: no latency on top of the run's.
-    EXPECT_EQ(again["sync"]["time_offset_s"], 0.0);
     ASSERT_EQ(again["segments"].size(), ran["segments"].size());
     for (std::size_t i = 0; i < ran["segments"].size(); ++i) {
       const auto& a = ran["segments"][i];
       const auto& b = again["segments"][i];
+      ASSERT_EQ(a["count"], b["count"]) << i;
       if (a["translation_pct"].is_null()) continue;
-      ASSERT_FALSE(b["translation_pct"].is_null()) << i;
-      // The run pairs the camera track at the 50 Hz telemetry times, the files pair at the
-      // camera's 25 Hz frames: a segment may start or end one sample apart, which moves the mean
-      // of 9-24 segments by a few per cent (0.4 / 0.03 / 3.8 % on quick.yaml).
+      // The files round positions to 1e-6 mm (CSV) or 1e-9 m (TUM): 1e-6 relative is plenty.
       EXPECT_NEAR(b["translation_pct"].get<double>(), a["translation_pct"].get<double>(),
-                  0.06 * a["translation_pct"].get<double>())
+                  1e-6 * a["translation_pct"].get<double>())
           << "segment " << a["length_m"];
     }
+    // By default the residual latency is estimated; it comes with its standard error.
+    ASSERT_EQ(Navcal("evaluate " + pair + " --out " + (Root() / ("auto_" + ext)).string()), 0);
+    const auto automatic = Json(Root() / ("auto_" + ext) / "report.json");
+    EXPECT_EQ(automatic["heading_source"], "motion");
   }
 };
 

@@ -97,20 +97,11 @@ RecordingEvaluation EvaluateRecordingDir(const std::string& dir, const Calibrati
 void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& e, const nlohmann::json& report) {
   std::filesystem::create_directories(dir);
   WriteTrajectoryFiles(dir + "/trajectory_camera", core::ToPoseTrack(e.camera.track));
-  // The aligned odometry at the camera's frame times (frame-synchronous, as KITTI and evo want
-  // pairs): `evaluate` on the two files then needs no latency and pairs frame by frame.
-  std::vector<core::TimedPose> paired;
-  for (std::size_t i = 0; i < e.result.paired_t_s.size(); ++i) {
-    const auto& p = e.result.paired_estimate[i];
-    paired.push_back({e.result.paired_t_s[i], p.x_m, p.y_m, p.theta_rad});
-  }
   core::PoseTrack odometry;
   odometry.has_orientation = true;
-  if (paired.size() >= 2) {
-    const core::Trajectory aligned(std::move(paired), true);
-    for (const auto& frame : e.camera.track.poses())
-      if (const auto p = aligned.PoseAt(frame.t_s, core::EvaluationConfig{}.max_gap_s))
-        odometry.poses.push_back(core::PlanarPose(frame.t_s, p->x_m, p->y_m, p->theta_rad));
+  for (std::size_t i = 0; i < e.result.paired_t_s.size(); ++i) {
+    const auto& p = e.result.paired_estimate[i];
+    odometry.poses.push_back(core::PlanarPose(e.result.paired_t_s[i], p.x_m, p.y_m, p.theta_rad));
   }
   WriteTrajectoryFiles(dir + "/trajectory_odometry", odometry);
   WriteEvaluationOutputs(dir, report, e.result);
