@@ -52,8 +52,11 @@ navcal_add_test(sim_camera_test
 navcal_add_test(core_evaluation_test
   SOURCES core/trajectory_test.cpp core/clock_sync_test.cpp core/alignment_test.cpp core/drift_test.cpp
           core/odometry_calibration_test.cpp core/odometry_position_calibration_test.cpp core/allan_test.cpp
-          core/evaluation_test.cpp core/camera_track_test.cpp
+          core/evaluation_test.cpp core/trajectory_evaluation_test.cpp core/camera_track_test.cpp
   LIBS navcal_core)
+navcal_add_test(core_trajectory_files_test
+  SOURCES core/trajectory_files_test.cpp core/mcap_test.cpp
+  LIBS navcal_core PkgConfig::Zstd PkgConfig::Lz4)
 navcal_add_test(sim_robot_test
   SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp sim/firmware_test.cpp
           sim/robot_config_test.cpp sim/motor_test.cpp
@@ -78,6 +81,10 @@ navcal_add_test(tools_run_test
   SOURCES tools/run_test.cpp
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(tools_run_test navcal)
+navcal_add_test(tools_evaluate_files_test
+  SOURCES tools/evaluate_files_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(tools_evaluate_files_test navcal)
 
 # The Slurm round trip (tests/slurm/round_trip.sh): a private single-node Slurm cluster (own munged,
 # slurmctld, slurmd, ports and state in a temporary folder) runs an emitted sweep; the merged

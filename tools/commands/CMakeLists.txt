@@ -20,6 +20,7 @@ target_sources(navcal-all PRIVATE
   cmd_simulate.cpp
   cmd_detect.cpp
   cmd_evaluate.cpp
+  cmd_convert.cpp
   cmd_bench.cpp
   cmd_replay_telemetry.cpp
   cmd_track.cpp
