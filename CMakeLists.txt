@@ -10,6 +10,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 if(PROJECT_IS_TOP_LEVEL)
   option(NAVCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
   option(NAVCAL_SANITIZE "Build with ASan + UBSan (-fno-sanitize-recover=all)" OFF)
+  option(NAVCAL_SCALAR_SCAN "Detector: the portable scalar scan instead of SSE2" OFF)
 endif()
 
 include(NavcalTargets)

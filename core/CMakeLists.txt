@@ -21,6 +21,9 @@ target_sources(navcal_core PRIVATE
   detection/marker_detector.cpp
   detection/marker_tracker.cpp
 )
+if(NAVCAL_SCALAR_SCAN)
+  set_source_files_properties(detection/marker_detector.cpp PROPERTIES COMPILE_DEFINITIONS NAVCAL_SCALAR_SCAN)
+endif()
 target_sources(navcal_core PRIVATE
   # evaluation: camera track, sync, alignment, drift, odometry calibration
   evaluation/camera_track.cpp

@@ -25,8 +25,16 @@ navcal_add_test(core_telemetry_log_test
   SOURCES core/telemetry_log_test.cpp
   LIBS navcal_core)
 navcal_add_test(core_marker_detector_test
-  SOURCES core/marker_detector_test.cpp core/marker_tracker_test.cpp
+  SOURCES core/marker_detector_test.cpp core/marker_tracker_test.cpp core/marker_frames.cpp
+          core/marker_frames_test.cpp
   LIBS navcal_core navcal_synthetic)
+# The same tests on the detector's portable scan: its own copy of marker_detector.cpp, compiled with
+# NAVCAL_SCALAR_SCAN, takes the place of navcal_core's (CI runs the fallback without a second build).
+navcal_add_test(core_marker_detector_scalar_test
+  SOURCES core/marker_detector_test.cpp core/marker_tracker_test.cpp core/marker_frames.cpp
+          core/marker_frames_test.cpp ${PROJECT_SOURCE_DIR}/core/detection/marker_detector.cpp
+  LIBS navcal_core navcal_synthetic)
+target_compile_definitions(core_marker_detector_scalar_test PRIVATE NAVCAL_SCALAR_SCAN)
 navcal_add_test(core_frame_sources_test
   SOURCES core/frame_sources_test.cpp
   LIBS navcal_core)

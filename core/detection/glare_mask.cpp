@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -13,6 +14,19 @@ namespace navcal::core {
 namespace {
 const std::vector<std::pair<int, int>> kNoIntervals;
 }  // namespace
+
+void GlareMaskConfig::Validate() const {
+  if (!(min_bright_fraction > 0.0 && min_bright_fraction <= 1.0)) {
+    std::ostringstream message;
+    message << "glare mask: min_bright_fraction (0..1] = " << min_bright_fraction << " is out of range";
+    throw InputError(message.str());
+  }
+  if (dilate_px < 0 || dilate_px > 64) {
+    throw InputError("glare mask: dilate_px (0..64) = " + std::to_string(dilate_px) + " is out of range");
+  }
+}
+
+GlareMask::GlareMask(GlareMaskConfig config) : config_(config) { config_.Validate(); }
 
 void GlareMask::Learn(const cv::Mat& grey, int threshold) {
   if (grey.empty() || grey.type() != CV_8UC1) throw InputError("glare mask: frames must be 8-bit grey");
@@ -46,15 +60,7 @@ void GlareMask::Finish() {
   BuildFrom(mask);
 }
 
-GlareMask GlareMask::FromImage(const cv::Mat& mask) {
-  if (mask.empty() || mask.type() != CV_8UC1) throw InputError("glare mask: mask image must be 8-bit grey");
-  GlareMask result;
-  result.BuildFrom(mask);
-  return result;
-}
-
 void GlareMask::BuildFrom(const cv::Mat& mask8) {
-  size_ = mask8.size();
   rows_.assign(static_cast<std::size_t>(mask8.rows), {});
   masked_pixels_ = 0;
   for (int y = 0; y < mask8.rows; ++y) {
@@ -83,16 +89,6 @@ bool GlareMask::Contains(int x, int y) const {
     if (x <= x1) return true;
   }
   return false;
-}
-
-cv::Mat GlareMask::ToImage() const {
-  cv::Mat image = cv::Mat::zeros(size_, CV_8UC1);
-  for (int y = 0; y < static_cast<int>(rows_.size()); ++y) {
-    for (const auto& [x0, x1] : rows_[static_cast<std::size_t>(y)]) {
-      image.row(y).colRange(x0, x1 + 1).setTo(255);
-    }
-  }
-  return image;
 }
 
 }  // namespace navcal::core

@@ -12,6 +12,9 @@ namespace navcal::core {
 struct GlareMaskConfig {
   double min_bright_fraction = 0.8;  ///< a pixel bright in at least this fraction of the learning frames is glare
   int dilate_px = 2;                 ///< the mask grows by this many pixels (a glare halo flickers at its edge)
+
+  /// Throws InputError naming the first bad field and its value.
+  void Validate() const;
 };
 
 /// Bright spots that do not move (reflections of lamps, shiny floor patches), learned over the first
@@ -20,15 +23,14 @@ struct GlareMaskConfig {
 /// The robot must move (or be out of view) while the mask is learned: a still LED is masked too.
 class GlareMask {
  public:
-  explicit GlareMask(GlareMaskConfig config = {}) : config_(config) {}
+  /// Throws InputError if the config is invalid.
+  explicit GlareMask(GlareMaskConfig config = {});
 
   /// Accumulates one grey frame (CV_8UC1): pixels >= threshold count as bright. All frames must
   /// have the same size; throws InputError otherwise.
   void Learn(const cv::Mat& grey, int threshold);
   /// Builds the mask from the frames learned so far (can be called again after more Learn calls).
   void Finish();
-  /// Builds a mask directly from an 8-bit image: non-zero pixels are masked.
-  static GlareMask FromImage(const cv::Mat& mask);
 
   /// Inclusive column intervals [x0, x1] masked in row y, sorted; empty for rows outside the frame.
   const std::vector<std::pair<int, int>>& RowIntervals(int y) const;
@@ -36,8 +38,6 @@ class GlareMask {
   /// Number of masked pixels.
   std::int64_t masked_pixels() const { return masked_pixels_; }
   int learned_frames() const { return frames_; }
-  /// The mask as an 8-bit image (255 = masked), for debug output.
-  cv::Mat ToImage() const;
 
  private:
   void BuildFrom(const cv::Mat& mask8);
@@ -45,7 +45,6 @@ class GlareMask {
   GlareMaskConfig config_;
   cv::Mat counts_;  // CV_16UC1, frames in which each pixel was bright
   int frames_ = 0;
-  cv::Size size_;
   std::vector<std::vector<std::pair<int, int>>> rows_;
   std::int64_t masked_pixels_ = 0;
 };

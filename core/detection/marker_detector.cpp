@@ -4,8 +4,11 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <sstream>
 
+#if defined(__SSE2__) && !defined(NAVCAL_SCALAR_SCAN)
 #include <emmintrin.h>  // SSE2: always present on x86-64
+#endif
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -17,10 +20,14 @@ namespace navcal::core {
 
 namespace {
 
+#if defined(__SSE2__) && !defined(NAVCAL_SCALAR_SCAN)
+constexpr bool kSimdScan = true;
+
 // First column >= x in [x, w) whose grey level is >= threshold, or w. Dark spans are skipped 64
 // bytes per step: v >= t exactly when max(v, t) == v, so one compare of the byte-wise maximum of
 // four vectors tells whether any of 64 pixels is bright. Only SSE2, which every x86-64 CPU has.
-inline int NextBright(const std::uint8_t* row, int x, int w, __m128i tv, int threshold) {
+inline int NextBright(const std::uint8_t* row, int x, int w, int threshold) {
+  const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
   while (x + 64 <= w) {
     const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
     const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x + 16));
@@ -39,6 +46,15 @@ inline int NextBright(const std::uint8_t* row, int x, int w, __m128i tv, int thr
   while (x < w && row[x] < threshold) ++x;
   return x;
 }
+#else
+constexpr bool kSimdScan = false;
+
+// The portable fallback (no SSE2, or NAVCAL_SCALAR_SCAN): the same contract, one byte at a time.
+inline int NextBright(const std::uint8_t* row, int x, int w, int threshold) {
+  while (x < w && row[x] < threshold) ++x;
+  return x;
+}
+#endif
 
 struct BackgroundStats {
   double median = 0.0;
@@ -90,34 +106,40 @@ int ClampLevel(double level) { return std::clamp(static_cast<int>(std::lround(le
 
 }  // namespace
 
-std::optional<std::string> MarkerDetectorConfig::Validate() const {
+void MarkerDetectorConfig::Validate() const {
   auto bad = [](const std::string& field, double value) {
-    return std::optional<std::string>("detector: " + field + " = " + std::to_string(value) + " is out of range");
+    std::ostringstream message;
+    message << "detector: " << field << " = " << value << " is out of range";
+    throw InputError(message.str());
   };
-  if (!auto_threshold && (threshold < 1 || threshold > 255)) return bad("threshold (1..255)", threshold);
-  if (!(auto_noise_k >= 0.0)) return bad("auto_noise_k (>= 0)", auto_noise_k);
-  if (auto_min_contrast < 1 || auto_min_contrast > 254) return bad("auto_min_contrast (1..254)", auto_min_contrast);
+  if (!auto_threshold && (threshold < 1 || threshold > 255)) bad("threshold (1..255)", threshold);
+  if (!(auto_noise_k >= 0.0)) bad("auto_noise_k (>= 0)", auto_noise_k);
+  if (auto_min_contrast < 1 || auto_min_contrast > 254) bad("auto_min_contrast (1..254)", auto_min_contrast);
   if (!(auto_min_relative_peak >= 0.0 && auto_min_relative_peak <= 1.0)) {
-    return bad("auto_min_relative_peak (0..1)", auto_min_relative_peak);
+    bad("auto_min_relative_peak (0..1)", auto_min_relative_peak);
   }
-  if (!(auto_peak_fraction >= 0.0 && auto_peak_fraction < 1.0)) {
-    return bad("auto_peak_fraction (0..1)", auto_peak_fraction);
+  if (!(auto_peak_fraction >= 0.0 && auto_peak_fraction < 1.0)) bad("auto_peak_fraction (0..1)", auto_peak_fraction);
+  if (auto_samples < 16) bad("auto_samples (>= 16)", auto_samples);
+  if (weighted_margin_px < 0 || weighted_margin_px > 16) bad("weighted_margin_px (0..16)", weighted_margin_px);
+  if (min_width_px < 1) bad("min_width_px (>= 1)", min_width_px);
+  if (min_height_px < 1) bad("min_height_px (>= 1)", min_height_px);
+  if (max_width_px < min_width_px) bad("max_width_px (>= min_width_px)", max_width_px);
+  if (max_height_px < min_height_px) bad("max_height_px (>= min_height_px)", max_height_px);
+  if (!(min_fill_ratio >= 0.0 && min_fill_ratio <= 1.0)) bad("min_fill_ratio (0..1)", min_fill_ratio);
+  if (!(max_aspect_ratio >= 1.0)) bad("max_aspect_ratio (>= 1)", max_aspect_ratio);
+  if (min_peak < 0 || min_peak > 255) bad("min_peak (0..255)", min_peak);
+  if (max_markers < 1) bad("max_markers (>= 1)", max_markers);
+  if (!(max_led_diameter_px >= 1.0 && max_led_diameter_px <= 1000.0)) {
+    bad("max_led_diameter_px (1..1000)", max_led_diameter_px);
   }
-  if (auto_samples < 16) return bad("auto_samples (>= 16)", auto_samples);
-  if (weighted_margin_px < 0 || weighted_margin_px > 16) return bad("weighted_margin_px (0..16)", weighted_margin_px);
-  if (min_width_px < 1) return bad("min_width_px (>= 1)", min_width_px);
-  if (min_height_px < 1) return bad("min_height_px (>= 1)", min_height_px);
-  if (max_width_px < min_width_px) return bad("max_width_px (>= min_width_px)", max_width_px);
-  if (max_height_px < min_height_px) return bad("max_height_px (>= min_height_px)", max_height_px);
-  if (!(min_fill_ratio >= 0.0 && min_fill_ratio <= 1.0)) return bad("min_fill_ratio (0..1)", min_fill_ratio);
-  if (!(max_aspect_ratio >= 1.0)) return bad("max_aspect_ratio (>= 1)", max_aspect_ratio);
-  if (min_peak < 0 || min_peak > 255) return bad("min_peak (0..255)", min_peak);
-  if (max_markers < 1) return bad("max_markers (>= 1)", max_markers);
-  return std::nullopt;
+  if (!(auto_min_shape >= 0.0 && auto_min_shape <= 1.0)) bad("auto_min_shape (0..1)", auto_min_shape);
+  if (!(auto_min_relative_score >= 0.0 && auto_min_relative_score <= 1.0)) {
+    bad("auto_min_relative_score (0..1)", auto_min_relative_score);
+  }
 }
 
 MarkerDetector::MarkerDetector(MarkerDetectorConfig config) : config_(config) {
-  if (auto error = config_.Validate()) throw InputError(*error);
+  config_.Validate();
   blobs_.reserve(256);
   prev_runs_.reserve(64);
   cur_runs_.reserve(64);
@@ -194,7 +216,6 @@ void MarkerDetector::AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int6
 void MarkerDetector::Scan(const cv::Mat& grey, cv::Rect region, int threshold) {
   blobs_.clear();
   prev_runs_.clear();
-  const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
   const int w = region.width;
   const int ox = region.x;
   for (int y = region.y; y < region.y + region.height; ++y) {
@@ -204,7 +225,7 @@ void MarkerDetector::Scan(const cv::Mat& grey, cv::Rect region, int threshold) {
     const auto* masked = mask_ != nullptr ? &mask_->RowIntervals(y) : nullptr;
     int x = 0;
     while (true) {
-      x = NextBright(row, x, w, tv, threshold);
+      x = NextBright(row, x, w, threshold);
       if (x >= w) break;
       const int start = x;
       std::int64_t sum_i = 0;
@@ -245,13 +266,43 @@ void MarkerDetector::Scan(const cv::Mat& grey, cv::Rect region, int threshold) {
   }
 }
 
-// Weighted centre (the default): over the bounding box grown by a margin, every pixel weighs its
+// LED-likeness of a blob whose window holds `half` pixels at least half its contrast above the
+// local background, `quarter` pixels at least a quarter above it, and `saturated` pixels at the
+// sensor's top (docs/detection.md, "Ranking"). An LED is a small emitting disc: its edge is a step
+// blurred by the optics, so nearly every pixel above a quarter of the contrast is also above half
+// (half / quarter ~ 0.75 for a radius 3 disc, 1 when it saturates), and its half-contrast area is
+// small. A glare patch is a smooth wide bump: half / quarter = ln 2 / ln 4 = 0.5 for any Gaussian,
+// at any exposure, and its half-contrast area is wide. Both shape terms are independent of the
+// exposure; the contrast term is what makes a dim patch rank below a bright compact blob.
+struct LedScore {
+  double shape = 0.0;
+  double score = 0.0;
+};
+
+LedScore ScoreLed(double contrast, std::int64_t half, std::int64_t quarter, std::int64_t saturated,
+                  double max_diameter_px) {
+  constexpr double kDiscSharpness = 0.7;  // half / quarter of a small blurred disc: shape 1 from here up
+  LedScore s;
+  if (half <= 0 || quarter <= 0 || contrast <= 0.0) return s;
+  const double sharpness = std::min(1.0, static_cast<double>(half) / static_cast<double>(quarter) / kDiscSharpness);
+  const double diameter_px = 2.0 * std::sqrt(static_cast<double>(half) / M_PI);
+  const double size =
+      diameter_px <= max_diameter_px ? 1.0 : (max_diameter_px / diameter_px) * (max_diameter_px / diameter_px);
+  const double saturation = 0.8 + 0.2 * std::min(1.0, static_cast<double>(saturated) / static_cast<double>(half));
+  s.shape = sharpness * size;
+  s.score = std::min(1.0, contrast / 255.0) * s.shape * saturation;
+  return s;
+}
+
+// The window: the bounding box grown by a margin. It gives the LED score (above) and the weighted
+// centre (the default): over the bounding box grown by a margin, every pixel weighs its
 // grey level minus the local background, the mean of the window's border pixels that are below
 // the threshold. Including the dim skirt below the threshold is what makes it sub-pixel: a
 // threshold cuts the profile on a pixel grid, and which edge pixels survive the cut jumps with the
 // sub-pixel position; the skirt's weights are near zero, so the window edge does not matter.
 // Background noise adds zero-mean weights, and the unclamped weights keep it unbiased.
-std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob& blob, int threshold) const {
+std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob& blob, int threshold,
+                                                 std::optional<double> floor_level) const {
   Marker m;
   m.width_px = blob.x1 - blob.x0 + 1;
   m.height_px = blob.y1 - blob.y0 + 1;
@@ -270,7 +321,6 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
   m.px = static_cast<double>(blob.sum_x) / static_cast<double>(blob.n);
   m.py = static_cast<double>(blob.sum_y) / static_cast<double>(blob.n);
   m.flux = static_cast<double>(blob.sum_i);
-  if (c.centroid == CentroidMode::kBinary) return m;
 
   const int margin = c.weighted_margin_px;
   const int wx0 = std::max(0, blob.x0 - margin);
@@ -296,6 +346,18 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
     }
   }
   const double background = ring_n > 0 ? static_cast<double>(ring_sum) / static_cast<double>(ring_n) : 0.0;
+  // The score's levels count from the floor (auto mode: the frame's median), not from the window's
+  // border: a glare patch cut at a high threshold has a border on its own flank, and measured from
+  // there its top would look like a small sharp bump.
+  const double floor = floor_level.value_or(background);
+  m.contrast = m.peak - floor;
+  const double shape_contrast = (blob.shape_peak > 0 ? std::min(blob.shape_peak, m.peak) : m.peak) - floor;
+  const int half_level = static_cast<int>(std::ceil(floor + 0.5 * shape_contrast));
+  const int quarter_level = static_cast<int>(std::ceil(floor + 0.25 * shape_contrast));
+  constexpr int kSaturatedLevel = 250;  // 8-bit sensors clip at 255; JPEG and gamma leave a few levels below
+  std::int64_t half = 0;
+  std::int64_t quarter = 0;
+  std::int64_t saturated = 0;
   double sw = 0.0;
   double swx = 0.0;
   double swy = 0.0;
@@ -304,8 +366,12 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
     std::int64_t row_i = 0;
     std::int64_t row_ix = 0;
     for (int x = wx0; x <= wx1; ++x) {
-      row_i += row[x];
-      row_ix += static_cast<std::int64_t>(row[x]) * x;
+      const int v = row[x];
+      row_i += v;
+      row_ix += static_cast<std::int64_t>(v) * x;
+      half += v >= half_level;
+      quarter += v >= quarter_level;
+      saturated += v >= kSaturatedLevel;
     }
     const int n = wx1 - wx0 + 1;
     const double row_w = static_cast<double>(row_i) - background * n;
@@ -314,7 +380,10 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
     swx += static_cast<double>(row_ix) - background * row_sum_x;
     swy += row_w * y;
   }
-  if (sw > 0.0) {
+  const LedScore led = ScoreLed(m.contrast, half, quarter, saturated, c.max_led_diameter_px);
+  m.shape = led.shape;
+  m.score = led.score;
+  if (c.centroid == CentroidMode::kWeighted && sw > 0.0) {
     m.px = swx / sw;
     m.py = swy / sw;
     m.flux = sw;
@@ -365,20 +434,28 @@ DetectionResult MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region) {
     const auto before = low_blobs.size();
     std::erase_if(low_blobs, small);
     result.rejected += static_cast<int>(before - low_blobs.size());
+    // The LED score's shape counts from a second robust peak (MakeMarker): the k-th brightest with
+    // k the area of the smallest disc the size rule admits, which no speck below the rule fills.
     const std::size_t rank = std::max(1, config_.min_width_px * config_.min_height_px / 2);
+    const auto shape_rank = std::max<std::size_t>(
+        rank, static_cast<std::size_t>(std::ceil(M_PI / 4.0 * config_.min_width_px * config_.min_height_px)));
     std::vector<int> robust_peak;
     robust_peak.reserve(low_blobs.size());
     int brightest = -1;
-    for (const Blob& b : low_blobs) {
+    for (Blob& b : low_blobs) {
       scratch_.clear();
       for (int y = b.y0; y <= b.y1; ++y) {
         const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
         scratch_.insert(scratch_.end(), row + b.x0, row + b.x1 + 1);
       }
       const std::size_t k = std::min(rank, scratch_.size()) - 1;
-      std::nth_element(scratch_.begin(), scratch_.begin() + static_cast<std::ptrdiff_t>(k), scratch_.end(),
-                       std::greater<>());
-      robust_peak.push_back(scratch_[k]);
+      const auto kth = scratch_.begin() + static_cast<std::ptrdiff_t>(k);
+      std::nth_element(scratch_.begin(), kth, scratch_.end(), std::greater<>());
+      robust_peak.push_back(*kth);
+      const std::size_t k2 = std::min(shape_rank, scratch_.size()) - 1;
+      const auto kth2 = scratch_.begin() + static_cast<std::ptrdiff_t>(k2);
+      if (k2 > k) std::nth_element(kth + 1, kth2, scratch_.end(), std::greater<>());
+      b.shape_peak = *kth2;
       brightest = std::max(brightest, robust_peak.back());
     }
     const int high =
@@ -405,7 +482,9 @@ DetectionResult MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region) {
         if (b.peak < result.threshold) continue;
         if (b.x1 - b.x0 + 1 < config_.min_width_px || b.y1 - b.y0 + 1 < config_.min_height_px) continue;
         Scan(grey, cv::Rect(b.x0, b.y0, b.x1 - b.x0 + 1, b.y1 - b.y0 + 1), result.threshold);
+        const std::size_t first = candidates.size();
         collect_roots(candidates);
+        for (std::size_t i = first; i < candidates.size(); ++i) candidates[i].shape_peak = b.shape_peak;
       }
       // Overlapping boxes can find one blob twice: keep the first.
       const auto same = [](const Blob& a, const Blob& c) {
@@ -421,14 +500,25 @@ DetectionResult MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region) {
 
   result.blobs = static_cast<int>(candidates.size());
   for (const Blob& b : candidates) {
-    if (auto m = MakeMarker(grey, b, result.threshold)) {
+    const auto floor_level = config_.auto_threshold ? std::optional<double>(result.background) : std::nullopt;
+    if (auto m = MakeMarker(grey, b, result.threshold, floor_level)) {
       result.markers.push_back(*m);
     } else {
       ++result.rejected;
     }
   }
+  if (config_.auto_threshold && !result.markers.empty()) {
+    // Glare: not LED-shaped at all, or far less LED-like than the best candidate of the frame.
+    double best = 0.0;
+    for (const Marker& m : result.markers) best = std::max(best, m.shape >= config_.auto_min_shape ? m.score : 0.0);
+    const auto before = result.markers.size();
+    std::erase_if(result.markers, [&](const Marker& m) {
+      return m.shape < config_.auto_min_shape || m.score < config_.auto_min_relative_score * best;
+    });
+    result.rejected += static_cast<int>(before - result.markers.size());
+  }
   std::sort(result.markers.begin(), result.markers.end(),
-            [](const Marker& a, const Marker& b) { return a.flux > b.flux; });
+            [](const Marker& a, const Marker& b) { return a.score > b.score; });
   if (result.markers.size() > static_cast<std::size_t>(config_.max_markers)) {
     result.rejected += static_cast<int>(result.markers.size()) - config_.max_markers;
     result.markers.resize(static_cast<std::size_t>(config_.max_markers));
@@ -476,6 +566,8 @@ std::optional<Marker> DetectOneMarker(const cv::Mat& image) {
   if (result.markers.empty()) return std::nullopt;
   return result.markers.front();
 }
+
+bool SimdScan() { return kSimdScan; }
 
 CentroidMode ParseCentroidMode(const std::string& text, const std::string& field) {
   if (text == "weighted") return CentroidMode::kWeighted;

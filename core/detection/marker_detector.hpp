@@ -38,29 +38,37 @@ struct MarkerDetectorConfig {
   double min_fill_ratio = 0.4;    ///< area / (width * height); a disc gives 0.785, a diagonal streak much less
   double max_aspect_ratio = 2.5;  ///< max(width, height) / min(width, height); a round LED gives about 1
   int min_peak = 0;               ///< grey level the peak must reach (auto mode: the robust peak); 0 disables
-  int max_markers = 16;           ///< at most this many markers, the brightest (largest flux) first
+  int max_markers = 16;           ///< at most this many markers, the most LED-like (highest score) first
+  double max_led_diameter_px =
+      14.0;  ///< LED score: a half-contrast area wider than this (equivalent diameter) is glare-like; radius 6 LED ~12
+  double auto_min_shape = 0.5;  ///< auto: a candidate whose shape score (0..1, docs/detection.md) is below is glare
+  double auto_min_relative_score =
+      0.5;  ///< auto: a candidate scoring below this fraction of the frame's best is glare (glare <= 60 % of an LED)
 
-  /// Checks every field; returns a message naming the first bad field and its value, or nullopt.
-  std::optional<std::string> Validate() const;
+  /// Throws InputError naming the first bad field and its value.
+  void Validate() const;
 };
 
 /// One detected marker (an LED blob). Pixel coordinates in the OpenCV convention: x right, y down,
 /// the centre of the top-left pixel is (0, 0).
 struct Marker {
-  double px = 0.0;    ///< centre x, pixels
-  double py = 0.0;    ///< centre y, pixels
-  int width_px = 0;   ///< bounding-box width of the pixels above the threshold
-  int height_px = 0;  ///< bounding-box height
-  int area_px = 0;    ///< number of pixels above the threshold
-  int peak = 0;       ///< brightest grey level in the blob
-  double flux = 0.0;  ///< sum of grey levels above the background (weighted mode) or of the pixels (binary)
-  int x0 = 0;         ///< bounding box: first column
-  int y0 = 0;         ///< bounding box: first row
+  double px = 0.0;        ///< centre x, pixels
+  double py = 0.0;        ///< centre y, pixels
+  int width_px = 0;       ///< bounding-box width of the pixels above the threshold
+  int height_px = 0;      ///< bounding-box height
+  int area_px = 0;        ///< number of pixels above the threshold
+  int peak = 0;           ///< brightest grey level in the blob
+  double flux = 0.0;      ///< sum of grey levels above the background (weighted mode) or of the pixels (binary)
+  double contrast = 0.0;  ///< peak minus the floor (auto: the frame's median; fixed: the window's border), grey levels
+  double shape = 0.0;     ///< 0..1: how LED-like the profile is (sharp edge, compact); docs/detection.md
+  double score = 0.0;     ///< 0..1: LED-likeness, contrast / 255 x shape x saturation term; markers rank by it
+  int x0 = 0;             ///< bounding box: first column
+  int y0 = 0;             ///< bounding box: first row
 };
 
 /// Everything one detection pass found, with its quality figures.
 struct DetectionResult {
-  std::vector<Marker> markers;  ///< accepted markers, largest flux first, at most max_markers
+  std::vector<Marker> markers;  ///< accepted markers, highest score first, at most max_markers
   int threshold = 0;            ///< grey level used (the final auto level in auto mode)
   double background = 0.0;      ///< auto mode: median background grey level; fixed mode: 0
   double noise_sigma = 0.0;     ///< auto mode: robust noise sigma of the background, grey levels
@@ -69,7 +77,8 @@ struct DetectionResult {
 };
 
 /// The marker detector: one pass over the frame thresholds each row, run-length encodes its bright
-/// pixels (SSE2 skips dark spans 64 bytes at a time), joins runs into 8-connected blobs with
+/// pixels (SSE2 skips dark spans 64 bytes at a time; a scalar loop where SSE2 is missing or
+/// NAVCAL_SCALAR_SCAN is defined), joins runs into 8-connected blobs with
 /// per-blob accumulators (no label image), then filters and computes centres. Not thread-safe:
 /// use one detector per thread (it keeps scratch buffers).
 class MarkerDetector {
@@ -93,7 +102,8 @@ class MarkerDetector {
     std::int64_t n = 0, sum_x = 0, sum_y = 0, sum_i = 0, sum_ix = 0, sum_iy = 0;
     int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
     int peak = 0;
-    int parent = 0;  // union-find: blobs merged into another point to it
+    int shape_peak = 0;  // auto mode: robust peak the LED score's shape counts from; 0: the peak
+    int parent = 0;      // union-find: blobs merged into another point to it
   };
   struct Run {
     int x0;    // first column, inclusive, frame coordinates
@@ -104,7 +114,9 @@ class MarkerDetector {
   void AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int64_t sum_ix, int peak);
   int Find(int blob);
   void Union(int into, int from);
-  std::optional<Marker> MakeMarker(const cv::Mat& grey, const Blob& blob, int threshold) const;
+  // `floor_level`: the grey level the score's contrast counts from; nullopt: the window's border.
+  std::optional<Marker> MakeMarker(const cv::Mat& grey, const Blob& blob, int threshold,
+                                   std::optional<double> floor_level) const;
 
   MarkerDetectorConfig config_;
   const GlareMask* mask_ = nullptr;
@@ -120,8 +132,12 @@ class MarkerDetector {
 /// unsupported types, naming the type.
 cv::Mat ToGrey(const cv::Mat& image);
 
-/// The one marker of a frame with the default config (the brightest accepted blob), or nullopt.
+/// The one marker of a frame with the default config (the most LED-like accepted blob), or nullopt.
 std::optional<Marker> DetectOneMarker(const cv::Mat& image);
+
+/// True when the scan skips dark spans with SSE2; false for the scalar fallback (no SSE2, or the
+/// build option NAVCAL_SCALAR_SCAN).
+bool SimdScan();
 
 /// Parses "weighted" or "binary"; throws InputError naming `field` otherwise.
 CentroidMode ParseCentroidMode(const std::string& text, const std::string& field);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <sstream>
 #include <tuple>
 
 #include "core/base/error.hpp"
@@ -17,20 +19,47 @@ bool SameLed(const Marker& a, const Marker& b) { return a.x0 == b.x0 && a.y0 == 
 
 }  // namespace
 
-std::optional<std::string> MarkerTrackerConfig::Validate() const {
-  auto bad = [](const std::string& field, double value) {
-    return std::optional<std::string>("tracker: " + field + " = " + std::to_string(value) + " is out of range");
-  };
-  if (max_markers < 1) return bad("max_markers (>= 1)", max_markers);
-  if (search_radius_px < 1) return bad("search_radius_px (>= 1)", search_radius_px);
-  if (!(coast_growth_px >= 0.0)) return bad("coast_growth_px (>= 0)", coast_growth_px);
-  if (!(gate_px > 0.0)) return bad("gate_px (> 0)", gate_px);
-  if (max_coast_frames < 0) return bad("max_coast_frames (>= 0)", max_coast_frames);
-  if (full_search_every_frames < 0) return bad("full_search_every_frames (>= 0)", full_search_every_frames);
-  if (pair.enabled && !(pair.min_distance_px >= 0.0 && pair.max_distance_px > pair.min_distance_px)) {
-    return bad("pair.max_distance_px (> pair.min_distance_px)", pair.max_distance_px);
+void LedPairConfig::Validate() const {
+  if (enabled && !(min_distance_px >= 0.0 && max_distance_px > min_distance_px)) {
+    std::ostringstream message;
+    message << "tracker: pair.max_distance_px (> pair.min_distance_px = " << min_distance_px
+            << ") = " << max_distance_px << " is out of range";
+    throw InputError(message.str());
   }
-  return std::nullopt;
+}
+
+void MarkerTrackerConfig::Validate() const {
+  auto bad = [](const std::string& field, double value) {
+    std::ostringstream message;
+    message << "tracker: " << field << " = " << value << " is out of range";
+    throw InputError(message.str());
+  };
+  if (max_markers < 1) bad("max_markers (>= 1)", max_markers);
+  if (search_radius_px < 1) bad("search_radius_px (>= 1)", search_radius_px);
+  if (!(gate_px > 0.0 && gate_px < 1e6)) bad("gate_px (> 0)", gate_px);
+  if (!(coast_growth_px_s >= 0.0 && coast_growth_px_s < 1e6)) bad("coast_growth_px_s (>= 0)", coast_growth_px_s);
+  if (!(max_speed_px_s >= 0.0 && max_speed_px_s < 1e9)) bad("max_speed_px_s (>= 0)", max_speed_px_s);
+  if (!(max_coast_s >= 0.0 && max_coast_s < 1e9)) bad("max_coast_s (>= 0)", max_coast_s);
+  if (full_search_every_frames < 0) bad("full_search_every_frames (>= 0)", full_search_every_frames);
+  pair.Validate();
+}
+
+MarkerTrackerConfig ForIndependentFrames(MarkerTrackerConfig config) {
+  config.full_search_every_frames = 1;
+  config.max_speed_px_s = 0.0;
+  return config;
+}
+
+const char* ReasonName(TrackEvent::Reason reason) {
+  switch (reason) {
+    case TrackEvent::Reason::kNewMarker:
+      return "new marker";
+    case TrackEvent::Reason::kJump:
+      return "jump";
+    case TrackEvent::Reason::kOcclusion:
+      return "occlusion";
+  }
+  return "?";
 }
 
 // Greedy pairing, strongest LED first: each takes the nearest free weaker LED within the distance
@@ -70,7 +99,7 @@ std::vector<TrackedMarker> PairLeds(const std::vector<Marker>& leds, const LedPa
 
 MarkerTracker::MarkerTracker(MarkerDetectorConfig detector, MarkerTrackerConfig tracker)
     : detector_(detector), config_(tracker) {
-  if (auto error = config_.Validate()) throw InputError(*error);
+  config_.Validate();
 }
 
 std::vector<MarkerTracker::Unit> MarkerTracker::MakeUnits(const std::vector<Marker>& leds) const {
@@ -83,19 +112,43 @@ std::vector<MarkerTracker::Unit> MarkerTracker::MakeUnits(const std::vector<Mark
   return units;
 }
 
+// Greedy assignment over (track, unit) pairs, closest first: each track and each unit at most once.
+// `distance` returns nullopt for a pair that may not be matched.
+template <typename Distance>
+void AssignGreedy(std::size_t tracks, std::size_t units, Distance distance, std::vector<int>& unit_of_track,
+                  std::vector<bool>& unit_taken) {
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+  for (std::size_t k = 0; k < tracks; ++k) {
+    if (unit_of_track[k] >= 0) continue;
+    for (std::size_t u = 0; u < units; ++u) {
+      if (unit_taken[u]) continue;
+      if (const auto d = distance(k, u)) pairs.emplace_back(*d, k, u);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  for (const auto& [d, k, u] : pairs) {
+    if (unit_of_track[k] >= 0 || unit_taken[u]) continue;
+    unit_of_track[k] = static_cast<int>(u);
+    unit_taken[u] = true;
+  }
+}
+
 TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, double t_s) {
   TrackingResult result;
-  // Constant-velocity prediction, in pixels per frame.
+  // Constant-velocity prediction over the time since each track was seen. The window and the
+  // gate grow with the time beyond one frame interval: a dropped frame widens them, a steady
+  // stream does not.
   struct Prediction {
-    double px, py, gate;
+    double px, py, gate, unseen_s, growth_px;
   };
   std::vector<Prediction> predicted;
   predicted.reserve(tracks_.size());
   bool all_healthy = static_cast<int>(tracks_.size()) == config_.max_markers;
   for (const Track& t : tracks_) {
-    const double df = static_cast<double>(frame - t.last_frame);
-    predicted.push_back({t.px + t.vx * df, t.py + t.vy * df, config_.gate_px + config_.coast_growth_px * t.missed});
-    if (t.missed > 0) all_healthy = false;
+    const double dt = std::max(0.0, t_s - t.last_t_s);
+    const double growth = config_.coast_growth_px_s * std::max(0.0, dt - t.interval_s);
+    predicted.push_back({t.px + t.vx_px_s * dt, t.py + t.vy_px_s * dt, config_.gate_px + growth, dt, growth});
+    if (!t.seen_last_frame) all_healthy = false;
   }
   ++frames_since_full_;
   const bool periodic = config_.full_search_every_frames > 0 && frames_since_full_ >= config_.full_search_every_frames;
@@ -105,9 +158,12 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   if (windows_found_all) {
     const int pair_reach = config_.pair.enabled ? static_cast<int>(std::ceil(config_.pair.max_distance_px)) : 0;
     for (std::size_t k = 0; k < tracks_.size(); ++k) {
-      const int half = config_.search_radius_px + tracks_[k].extent_px + pair_reach;
-      const int cx = static_cast<int>(std::lround(predicted[k].px));
-      const int cy = static_cast<int>(std::lround(predicted[k].py));
+      const int half = config_.search_radius_px + tracks_[k].extent_px + pair_reach +
+                       static_cast<int>(std::ceil(std::min(predicted[k].growth_px, 1e4)));
+      const double cx_px = std::clamp(predicted[k].px, -1e6, 1e6);
+      const double cy_px = std::clamp(predicted[k].py, -1e6, 1e6);
+      const int cx = static_cast<int>(std::lround(cx_px));
+      const int cy = static_cast<int>(std::lround(cy_px));
       const auto found = detector_.Detect(grey, cv::Rect(cx - half, cy - half, 2 * half + 1, 2 * half + 1));
       if (found.markers.empty()) {
         windows_found_all = false;
@@ -119,63 +175,107 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     }
   }
   if (!windows_found_all) {
-    // Start, loss or a missed window: search the whole frame.
+    // Start, a missed window, a coasting track or the periodic search: the whole frame, now.
     leds = detector_.Detect(grey).markers;
     result.full_frame_search = true;
     frames_since_full_ = 0;
   }
-  const auto units = MakeUnits(leds);
-
-  // Greedy assignment over all (track, unit) pairs within the gate, closest first.
-  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
-  for (std::size_t k = 0; k < tracks_.size(); ++k) {
-    for (std::size_t u = 0; u < units.size(); ++u) {
-      const double d = std::hypot(units[u].led.px - predicted[k].px, units[u].led.py - predicted[k].py);
-      if (d <= predicted[k].gate) pairs.emplace_back(d, k, u);
-    }
-  }
-  std::sort(pairs.begin(), pairs.end());
+  const auto units = MakeUnits(leds);  // most LED-like first
   std::vector<int> unit_of_track(tracks_.size(), -1);
   std::vector<bool> unit_taken(units.size(), false);
-  for (const auto& [d, k, u] : pairs) {
-    if (unit_of_track[k] >= 0 || unit_taken[u]) continue;
-    unit_of_track[k] = static_cast<int>(u);
-    unit_taken[u] = true;
+  const auto distance_to = [&](std::size_t u, double px, double py) {
+    return std::hypot(units[u].led.px - px, units[u].led.py - py);
+  };
+  // 1. Within the gate of a prediction.
+  AssignGreedy(
+      tracks_.size(), units.size(),
+      [&](std::size_t k, std::size_t u) -> std::optional<double> {
+        const double d = distance_to(u, predicted[k].px, predicted[k].py);
+        if (d <= predicted[k].gate) return d;
+        return std::nullopt;
+      },
+      unit_of_track, unit_taken);
+  // 2. Re-acquisition: a track not matched takes the nearest unexplained detection it can have
+  // reached since it was last seen.
+  std::vector<bool> reacquired(tracks_.size(), false);
+  {
+    std::vector<int> before = unit_of_track;
+    AssignGreedy(
+        tracks_.size(), units.size(),
+        [&](std::size_t k, std::size_t u) -> std::optional<double> {
+          const double d = distance_to(u, tracks_[k].px, tracks_[k].py);
+          const double reach = config_.gate_px + config_.max_speed_px_s * predicted[k].unseen_s;
+          if (config_.max_speed_px_s == 0.0 || d <= reach) return d;
+          return std::nullopt;
+        },
+        unit_of_track, unit_taken);
+    for (std::size_t k = 0; k < tracks_.size(); ++k) reacquired[k] = before[k] < 0 && unit_of_track[k] >= 0;
   }
 
   std::vector<Track> kept;
+  std::vector<bool> kept_unseen;  // kept tracks not seen in this frame: a jump may end them
   kept.reserve(tracks_.size() + units.size());
   for (std::size_t k = 0; k < tracks_.size(); ++k) {
     Track t = tracks_[k];
     if (unit_of_track[k] >= 0) {
       const Unit& unit = units[static_cast<std::size_t>(unit_of_track[k])];
-      const double df = static_cast<double>(std::max<std::int64_t>(1, frame - t.last_frame));
-      t.vx = (unit.led.px - t.px) / df;
-      t.vy = (unit.led.py - t.py) / df;
+      const double dt = t_s - t.last_t_s;
+      if (reacquired[k] || !(dt > 0.0)) {
+        t.vx_px_s = t.vy_px_s = 0.0;  // the path while unseen is unknown: start the motion model afresh
+      } else {
+        t.vx_px_s = (unit.led.px - t.px) / dt;
+        t.vy_px_s = (unit.led.py - t.py) / dt;
+      }
+      t.interval_s = std::max(0.0, dt);
       t.px = unit.led.px;
       t.py = unit.led.py;
-      t.last_frame = frame;
-      t.missed = 0;
+      t.last_t_s = t_s;
+      t.seen_last_frame = true;
       t.extent_px = std::max(unit.led.width_px, unit.led.height_px);
+      result.reacquired += reacquired[k];
       result.markers.push_back({t.id, unit.led, unit.heading_rad});
       kept.push_back(t);
-    } else if (++t.missed > config_.max_coast_frames) {
-      result.events.push_back({TrackEvent::Kind::kLoss, t.id, frame, t_s, t.px, t.py});
+      kept_unseen.push_back(false);
+    } else if (t_s - t.last_t_s > config_.max_coast_s) {
+      result.events.push_back({TrackEvent::Kind::kLoss, TrackEvent::Reason::kOcclusion, t.id, frame, t_s, t.px, t.py});
     } else {
+      t.seen_last_frame = false;
       kept.push_back(t);
+      kept_unseen.push_back(true);
     }
   }
+  // 3. Detections no track explains, most LED-like first: a new track while one is free; else
+  // the marker jumped farther than it can have moved, so the nearest unseen track ends now and a
+  // new one starts in its place.
   for (std::size_t u = 0; u < units.size(); ++u) {
-    if (unit_taken[u] || static_cast<int>(kept.size()) >= config_.max_markers) continue;
+    if (unit_taken[u]) continue;
+    auto reason = TrackEvent::Reason::kNewMarker;
+    if (static_cast<int>(kept.size()) >= config_.max_markers) {
+      std::optional<std::size_t> nearest;
+      for (std::size_t k = 0; k < kept.size(); ++k) {
+        if (!kept_unseen[k]) continue;
+        if (!nearest || distance_to(u, kept[k].px, kept[k].py) < distance_to(u, kept[*nearest].px, kept[*nearest].py)) {
+          nearest = k;
+        }
+      }
+      if (!nearest) continue;  // every track is seen: more candidates than markers
+      const Track& old = kept[*nearest];
+      result.events.push_back({TrackEvent::Kind::kLoss, TrackEvent::Reason::kJump, old.id, frame, t_s, old.px, old.py});
+      kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(*nearest));
+      kept_unseen.erase(kept_unseen.begin() + static_cast<std::ptrdiff_t>(*nearest));
+      reason = TrackEvent::Reason::kJump;
+    }
     Track t;
     t.id = next_id_++;
     t.px = units[u].led.px;
     t.py = units[u].led.py;
-    t.last_frame = frame;
+    t.last_t_s = t_s;
     t.extent_px = std::max(units[u].led.width_px, units[u].led.height_px);
     kept.push_back(t);
+    kept_unseen.push_back(false);
+    unit_taken[u] = true;
     result.markers.push_back({t.id, units[u].led, units[u].heading_rad});
-    result.events.push_back({TrackEvent::Kind::kLock, t.id, frame, t_s, t.px, t.py});
+    result.events.push_back({TrackEvent::Kind::kLock, reason, t.id, frame, t_s, t.px, t.py});
   }
   tracks_ = std::move(kept);
   std::sort(result.markers.begin(), result.markers.end(),

@@ -24,23 +24,32 @@ struct LedPairConfig {
   LedPairKey key = LedPairKey::kSize;  ///< how the main LED is told from the other one
   double min_distance_px = 6.0;        ///< centres closer than this are not a pair
   double max_distance_px = 60.0;       ///< centres farther apart than this are not a pair; typical 2..4 LED radii apart
+
+  /// Throws InputError naming the first bad field and its value (checked only when enabled).
+  void Validate() const;
 };
 
-/// Parameters of the marker tracker.
+/// Parameters of the marker tracker. Every motion figure is per second, so that dropped frames and
+/// irregular frame times change nothing but the time step.
 struct MarkerTrackerConfig {
-  int max_markers = 1;  ///< tracks kept at most (robots in view); a full-frame search runs while fewer are locked
-  int search_radius_px =
-      24;  ///< tracking window: half size around the predicted position, beyond the marker's own size
-  double coast_growth_px = 4.0;  ///< the window and the gate grow by this much per frame without a detection
-  double gate_px = 20.0;         ///< a detection farther than this from a track's prediction is not that track
-  int max_coast_frames = 25;     ///< a track not seen for more frames than this is lost (25 = 1 s at 25 Hz)
+  int max_markers = 1;        ///< tracks kept at most (robots in view); a full-frame search runs while fewer are locked
+  int search_radius_px = 24;  ///< tracking window: half size around the prediction, beyond the marker's own size
+  double gate_px = 20.0;      ///< a detection this close to a track's prediction is that track
+  double coast_growth_px_s = 100.0;  ///< window and gate grow by this much per second since the track was seen
+  double max_speed_px_s =
+      2000.0;  ///< re-acquisition: a track may have moved this fast while unseen (0 = any distance is plausible)
+  double max_coast_s = 1.0;  ///< a track unseen for longer than this is lost (occlusion)
   int full_search_every_frames =
-      0;               ///< also search the whole frame every N frames for new markers; 0 = never when all are locked
+      0;               ///< also search the whole frame every N frames (1 = every frame); 0 = never when all are locked
   LedPairConfig pair;  ///< two-LED robot markers
 
-  /// Checks every field; returns a message naming the first bad field, or nullopt.
-  std::optional<std::string> Validate() const;
+  /// Throws InputError naming the first bad field and its value.
+  void Validate() const;
 };
+
+/// `config` for frames without time continuity (image files): every frame is searched whole and a
+/// marker may reappear anywhere (ids follow the nearest marker where there are several).
+MarkerTrackerConfig ForIndependentFrames(MarkerTrackerConfig config);
 
 /// One tracked marker in one frame.
 struct TrackedMarker {
@@ -50,10 +59,16 @@ struct TrackedMarker {
       heading_rad;  ///< two-LED markers: atan2(dy, dx) from main to other LED, image frame (x right, y down)
 };
 
-/// A track starts (lock) or ends (loss).
+/// A track starts (lock) or ends (loss), and why.
 struct TrackEvent {
   enum class Kind { kLock, kLoss };
+  enum class Reason {
+    kNewMarker,  ///< lock: a detection that no track explains, with a free track
+    kJump,       ///< loss and lock in one frame: the marker reappeared farther than it can have moved
+    kOcclusion,  ///< loss: unseen for longer than max_coast_s
+  };
   Kind kind = Kind::kLock;
+  Reason reason = Reason::kNewMarker;
   int id = 0;
   std::int64_t frame = 0;  ///< frame of the event (for a loss: the frame at which it was declared)
   double t_s = 0.0;
@@ -61,23 +76,29 @@ struct TrackEvent {
   double py = 0.0;
 };
 
+/// "new marker", "jump" or "occlusion".
+const char* ReasonName(TrackEvent::Reason reason);
+
 /// What the tracker found in one frame.
 struct TrackingResult {
   std::vector<TrackedMarker> markers;  ///< markers seen in this frame (coasting tracks are not listed)
   std::vector<TrackEvent> events;      ///< locks and losses declared in this frame
+  int reacquired = 0;                  ///< tracks found again this frame away from their prediction
   bool full_frame_search = false;      ///< true when the whole frame was searched
 };
 
 /// Tracks up to N markers: once locked, each is searched in a window around its constant-velocity
-/// prediction; a track that is missed coasts on its prediction with a growing window, and the whole
-/// frame is searched until it is found again or lost. Detections go to tracks by nearest
-/// prediction (greedy over all pairs, closest first), so ids survive markers passing near each other.
+/// prediction (from frame times); a window that finds nothing sends the same frame to a full-frame
+/// search. Detections go to tracks by nearest prediction within the gate (greedy over all pairs,
+/// closest first), so ids survive markers passing near each other. A detection no track explains
+/// re-acquires an unseen track when the distance is plausible for the time it was unseen, or ends
+/// it and starts a new track at once when it is not: a visible marker is never left out of a frame.
 class MarkerTracker {
  public:
   /// Throws InputError if either config is invalid.
   explicit MarkerTracker(MarkerDetectorConfig detector = {}, MarkerTrackerConfig tracker = {});
 
-  /// Processes one grey frame (CV_8UC1) with its index and time.
+  /// Processes one grey frame (CV_8UC1) with its index and time (seconds, increasing).
   TrackingResult Process(const cv::Mat& grey, std::int64_t frame, double t_s);
 
   /// Tracks currently held (seen or coasting).
@@ -90,10 +111,11 @@ class MarkerTracker {
     int id = 0;
     double px = 0.0;
     double py = 0.0;
-    double vx = 0.0;  // pixels per frame
-    double vy = 0.0;
-    std::int64_t last_frame = 0;
-    int missed = 0;
+    double vx_px_s = 0.0;
+    double vy_px_s = 0.0;
+    double last_t_s = 0.0;    // time of the last sighting
+    double interval_s = 0.0;  // time between the last two sightings: one frame interval while tracking
+    bool seen_last_frame = true;
     int extent_px = 0;  // larger of the last width and height
   };
   struct Unit {  // one candidate marker: an LED or an LED pair

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "core/base/error.hpp"
+
 namespace navcal::sim {
 namespace {
 
@@ -86,6 +88,11 @@ void ReadDetectorConfig(ConfigNode& node, core::MarkerDetectorConfig& config) {
   node.Number("min_fill_ratio", config.min_fill_ratio, 0.0, 1.0);
   node.Number("auto_noise_k", config.auto_noise_k, 0.0, 100.0);
   node.Integer("min_peak", config.min_peak, 0, 255);
+  try {
+    config.Validate();
+  } catch (const core::InputError& e) {
+    node.Fail("threshold", e.what());
+  }
 }
 
 }  // namespace navcal::sim

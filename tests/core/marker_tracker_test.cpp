@@ -48,7 +48,7 @@ TEST(MarkerTracker, LocksThenTracksInAWindow) {
 
 TEST(MarkerTracker, SurvivesATenFrameOcclusion) {
   MarkerTrackerConfig config;
-  config.max_coast_frames = 15;
+  config.max_coast_s = 0.6;  // 15 frames at 25 Hz
   MarkerTracker tracker({}, config);
   int losses = 0;
   for (int f = 0; f < 40; ++f) {
@@ -75,7 +75,7 @@ TEST(MarkerTracker, SurvivesATenFrameOcclusion) {
 
 TEST(MarkerTracker, ReportsLossAndRelocksWithANewId) {
   MarkerTrackerConfig config;
-  config.max_coast_frames = 5;
+  config.max_coast_s = 0.22;  // 5 frames at 25 Hz and a margin for rounding; lost at the 6th miss
   MarkerTracker tracker({}, config);
   std::vector<TrackEvent> events;
   for (int f = 0; f < 20; ++f) {
@@ -88,9 +88,11 @@ TEST(MarkerTracker, ReportsLossAndRelocksWithANewId) {
   EXPECT_EQ(events[0].kind, TrackEvent::Kind::kLock);
   EXPECT_EQ(events[0].frame, 0);
   EXPECT_EQ(events[1].kind, TrackEvent::Kind::kLoss);
+  EXPECT_EQ(events[1].reason, TrackEvent::Reason::kOcclusion);
   EXPECT_EQ(events[1].id, 1);
   EXPECT_EQ(events[1].frame, 10);  // last seen at 4, missed 5..9 coasting, lost at the 6th miss
   EXPECT_EQ(events[2].kind, TrackEvent::Kind::kLock);
+  EXPECT_EQ(events[2].reason, TrackEvent::Reason::kNewMarker);
   EXPECT_EQ(events[2].id, 2);
   EXPECT_EQ(events[2].frame, 12);
 }

@@ -1,5 +1,5 @@
-// navcal detect (--video F | --camera N | --images GLOB) --out TRACK.csv [options]: marker centres
-// per frame (DESIGN.md track format), a summary on stderr.
+// navcal detect (--video F | --camera N | --images GLOB) --out TRACK.csv [--track | --no-track]
+// [options]: marker centres per frame (docs/detection.md track format), a summary on stderr.
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -32,6 +32,7 @@ struct DetectOptions {
   int width_px = 0, height_px = 0;
   std::optional<double> exposure, gain;
   std::int64_t max_frames = 0;
+  std::optional<bool> track;  // unset: track videos and cameras, not image sequences
 };
 
 core::MarkerDetectorConfig DetectorConfig(const DetectOptions& o) {
@@ -49,6 +50,7 @@ core::MarkerDetectorConfig DetectorConfig(const DetectOptions& o) {
   c.min_width_px = c.min_height_px = o.min_size_px;
   if (o.max_markers < 1) throw core::InputError("--max-markers: must be >= 1, got " + std::to_string(o.max_markers));
   c.max_markers = std::max(c.max_markers, 2 * o.max_markers + 4);  // pairs and spare candidates
+  c.Validate();
   return c;
 }
 
@@ -65,6 +67,10 @@ core::MarkerTrackerConfig TrackerConfig(const DetectOptions& o) {
       throw core::InputError("--two-led: '" + o.two_led + "' is not 'size' or 'brightness'");
     }
   }
+  // Image files are independent frames unless --track says otherwise: every frame is searched
+  // whole, and a marker may be anywhere in the next one (ids still follow the nearest marker).
+  if (!o.track.value_or(o.images.empty())) c = core::ForIndependentFrames(c);
+  c.Validate();
   return c;
 }
 
@@ -136,20 +142,28 @@ int RunDetect(const DetectOptions& o) {
   core::MarkerTracker tracker(detector_config, tracker_config);
   if (mask.learned_frames() > 0) tracker.detector().SetGlareMask(&mask);
   core::TrackCsvWriter writer;
-  std::int64_t frames = 0, frames_with_marker = 0, locks = 0, losses = 0;
+  std::int64_t frames = 0, frames_with_marker = 0, locks = 0, losses = 0, jumps = 0, occlusions = 0, reacquired = 0;
   while (auto frame = source->Next()) {
     ++frames;
     const cv::Mat grey = GreyOf(*frame, *source);
     const auto result = tracker.Process(grey, frame->index, frame->t_s);
     for (const auto& m : result.markers) writer.Add(frame->index, frame->t_s, m);
     frames_with_marker += !result.markers.empty();
+    reacquired += result.reacquired;
     for (const auto& e : result.events) {
-      (e.kind == core::TrackEvent::Kind::kLock ? locks : losses) += 1;
+      if (e.kind == core::TrackEvent::Kind::kLock) {
+        ++locks;
+        continue;
+      }
+      ++losses;
+      (e.reason == core::TrackEvent::Reason::kJump ? jumps : occlusions) += 1;
     }
   }
   writer.Write(o.out);
   std::cerr << "navcal detect: " << source->Describe() << ": " << frames << " frames, " << writer.rows()
-            << " detections in " << frames_with_marker << " frames, " << locks << " locks, " << losses << " losses, "
+            << " detections in " << frames_with_marker << " frames, " << locks << " locks, " << losses << " losses ("
+            << jumps << " " << core::ReasonName(core::TrackEvent::Reason::kJump) << ", " << occlusions << " "
+            << core::ReasonName(core::TrackEvent::Reason::kOcclusion) << "), " << reacquired << " re-acquired, "
             << source->corrupt_frames() << " corrupt frames skipped";
   if (mask.learned_frames() > 0) {
     std::cerr << ", glare mask " << mask.masked_pixels() << " px from " << mask.learned_frames() << " frames";
@@ -185,6 +199,10 @@ void AddDetectCommand(CLI::App& app, CommandRun* run) {
   cmd->add_option("--height", o->height_px, "camera: requested frame height, pixels");
   cmd->add_option("--exposure", o->exposure, "camera: manual exposure, backend units");
   cmd->add_option("--gain", o->gain, "camera: gain, backend units");
+  cmd->add_flag_function(
+      "--track,!--no-track", [o](std::int64_t count) { o->track = count > 0; },
+      "follow markers frame to frame in windows (default for --video and --camera); --no-track searches every "
+      "frame whole (default for --images)");
   cmd->add_option("--max-frames", o->max_frames, "camera: stop after this many frames (default: until it stops)");
   cmd->callback([o, run] { *run = [o] { return RunDetect(*o); }; });
 }
