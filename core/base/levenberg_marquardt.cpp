@@ -2,10 +2,39 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <sstream>
 
 #include <Eigen/Cholesky>
 
+#include "core/base/error.hpp"
+
 namespace navcal::core {
+namespace {
+
+constexpr int kDampingAttempts = 30;  // lambda grows 10x per attempt: 1e30 times the start at most
+
+void RequirePositive(double value, const char* field) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    std::ostringstream message;
+    message << "LevenbergMarquardtConfig." << field << " = " << value << ": must be a positive finite number";
+    throw InputError(message.str());
+  }
+}
+
+}  // namespace
+
+void LevenbergMarquardtConfig::Validate() const {
+  if (max_iterations < 1) {
+    throw InputError("LevenbergMarquardtConfig.max_iterations = " + std::to_string(max_iterations) +
+                     ": must be at least 1");
+  }
+  RequirePositive(initial_lambda, "initial_lambda");
+  RequirePositive(relative_tolerance, "relative_tolerance");
+  RequirePositive(step_tolerance, "step_tolerance");
+  RequirePositive(gradient_tolerance, "gradient_tolerance");
+  RequirePositive(jacobian_step, "jacobian_step");
+}
 
 Eigen::MatrixXd NumericalJacobian(const ResidualFunction& f, const Eigen::VectorXd& theta, double relative_step) {
   const Eigen::VectorXd f0 = f(theta);
@@ -24,50 +53,85 @@ Eigen::MatrixXd NumericalJacobian(const ResidualFunction& f, const Eigen::Vector
 }
 
 // Marquardt's method: solve (J^T J + lambda diag(J^T J)) delta = -J^T r; accept a step that lowers
-// the cost and shrink lambda, otherwise grow lambda and try again.
-LevenbergMarquardtResult SolveLevenbergMarquardt(const ResidualFunction& f, const Eigen::VectorXd& initial,
+// the cost and shrink lambda, otherwise grow lambda and try again. Converged only by a tolerance
+// (cost, step or gradient); running out of iterations or of damping is reported as it is.
+LevenbergMarquardtResult SolveLevenbergMarquardt(const ResidualJacobianFunction& f, const Eigen::VectorXd& initial,
                                                  const LevenbergMarquardtConfig& config) {
+  config.Validate();
   LevenbergMarquardtResult result;
   result.parameters = initial;
-  result.residuals = f(initial);
+  f(initial, &result.residuals, &result.jacobian);
   result.cost = result.residuals.squaredNorm();
   double lambda = config.initial_lambda;
+  Eigen::VectorXd residuals;
+  result.stop = LevenbergMarquardtStop::kMaxIterations;
   for (int iteration = 0; iteration < config.max_iterations; ++iteration) {
     result.iterations = iteration + 1;
-    const Eigen::MatrixXd jacobian = NumericalJacobian(f, result.parameters, config.jacobian_step);
-    const Eigen::MatrixXd jtj = jacobian.transpose() * jacobian;
-    const Eigen::VectorXd gradient = jacobian.transpose() * result.residuals;
-    const Eigen::VectorXd diagonal = jtj.diagonal().cwiseMax(1e-12);
+    const Eigen::MatrixXd jtj = result.jacobian.transpose() * result.jacobian;
+    const Eigen::VectorXd gradient = result.jacobian.transpose() * result.residuals;
+    if (result.cost == 0.0 || gradient.cwiseAbs().maxCoeff() <=
+                                  config.gradient_tolerance * std::max(result.cost, std::numeric_limits<double>::min())) {
+      result.stop = LevenbergMarquardtStop::kGradientTolerance;
+      break;
+    }
+    const Eigen::VectorXd diagonal = jtj.diagonal().cwiseMax(1e-12 * std::max(jtj.diagonal().maxCoeff(), 1e-300));
     bool improved = false;
-    for (int attempt = 0; attempt < 30 && !improved; ++attempt) {
+    bool stopped = false;
+    for (int attempt = 0; attempt < kDampingAttempts && !improved; ++attempt) {
       Eigen::MatrixXd damped = jtj;
       damped.diagonal() += lambda * diagonal;
       const Eigen::VectorXd delta = damped.ldlt().solve(-gradient);
       const Eigen::VectorXd candidate = result.parameters + delta;
-      const Eigen::VectorXd residuals = f(candidate);
+      f(candidate, &residuals, nullptr);
       const double cost = residuals.squaredNorm();
       if (std::isfinite(cost) && cost < result.cost) {
-        const double drop = (result.cost - cost) / std::max(result.cost, 1e-300);
+        const double drop = (result.cost - cost) / result.cost;
+        const bool small_step =
+            delta.norm() < config.step_tolerance * (result.parameters.norm() + config.step_tolerance);
         result.parameters = candidate;
         result.residuals = residuals;
         result.cost = cost;
         lambda = std::max(lambda / 10.0, 1e-12);
         improved = true;
         if (drop < config.relative_tolerance) {
-          result.converged = true;
+          result.stop = LevenbergMarquardtStop::kCostTolerance;
+          stopped = true;
+        } else if (small_step) {
+          result.stop = LevenbergMarquardtStop::kStepTolerance;
+          stopped = true;
         }
       } else {
         lambda *= 10.0;
       }
     }
-    if (!improved || result.converged || result.cost == 0.0) {
-      // No step lowers the cost any more: a (local) minimum to working precision.
-      result.converged = true;
+    if (!improved) {
+      result.stop = LevenbergMarquardtStop::kNoDescent;
       break;
     }
+    f(result.parameters, &result.residuals, &result.jacobian);
+    if (stopped) break;
   }
-  result.jacobian = NumericalJacobian(f, result.parameters, config.jacobian_step);
+  if (result.stop == LevenbergMarquardtStop::kNoDescent) {
+    // No damping lowers the cost: at a minimum to working precision when even the tiniest step
+    // along the gradient cannot gain anything, i.e. the gradient is at rounding level.
+    const Eigen::VectorXd gradient = result.jacobian.transpose() * result.residuals;
+    const double rounding = 1e-10 * std::sqrt(result.cost) * result.jacobian.norm();
+    if (gradient.norm() <= rounding) result.stop = LevenbergMarquardtStop::kGradientTolerance;
+  }
+  result.converged = result.stop == LevenbergMarquardtStop::kCostTolerance ||
+                     result.stop == LevenbergMarquardtStop::kStepTolerance ||
+                     result.stop == LevenbergMarquardtStop::kGradientTolerance;
   return result;
+}
+
+LevenbergMarquardtResult SolveLevenbergMarquardt(const ResidualFunction& f, const Eigen::VectorXd& initial,
+                                                 const LevenbergMarquardtConfig& config) {
+  const ResidualJacobianFunction with_jacobian = [&](const Eigen::VectorXd& theta, Eigen::VectorXd* r,
+                                                     Eigen::MatrixXd* j) {
+    *r = f(theta);
+    if (j) *j = NumericalJacobian(f, theta, config.jacobian_step);
+  };
+  return SolveLevenbergMarquardt(with_jacobian, initial, config);
 }
 
 }  // namespace navcal::core

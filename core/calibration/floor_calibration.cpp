@@ -3,10 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <set>
 #include <sstream>
 
-#include <Eigen/LU>
 #include <Eigen/SVD>
 
 #include "core/base/error.hpp"
@@ -16,6 +14,8 @@ namespace {
 
 constexpr double kRankTolerance = 1e-9;  // relative singular value below which a direction is absent
 constexpr double kLeverageLimit = 1e-8;  // 1 - h_ii below this: the point alone fixes a coefficient
+constexpr int kProbesPerSide = 20;       // hull leverage: a 20 x 20 grid over the points' bounding box
+constexpr double kLineTolerance = 0.02;  // grid explanation: coordinates within 2% of the extent share a line
 // Median of a Rayleigh distribution with per-axis sigma s is s * sqrt(2 ln 2).
 const double kRayleighMedian = std::sqrt(2.0 * std::log(2.0));
 
@@ -33,54 +33,43 @@ std::string Format(double value) {
   return out.str();
 }
 
-// Distinct values of one coordinate, clustering values closer than 2% of the extent: how many
-// rows (or columns) of points a grid has.
-int DistinctLines(const std::vector<ReferencePoint>& points, int axis) {
+// How many rows (axis 1) or columns (axis 0) the points lie on, when they do lie on lines: sorted
+// coordinates split where they jump by more than 2% of the extent, and every group spans at most
+// 2% itself. A scatter is no set of lines (nullopt), however its coordinates cluster.
+std::optional<int> DistinctLines(const std::vector<ReferencePoint>& points, int axis) {
   std::vector<double> v;
   for (const auto& p : points) v.push_back(p.point_in_floor_m[axis]);
   std::sort(v.begin(), v.end());
-  if (v.empty()) return 0;
-  const double gap = 0.02 * std::max(v.back() - v.front(), 1e-12);
+  if (v.empty()) return std::nullopt;
+  const double tolerance = kLineTolerance * std::max(v.back() - v.front(), 1e-12);
   int lines = 1;
+  double start = v.front();
   for (std::size_t i = 1; i < v.size(); ++i) {
-    if (v[i] - v[i - 1] > gap) ++lines;
+    if (v[i] - v[i - 1] > tolerance) {
+      ++lines;
+      start = v[i];
+    } else if (v[i] - start > tolerance) {
+      return std::nullopt;
+    }
   }
   return lines;
 }
 
+// The explanation of a design that cannot determine an order, when the points lie on too few rows
+// or columns; empty when that is not why.
 std::string GridNote(const std::vector<ReferencePoint>& points, int order) {
-  const int rows = DistinctLines(points, 1), columns = DistinctLines(points, 0);
+  const auto rows = DistinctLines(points, 1), columns = DistinctLines(points, 0);
   std::string note;
-  if (rows <= order) {
-    note += " the points lie on " + std::to_string(rows) + " rows, which cannot determine terms of degree " +
-            std::to_string(rows) + " or more in y;";
+  if (rows && *rows <= order) {
+    note += " the points lie on " + std::to_string(*rows) + " rows, which cannot determine terms of degree " +
+            std::to_string(*rows) + " or more in y;";
   }
-  if (columns <= order) {
-    note += " the points lie on " + std::to_string(columns) + " columns, which cannot determine terms of degree " +
-            std::to_string(columns) + " or more in x;";
+  if (columns && *columns <= order) {
+    note += " the points lie on " + std::to_string(*columns) + " columns, which cannot determine terms of degree " +
+            std::to_string(*columns) + " or more in x;";
   }
   if (!note.empty()) note.pop_back();
   return note;
-}
-
-void Expand(ModelFit& fit, const std::vector<ReferencePoint>& all, const std::vector<bool>& outlier) {
-  std::vector<Eigen::Vector2d> residuals, loo;
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    if (outlier[i]) {
-      const Eigen::Vector2d r = fit.supported
-                                    ? Eigen::Vector2d(fit.model.Map(all[i].pixel_in_image) - all[i].point_in_floor_m)
-                                    : Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
-      residuals.push_back(r);
-      loo.push_back(r);
-    } else {
-      residuals.push_back(k < fit.residuals_m.size() ? fit.residuals_m[k] : Eigen::Vector2d::Constant(NAN));
-      loo.push_back(k < fit.loo_residuals_m.size() ? fit.loo_residuals_m[k] : Eigen::Vector2d::Constant(NAN));
-      ++k;
-    }
-  }
-  fit.residuals_m = std::move(residuals);
-  fit.loo_residuals_m = std::move(loo);
 }
 
 void CheckInput(const std::vector<ReferencePoint>& points) {
@@ -144,8 +133,82 @@ std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> p) {
   return hull;
 }
 
-// The model with the fewest parameters whose LOO RMS is within one standard error of the best:
-// the relative standard error of an RMS estimated from n points is about 1 / sqrt(2 n).
+std::vector<Eigen::Vector2d> Pixels(const std::vector<ReferencePoint>& points) {
+  std::vector<Eigen::Vector2d> pixels;
+  for (const auto& p : points) pixels.push_back(p.pixel_in_image);
+  return pixels;
+}
+
+// Where held-out points may lie: a regular grid over the bounding box of the pixels, kept inside
+// their convex hull (the reference pixels themselves when the hull holds too few grid points).
+std::vector<Eigen::Vector2d> HullProbes(const std::vector<Eigen::Vector2d>& pixels) {
+  const std::vector<Eigen::Vector2d> hull = ConvexHull(pixels);
+  Eigen::Vector2d lo = pixels.front(), hi = pixels.front();
+  for (const auto& p : pixels) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  std::vector<Eigen::Vector2d> probes;
+  for (int i = 0; i < kProbesPerSide; ++i) {
+    for (int j = 0; j < kProbesPerSide; ++j) {
+      const Eigen::Vector2d f((i + 0.5) / kProbesPerSide, (j + 0.5) / kProbesPerSide);
+      const Eigen::Vector2d probe = lo + (hi - lo).cwiseProduct(f);
+      if (InsideHull(hull, probe, 0.0)) probes.push_back(probe);
+    }
+  }
+  return probes.size() >= 10 ? probes : pixels;
+}
+
+double MeanHullLeverage(const FloorModel& model, const std::vector<Eigen::Vector2d>& probes) {
+  double sum = 0.0;
+  for (const auto& p : probes) sum += model.PredictionLeverage(p).mean();
+  return sum / static_cast<double>(probes.size());
+}
+
+// Judges a fitted model by its design: ill-conditioned (reported, never chosen by auto) when the
+// condition number or the hull leverage is too high; `judge_condition` is false for a radial
+// model with a polynomial correction, whose parameters overlap by construction.
+void JudgeDesign(ModelFit& fit, const std::vector<ReferencePoint>& points, const FloorCalibrationConfig& config,
+                 bool judge_condition, const std::string& grid) {
+  fit.hull_leverage = MeanHullLeverage(fit.model, HullProbes(Pixels(points)));
+  if (judge_condition && fit.condition_number > config.max_condition_number) {
+    fit.ill_conditioned = true;
+    fit.note = "ill-conditioned (condition number " + Format(fit.condition_number) +
+               "): the points barely determine some terms" + (grid.empty() ? "" : ";" + grid);
+  } else if (!(fit.hull_leverage <= config.max_hull_leverage)) {
+    fit.ill_conditioned = true;
+    fit.note = "between the points it knows less than one measurement tells (mean leverage " +
+               Format(fit.hull_leverage) + " over their hull, limit " + Format(config.max_hull_leverage) + ")" +
+               (grid.empty() ? "" : ":" + grid);
+  }
+}
+
+void Expand(ModelFit& fit, const std::vector<ReferencePoint>& all, const std::vector<bool>& outlier) {
+  std::vector<Eigen::Vector2d> residuals, loo;
+  std::vector<double> leverage;
+  std::size_t k = 0;
+  const Eigen::Vector2d missing = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (outlier[i]) {
+      const Eigen::Vector2d r =
+          fit.supported ? Eigen::Vector2d(fit.model.Map(all[i].pixel_in_image) - all[i].point_in_floor_m) : missing;
+      residuals.push_back(r);
+      loo.push_back(r);
+      leverage.push_back(0.0);
+    } else {
+      residuals.push_back(k < fit.residuals_m.size() ? fit.residuals_m[k] : missing);
+      loo.push_back(k < fit.loo_residuals_m.size() ? fit.loo_residuals_m[k] : missing);
+      leverage.push_back(k < fit.leverage.size() ? fit.leverage[k] : 0.0);
+      ++k;
+    }
+  }
+  fit.residuals_m = std::move(residuals);
+  fit.loo_residuals_m = std::move(loo);
+  fit.leverage = std::move(leverage);
+}
+
+// The model with the fewest effective parameters whose LOO RMS is within one standard error of the
+// best: the relative standard error of an RMS estimated from n points is about 1 / sqrt(2 n).
 const ModelFit* ChooseByLeaveOneOut(const std::vector<const ModelFit*>& candidates, std::size_t n) {
   const ModelFit* best = nullptr;
   for (const auto* c : candidates) {
@@ -156,55 +219,109 @@ const ModelFit* ChooseByLeaveOneOut(const std::vector<const ModelFit*>& candidat
   const double limit = best->loo_rms_m * (1.0 + 1.0 / std::sqrt(2.0 * static_cast<double>(n))) + 1e-6;
   const ModelFit* chosen = best;
   for (const auto* c : candidates) {
-    if (c->loo_rms_m <= limit && c->model.ParameterCount() < chosen->model.ParameterCount()) chosen = c;
+    if (c->loo_rms_m <= limit && c->effective_parameters < chosen->effective_parameters) chosen = c;
   }
   return chosen;
 }
 
+// A LOO residual scaled to the noise of one measurement: e_loo sqrt(1 - h) = e / sqrt(1 - h), whose
+// length is Rayleigh-distributed with the per-axis sigma for a linear model.
+double Standardised(const ModelFit& fit, std::size_t i) {
+  return fit.loo_residuals_m[i].norm() * std::sqrt(std::max(0.0, 1.0 - fit.leverage[i]));
+}
+
+double Median(std::vector<double> v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+struct Candidates {
+  std::vector<ModelFit> orders;
+  ModelFit radial;
+  std::vector<ModelFit> lens_models;
+};
+
+// Every model on offer, fitted to one set of points.
+Candidates FitEveryModel(const std::vector<ReferencePoint>& points, const FloorCalibrationConfig& config) {
+  Candidates c;
+  for (int t = kMinPolynomialOrder; t <= kMaxPolynomialOrder; ++t) c.orders.push_back(FitPolynomialOrder(points, t, config));
+  c.radial = FitRadial(points, LensTerms::kRadial2, 0, config);
+  const ModelFit brown = FitRadial(points, LensTerms::kBrown5, 0, config, c.radial.supported ? &c.radial.model.radial : nullptr);
+  c.lens_models.push_back(brown);
+  for (int q = 2; q <= kMaxCorrectionOrder; ++q) {
+    const ModelFit& previous = c.lens_models.back();
+    c.lens_models.push_back(FitRadial(points, LensTerms::kBrown5, q, config,
+                                      previous.supported ? &previous.model.radial : nullptr));
+  }
+  return c;
+}
+
 }  // namespace
+
+FloorModelChoice ParseFloorModelChoice(const std::string& text) {
+  if (text == "auto") return FloorModelChoice::kAuto;
+  if (text == "poly") return FloorModelChoice::kPolynomial;
+  if (text == "radial") return FloorModelChoice::kRadial;
+  throw InputError("model '" + text + "' is not one of poly, radial, auto");
+}
+
+void FloorCalibrationConfig::Validate() const {
+  auto fail = [](const std::string& field, double value, const std::string& what) {
+    throw InputError("calibration config: " + field + " = " + Format(value) + ": " + what);
+  };
+  if (order < 0 || order > kMaxPolynomialOrder) {
+    throw InputError("order " + std::to_string(order) + " is outside 1.." + std::to_string(kMaxPolynomialOrder));
+  }
+  if (order > 0 && model == FloorModelChoice::kRadial) {
+    throw InputError("order " + std::to_string(order) + " applies to the polynomial model only, not to radial");
+  }
+  if (!(outlier_k > 0.0) || !std::isfinite(outlier_k)) fail("outlier_k", outlier_k, "must be positive");
+  if (!(family_wise_alpha > 0.0 && family_wise_alpha < 1.0)) {
+    fail("family_wise_alpha", family_wise_alpha, "must lie in (0, 1)");
+  }
+  if (!(outlier_min_m >= 0.0) || !std::isfinite(outlier_min_m)) fail("outlier_min_m", outlier_min_m, "must be >= 0");
+  if (!(max_outlier_fraction >= 0.0 && max_outlier_fraction < 0.5)) {
+    fail("max_outlier_fraction", max_outlier_fraction, "must lie in [0, 0.5)");
+  }
+  if (!(max_condition_number > 1.0)) fail("max_condition_number", max_condition_number, "must exceed 1");
+  if (!(max_hull_leverage > 0.0)) fail("max_hull_leverage", max_hull_leverage, "must be positive");
+}
 
 Eigen::Vector2d FloorModel::Map(const Eigen::Vector2d& pixel) const {
   return kind == FloorModelKind::kPolynomial ? polynomial.Map(pixel) : radial.Map(pixel);
 }
 
-Eigen::Vector2d FloorModel::StandardError(const Eigen::Vector2d& pixel) const {
+Eigen::Vector2d FloorModel::PredictionLeverage(const Eigen::Vector2d& pixel) const {
   if (unscaled_covariance.size() == 0) return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   if (kind == FloorModelKind::kPolynomial) {
     const Eigen::VectorXd t = PolynomialTerms(polynomial.normalization.Apply(pixel), polynomial.order);
-    const double se = sigma_m * std::sqrt(std::max(0.0, t.dot(unscaled_covariance * t)));
-    return {se, se};
+    const double h = std::max(0.0, t.dot(unscaled_covariance * t));
+    return {h, h};
   }
-  // Radial: first-order propagation through a numerical derivative of Map in the parameters.
-  const Eigen::VectorXd theta = radial.Parameters();
-  Eigen::Matrix<double, 2, Eigen::Dynamic> g(2, theta.size());
-  RadialFloorModel probe = radial;
-  for (Eigen::Index i = 0; i < theta.size(); ++i) {
-    const double h = 1e-6 * std::max(std::abs(theta[i]), 1.0);
-    Eigen::VectorXd t = theta;
-    t[i] += h;
-    probe.SetParameters(t);
-    const Eigen::Vector2d plus = probe.Map(pixel);
-    t[i] -= 2 * h;
-    probe.SetParameters(t);
-    g.col(i) = (plus - probe.Map(pixel)) / (2 * h);
-  }
-  const Eigen::Matrix2d cov = sigma_m * sigma_m * g * unscaled_covariance * g.transpose();
-  return {std::sqrt(std::max(0.0, cov(0, 0))), std::sqrt(std::max(0.0, cov(1, 1)))};
+  // Radial: first-order propagation through the analytic derivative of Map in the parameters.
+  Eigen::Matrix<double, 2, Eigen::Dynamic> g;
+  radial.Map(pixel, &g);
+  const Eigen::Matrix2d h = g * unscaled_covariance * g.transpose();
+  return {std::max(0.0, h(0, 0)), std::max(0.0, h(1, 1))};
+}
+
+Eigen::Vector2d FloorModel::StandardError(const Eigen::Vector2d& pixel) const {
+  return sigma_m * PredictionLeverage(pixel).cwiseSqrt();
 }
 
 int FloorModel::ParameterCount() const {
-  return kind == FloorModelKind::kPolynomial ? 2 * PolynomialTermCount(polynomial.order)
-                                             : RadialFloorModel::kParameterCount;
+  return kind == FloorModelKind::kPolynomial ? 2 * PolynomialTermCount(polynomial.order) : radial.ParameterCount();
 }
 
 std::string FloorModel::Name() const {
-  return kind == FloorModelKind::kPolynomial ? "poly" + std::to_string(polynomial.order) : "radial";
+  return kind == FloorModelKind::kPolynomial ? "poly" + std::to_string(polynomial.order) : radial.Name();
 }
 
 // Least squares on the normalised design matrix A (n x N) by SVD: coefficients V S^-1 U^T b, the
 // hat matrix U U^T, leave-one-out residuals e_i / (1 - h_ii) without refitting, and the
 // unscaled covariance (A^T A)^-1 = V S^-2 V^T for predicted standard errors.
-ModelFit FitPolynomialOrder(const std::vector<ReferencePoint>& points, int order, double max_condition_number) {
+ModelFit FitPolynomialOrder(const std::vector<ReferencePoint>& points, int order, const FloorCalibrationConfig& config) {
   ModelFit fit;
   fit.kind = FloorModelKind::kPolynomial;
   fit.order = order;
@@ -216,20 +333,19 @@ ModelFit FitPolynomialOrder(const std::vector<ReferencePoint>& points, int order
                " coefficients per axis and a leave-one-out check, has " + std::to_string(n);
     return fit;
   }
-  std::vector<Eigen::Vector2d> pixels;
-  for (const auto& p : points) pixels.push_back(p.pixel_in_image);
   FloorPolynomial poly;
   poly.order = order;
-  poly.normalization = PixelNormalization::FromPixels(pixels);
+  poly.normalization = PixelNormalization::FromPixels(Pixels(points));
   Eigen::MatrixXd a(n, terms);
   Eigen::MatrixX2d b(n, 2);
   for (Eigen::Index i = 0; i < n; ++i) {
     a.row(i) = PolynomialTerms(poly.normalization.Apply(points[i].pixel_in_image), order).transpose();
     b.row(i) = points[i].point_in_floor_m.transpose();
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::BDCSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd& s = svd.singularValues();
   fit.rank = static_cast<int>((s.array() > s[0] * kRankTolerance).count());
+  fit.effective_parameters = 2 * fit.rank;
   fit.condition_number = s[terms - 1] > 0.0 ? s[0] / s[terms - 1] : std::numeric_limits<double>::infinity();
   const std::string grid = GridNote(points, order);
   if (fit.rank < terms) {
@@ -254,78 +370,95 @@ ModelFit FitPolynomialOrder(const std::vector<ReferencePoint>& points, int order
     const Eigen::Vector2d r = residuals.row(i).transpose();
     fit.residuals_m.push_back(r);
     fit.loo_residuals_m.push_back(r / (1.0 - h));
+    fit.leverage.push_back(h);
     ssr += r.squaredNorm();
   }
   fit.supported = true;
   fit.fit_rms_m = Rms(fit.residuals_m);
   fit.loo_rms_m = Rms(fit.loo_residuals_m);
-  if (fit.condition_number > max_condition_number) {
-    fit.ill_conditioned = true;
-    fit.note = "ill-conditioned (condition number " + Format(fit.condition_number) +
-               "): the points barely determine some terms" + (grid.empty() ? "" : ";" + grid);
-  } else if (!grid.empty()) {
-    fit.ill_conditioned = true;
-    fit.note = "determined only through the scatter of the points:" + grid;
-  }
   fit.model.kind = FloorModelKind::kPolynomial;
   fit.model.polynomial = poly;
   fit.model.unscaled_covariance = v * inv_s.cwiseAbs2().asDiagonal() * v.transpose();
   fit.model.sigma_m = std::sqrt(ssr / (2.0 * static_cast<double>(n - terms)));
+  JudgeDesign(fit, points, config, true, grid);
   return fit;
 }
 
 // Leave-one-out for the nonlinear model by the same hat-matrix identity, applied to the 2 x 2
-// block of point i in H = J (J^T J)^-1 J^T: e_loo = (I - H_ii)^-1 e_i. Exact for a linear model,
-// first order for this one (checked against refitting in the tests).
-ModelFit FitRadial(const std::vector<ReferencePoint>& points) {
+// block of point i in H = J (J^T J)^+ J^T: e_loo = (I - H_ii)^-1 e_i. Exact for a linear model,
+// first order for this one (checked against refitting in the tests). The SVD is of J with unit
+// columns (the span, hence H, does not depend on the parameters' units), cut at rank.
+ModelFit FitRadial(const std::vector<ReferencePoint>& points, LensTerms lens, int correction_order,
+                   const FloorCalibrationConfig& config, const RadialFloorModel* start) {
   ModelFit fit;
   fit.kind = FloorModelKind::kRadial;
-  fit.n_coeffs = RadialFloorModel::kParameterCount / 2;
-  std::vector<Eigen::Vector2d> pixels, floor;
-  for (const auto& p : points) {
-    pixels.push_back(p.pixel_in_image);
-    floor.push_back(p.point_in_floor_m);
-  }
-  const auto solved = FitRadialFloorModel(pixels, floor);
-  if (!solved) {
-    fit.note = "needs at least 8 points in general position, has " + std::to_string(points.size());
+  RadialFloorModel shape;
+  shape.lens = lens;
+  shape.correction_order = correction_order;
+  const int p = shape.ParameterCount();
+  fit.n_coeffs = p / 2;
+  std::vector<Eigen::Vector2d> floor;
+  for (const auto& point : points) floor.push_back(point.point_in_floor_m);
+  const auto n = static_cast<Eigen::Index>(points.size());
+  if (2 * n < p + 2) {
+    fit.note = "needs at least " + std::to_string(p / 2 + 1) + " points for " + std::to_string(p) +
+               " parameters and a leave-one-out check, has " + std::to_string(n);
     return fit;
   }
-  const Eigen::MatrixXd& j = solved->jacobian;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const auto solved = FitRadialFloorModel(Pixels(points), floor, lens, correction_order, start);
+  if (!solved) {
+    fit.note = "needs at least " + std::to_string(kMinRadialPoints) + " points in general position, has " +
+               std::to_string(n);
+    return fit;
+  }
+  const Eigen::VectorXd norms = solved->jacobian.colwise().norm().cwiseMax(1e-300);
+  const Eigen::MatrixXd unit = solved->jacobian * norms.cwiseInverse().asDiagonal();
+  const Eigen::BDCSVD<Eigen::MatrixXd> svd(unit, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd& s = svd.singularValues();
-  const Eigen::Index p = s.size();
   fit.rank = static_cast<int>((s.array() > s[0] * kRankTolerance).count());
+  fit.effective_parameters = fit.rank;
   fit.condition_number = s[p - 1] > 0.0 ? s[0] / s[p - 1] : std::numeric_limits<double>::infinity();
-  if (fit.rank < p) {
+  const bool overlapping = correction_order > 0;  // a correction shares directions with the lens terms
+  if (fit.rank < p && !overlapping) {
     fit.note = "rank deficient (rank " + std::to_string(fit.rank) + " of " + std::to_string(p) + ")";
     return fit;
   }
-  const Eigen::MatrixXd& u = svd.matrixU();
+  const Eigen::MatrixXd u = svd.matrixU().leftCols(fit.rank);
+  const Eigen::MatrixXd v = svd.matrixV().leftCols(fit.rank);
   double ssr = 0.0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Index row = 2 * static_cast<Eigen::Index>(i);
-    const Eigen::Matrix2d h = u.middleRows(row, 2) * u.middleRows(row, 2).transpose();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Matrix2d h = u.middleRows<2>(2 * i) * u.middleRows<2>(2 * i).transpose();
     const Eigen::Matrix2d i_minus_h = Eigen::Matrix2d::Identity() - h;
     if (std::abs(i_minus_h.determinant()) < kLeverageLimit) {
-      fit.note = "point " + points[i].id + " alone determines a parameter (leverage 1)";
+      fit.note = "point " + points[static_cast<std::size_t>(i)].id + " alone determines a parameter (leverage 1)";
+      fit.residuals_m.clear();
+      fit.loo_residuals_m.clear();
+      fit.leverage.clear();
       return fit;
     }
-    const Eigen::Vector2d r = solved->model.Map(points[i].pixel_in_image) - points[i].point_in_floor_m;
+    const Eigen::Vector2d r = solved->model.Map(points[static_cast<std::size_t>(i)].pixel_in_image) -
+                              points[static_cast<std::size_t>(i)].point_in_floor_m;
     fit.residuals_m.push_back(r);
     fit.loo_residuals_m.push_back(i_minus_h.inverse() * r);
+    fit.leverage.push_back(0.5 * h.trace());
     ssr += r.squaredNorm();
   }
   fit.supported = true;
-  if (!solved->converged) fit.note = "Levenberg-Marquardt did not converge";
   fit.fit_rms_m = Rms(fit.residuals_m);
   fit.loo_rms_m = Rms(fit.loo_residuals_m);
   fit.model.kind = FloorModelKind::kRadial;
   fit.model.radial = solved->model;
-  fit.model.unscaled_covariance = svd.matrixV() * s.cwiseAbs2().cwiseInverse().asDiagonal() * svd.matrixV().transpose();
+  const Eigen::MatrixXd scaled_v = norms.cwiseInverse().asDiagonal() * v;
+  fit.model.unscaled_covariance =
+      scaled_v * s.head(fit.rank).cwiseAbs2().cwiseInverse().asDiagonal() * scaled_v.transpose();
   // Two pseudo-observations of the centre prior count as data.
-  const double dof = 2.0 * static_cast<double>(points.size()) + 2.0 - static_cast<double>(p);
+  const double dof = 2.0 * static_cast<double>(n) + 2.0 - static_cast<double>(fit.rank);
   fit.model.sigma_m = std::sqrt(ssr / dof);
+  JudgeDesign(fit, points, config, !overlapping, "");
+  if (!solved->converged) {
+    fit.ill_conditioned = true;
+    fit.note = "Levenberg-Marquardt did not converge";
+  }
   return fit;
 }
 
@@ -342,85 +475,102 @@ bool InsideHull(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d&
 }
 
 FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points, const FloorCalibrationConfig& config) {
-  if (config.order < 0 || config.order > kMaxPolynomialOrder) {
-    throw InputError("order " + std::to_string(config.order) + " is outside 1.." + std::to_string(kMaxPolynomialOrder));
-  }
-  if (config.model != "poly" && config.model != "radial" && config.model != "auto") {
-    throw InputError("model '" + config.model + "' is not one of poly, radial, auto");
-  }
+  config.Validate();
   CheckInput(points);
-  const bool fixed_order = config.order > 0 && config.model != "radial";
+  const bool fixed_order = config.order > 0;
   if (fixed_order && static_cast<int>(points.size()) <= PolynomialTermCount(config.order)) {
     throw InputError("order " + std::to_string(config.order) + " needs at least " +
                      std::to_string(PolynomialTermCount(config.order) + 1) + " reference points (" +
                      std::to_string(PolynomialTermCount(config.order)) + " coefficients per axis), the table has " +
                      std::to_string(points.size()));
   }
-  const bool want_radial = config.model == "radial" || (config.model == "auto" && !fixed_order);
-  const bool want_poly = config.model != "radial";
+  const bool want_poly = config.model != FloorModelChoice::kRadial;
+  const bool want_radial = config.model != FloorModelChoice::kPolynomial && !fixed_order;
 
   FloorCalibrationResult result;
   result.outlier.assign(points.size(), false);
   const auto max_outliers = static_cast<std::size_t>(config.max_outlier_fraction * static_cast<double>(points.size()));
+  // Family-wise: a clean table of n points exceeds k sigmas anywhere with probability about
+  // n exp(-k^2 / 2) (Rayleigh tail), which is alpha at k = sqrt(2 ln(n / alpha)).
+  const double k = std::max(config.outlier_k,
+                            std::sqrt(2.0 * std::log(static_cast<double>(points.size()) / config.family_wise_alpha)));
+  Candidates fits;
+  std::vector<ReferencePoint> inliers;
+  std::optional<double> sigma;  // robust per-axis sigma of the best model's standardised LOO residuals
   while (true) {
-    std::vector<ReferencePoint> inliers;
+    inliers.clear();
     for (std::size_t i = 0; i < points.size(); ++i) {
       if (!result.outlier[i]) inliers.push_back(points[i]);
     }
-    result.orders.clear();
-    for (int t = kMinPolynomialOrder; t <= kMaxPolynomialOrder; ++t) {
-      result.orders.push_back(FitPolynomialOrder(inliers, t, config.max_condition_number));
-    }
-    result.radial.reset();
-    if (want_radial) result.radial = FitRadial(inliers);
-
-    const ModelFit* chosen = nullptr;
-    if (fixed_order) {
-      chosen = &result.orders[config.order - 1];
-      if (!chosen->supported)
-        throw InputError("order " + std::to_string(config.order) + " cannot be fitted: " + chosen->note);
-    } else if (config.model == "radial") {
-      chosen = &*result.radial;
-      if (!chosen->supported) throw InputError("the radial model cannot be fitted: " + chosen->note);
-    } else {
-      std::vector<const ModelFit*> candidates;
-      if (want_poly) {
-        for (const auto& f : result.orders) {
-          if (f.supported && !f.ill_conditioned) candidates.push_back(&f);
-        }
-      }
-      if (result.radial && result.radial->supported && !result.radial->ill_conditioned)
-        candidates.push_back(&*result.radial);
-      chosen = ChooseByLeaveOneOut(candidates, inliers.size());
-      if (!chosen) {
-        throw InputError("no model can be fitted to the " + std::to_string(inliers.size()) +
-                         " reference points: " + result.orders[0].note);
-      }
-    }
-    result.chosen = *chosen;
-    result.inliers = inliers.size();
-
-    // Outliers: the worst leave-one-out residual against a robust (median-based) sigma.
-    std::vector<double> norms;
-    for (const auto& r : chosen->loo_residuals_m) norms.push_back(r.norm());
-    std::vector<double> sorted = norms;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
-    const double sigma = sorted[sorted.size() / 2] / kRayleighMedian;
-    const auto worst = static_cast<std::size_t>(std::max_element(norms.begin(), norms.end()) - norms.begin());
-    const double limit = std::max(config.outlier_k * sigma, config.outlier_min_m);
+    fits = FitEveryModel(inliers, config);
+    // The judge: the sound model with the lowest LOO RMS, whichever family.
+    const ModelFit* best = nullptr;
+    auto consider = [&best](const ModelFit& f) {
+      if (f.supported && !f.ill_conditioned && (!best || f.loo_rms_m < best->loo_rms_m)) best = &f;
+    };
+    for (const auto& f : fits.orders) consider(f);
+    consider(fits.radial);
+    for (const auto& f : fits.lens_models) consider(f);
+    if (!best && fixed_order && fits.orders[config.order - 1].supported) best = &fits.orders[config.order - 1];
+    if (!best) break;
+    result.best_model = best->model.Name();
+    std::vector<double> z;
+    for (std::size_t i = 0; i < inliers.size(); ++i) z.push_back(Standardised(*best, i));
+    sigma = Median(z) / kRayleighMedian;
+    result.outlier_limit_m = std::max(k * *sigma, config.outlier_min_m);
+    const auto worst = static_cast<std::size_t>(std::max_element(z.begin(), z.end()) - z.begin());
+    const bool gross = z[worst] > k * *sigma && best->loo_residuals_m[worst].norm() > config.outlier_min_m;
     const std::size_t flagged = points.size() - inliers.size();
-    if (norms[worst] <= limit || flagged + 1 > max_outliers) break;
-    std::size_t k = 0;
+    if (!gross || flagged + 1 > max_outliers) break;
+    std::size_t j = 0;
     for (std::size_t i = 0; i < points.size(); ++i) {
       if (result.outlier[i]) continue;
-      if (k++ == worst) {
+      if (j++ == worst) {
         result.outlier[i] = true;
         break;
       }
     }
   }
+
+  const ModelFit* chosen = nullptr;
+  if (fixed_order) {
+    chosen = &fits.orders[config.order - 1];
+    if (!chosen->supported) {
+      throw InputError("order " + std::to_string(config.order) + " cannot be fitted: " + chosen->note);
+    }
+  } else {
+    std::vector<const ModelFit*> candidates;
+    auto offer = [&candidates](const ModelFit& f) {
+      if (f.supported && !f.ill_conditioned) candidates.push_back(&f);
+    };
+    if (want_poly) {
+      for (const auto& f : fits.orders) offer(f);
+    }
+    if (want_radial) {
+      offer(fits.radial);
+      for (const auto& f : fits.lens_models) offer(f);
+    }
+    chosen = ChooseByLeaveOneOut(candidates, inliers.size());
+    if (!chosen) {
+      const std::string why = want_poly ? fits.orders[0].note : fits.radial.note;
+      throw InputError("no model can be fitted to the " + std::to_string(inliers.size()) +
+                       " reference points: " + (why.empty() ? "every model is ill-conditioned" : why));
+    }
+  }
+  result.chosen = *chosen;
+  result.inliers = inliers.size();
+  for (std::size_t i = 0; sigma && i < inliers.size(); ++i) {
+    if (Standardised(result.chosen, i) > k * *sigma &&
+        result.chosen.loo_residuals_m[i].norm() > config.outlier_min_m) {
+      result.model_error_ids.push_back(inliers[i].id);
+    }
+  }
+  result.orders = std::move(fits.orders);
+  result.radial = std::move(fits.radial);
+  result.lens_models = std::move(fits.lens_models);
   for (auto& f : result.orders) Expand(f, points, result.outlier);
-  if (result.radial) Expand(*result.radial, points, result.outlier);
+  Expand(*result.radial, points, result.outlier);
+  for (auto& f : result.lens_models) Expand(f, points, result.outlier);
   Expand(result.chosen, points, result.outlier);
   std::vector<Eigen::Vector2d> inlier_pixels;
   for (std::size_t i = 0; i < points.size(); ++i) {

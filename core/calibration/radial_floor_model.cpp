@@ -1,18 +1,18 @@
 #include "core/calibration/radial_floor_model.hpp"
 
 #include <Eigen/QR>
-#include <Eigen/SVD>
 
 #include "core/base/levenberg_marquardt.hpp"
 
 namespace navcal::core {
 namespace {
 
-constexpr int kMinRadialPoints = 8;
 // Moving the distortion centre by one normalisation scale (about half the image) costs as much
 // as a 1 mm residual: negligible against real distortion data, enough to fix the centre when
 // the image shows no distortion at all.
 constexpr double kCentrePriorM = 0.001;
+
+int LensTermCount(LensTerms lens) { return lens == LensTerms::kRadial2 ? 2 : 5; }
 
 // Direct linear transform with h33 = 1: x' (h31 u + h32 v + 1) = h11 u + h12 v + h13, same for y'.
 std::optional<Eigen::Matrix3d> InitialHomography(const std::vector<Eigen::Vector2d>& normalized,
@@ -38,67 +38,188 @@ std::optional<Eigen::Matrix3d> InitialHomography(const std::vector<Eigen::Vector
 
 }  // namespace
 
-Eigen::Vector2d RadialFloorModel::Map(const Eigen::Vector2d& p) const {
+int RadialFloorModel::CorrectionTermCount() const {
+  return correction_order >= 2 ? PolynomialTermCount(correction_order) - 3 : 0;
+}
+
+int RadialFloorModel::ParameterCount() const { return 8 + LensTermCount(lens) + 2 + 2 * CorrectionTermCount(); }
+
+std::string RadialFloorModel::Name() const {
+  std::string name = lens == LensTerms::kRadial2 ? "radial" : "radial5";
+  if (correction_order > 0) name += "+poly" + std::to_string(correction_order);
+  return name;
+}
+
+Eigen::Vector2d RadialFloorModel::Map(const Eigen::Vector2d& p) const { return Map(p, nullptr); }
+
+// The chain of derivatives: floor = f(n(u(p; lens, c)); H) + C^T m. With w = 1 / h_z,
+//   d f / d H(row r, col k) = w n~_k e_r (r = 0, 1), d f / d h3k = -w f n~_k,
+//   d f / d u = A / s, A = w (H_2x2 - f H(2, 0:2)),
+//   d u / d k_j = d r2^j, d u / d p1 = s (2 qx qy, r2 + 2 qy^2), d u / d p2 = s (r2 + 2 qx^2, 2 qx qy),
+//   d u / d c = -(R I + 2 R' d q^T / s + dT/dq), R = k1 r2 + k2 r2^2 + k3 r2^3, R' = dR / dr2.
+Eigen::Vector2d RadialFloorModel::Map(const Eigen::Vector2d& p, Eigen::Matrix<double, 2, Eigen::Dynamic>* j) const {
+  const double s = normalization.scale_px;
   const Eigen::Vector2d d = p - centre_px;
-  const double r2 = d.squaredNorm() / (normalization.scale_px * normalization.scale_px);
-  const Eigen::Vector2d u = p + d * (k1 * r2 + k2 * r2 * r2);
+  const Eigen::Vector2d q = d / s;
+  const double r2 = q.squaredNorm();
+  const double radial = r2 * (k1 + r2 * (k2 + r2 * k3));
+  const Eigen::Vector2d tangential(2.0 * p1 * q.x() * q.y() + p2 * (r2 + 2.0 * q.x() * q.x()),
+                                   p1 * (r2 + 2.0 * q.y() * q.y()) + 2.0 * p2 * q.x() * q.y());
+  const Eigen::Vector2d u = p + d * radial + s * tangential;
   const Eigen::Vector2d n = normalization.Apply(u);
   const Eigen::Vector3d h = floor_from_undistorted * Eigen::Vector3d(n.x(), n.y(), 1.0);
-  return h.head<2>() / h.z();
+  const Eigen::Vector2d f = h.head<2>() / h.z();
+  Eigen::Vector2d out = f;
+  Eigen::VectorXd m;
+  const int terms = CorrectionTermCount();
+  if (terms > 0) {
+    m = PolynomialTerms(normalization.Apply(p), correction_order).tail(terms);
+    out += correction.transpose() * m;
+  }
+  if (!j) return out;
+  j->setZero(2, ParameterCount());
+  const double w = 1.0 / h.z();
+  const Eigen::Vector3d nh(n.x(), n.y(), 1.0);
+  j->block<1, 3>(0, 0) = w * nh.transpose();
+  j->block<1, 3>(1, 3) = w * nh.transpose();
+  j->col(6) = -w * n.x() * f;
+  j->col(7) = -w * n.y() * f;
+  const Eigen::Matrix2d a = w * (floor_from_undistorted.topLeftCorner<2, 2>() -
+                                 f * floor_from_undistorted.block<1, 2>(2, 0));
+  const Eigen::Matrix2d b = a / s;
+  int col = 8;
+  j->col(col++) = b * d * r2;
+  j->col(col++) = b * d * (r2 * r2);
+  if (lens == LensTerms::kBrown5) {
+    j->col(col++) = b * d * (r2 * r2 * r2);
+    j->col(col++) = b * (s * Eigen::Vector2d(2.0 * q.x() * q.y(), r2 + 2.0 * q.y() * q.y()));
+    j->col(col++) = b * (s * Eigen::Vector2d(r2 + 2.0 * q.x() * q.x(), 2.0 * q.x() * q.y()));
+  }
+  const double radial_slope = k1 + r2 * (2.0 * k2 + 3.0 * r2 * k3);
+  Eigen::Matrix2d dt_dq;
+  dt_dq << 2.0 * p1 * q.y() + 6.0 * p2 * q.x(), 2.0 * p1 * q.x() + 2.0 * p2 * q.y(),
+      2.0 * p1 * q.x() + 2.0 * p2 * q.y(), 6.0 * p1 * q.y() + 2.0 * p2 * q.x();
+  const Eigen::Matrix2d du_dc =
+      -(radial * Eigen::Matrix2d::Identity() + (2.0 * radial_slope / s) * d * q.transpose() + dt_dq);
+  j->middleCols<2>(col) = b * du_dc;
+  col += 2;
+  if (terms > 0) {
+    j->block(0, col, 1, terms) = m.transpose();
+    j->block(1, col + terms, 1, terms) = m.transpose();
+  }
+  return out;
 }
 
 Eigen::VectorXd RadialFloorModel::Parameters() const {
-  Eigen::VectorXd theta(kParameterCount);
+  Eigen::VectorXd theta(ParameterCount());
   const Eigen::Matrix3d& h = floor_from_undistorted;
-  theta << h(0, 0), h(0, 1), h(0, 2), h(1, 0), h(1, 1), h(1, 2), h(2, 0), h(2, 1), k1, k2, centre_px.x(), centre_px.y();
+  theta.head<8>() << h(0, 0), h(0, 1), h(0, 2), h(1, 0), h(1, 1), h(1, 2), h(2, 0), h(2, 1);
+  int i = 8;
+  theta[i++] = k1;
+  theta[i++] = k2;
+  if (lens == LensTerms::kBrown5) {
+    theta[i++] = k3;
+    theta[i++] = p1;
+    theta[i++] = p2;
+  }
+  theta[i++] = centre_px.x();
+  theta[i++] = centre_px.y();
+  const int terms = CorrectionTermCount();
+  if (terms > 0) {
+    theta.segment(i, terms) = correction.col(0);
+    theta.segment(i + terms, terms) = correction.col(1);
+  }
   return theta;
 }
 
 void RadialFloorModel::SetParameters(const Eigen::VectorXd& t) {
   floor_from_undistorted << t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7], 1.0;
-  k1 = t[8];
-  k2 = t[9];
-  centre_px = {t[10], t[11]};
+  int i = 8;
+  k1 = t[i++];
+  k2 = t[i++];
+  if (lens == LensTerms::kBrown5) {
+    k3 = t[i++];
+    p1 = t[i++];
+    p2 = t[i++];
+  } else {
+    k3 = p1 = p2 = 0.0;
+  }
+  centre_px = {t[i], t[i + 1]};
+  i += 2;
+  const int terms = CorrectionTermCount();
+  correction.resize(terms, 2);
+  if (terms > 0) {
+    correction.col(0) = t.segment(i, terms);
+    correction.col(1) = t.segment(i + terms, terms);
+  }
 }
 
 std::optional<RadialFit> FitRadialFloorModel(const std::vector<Eigen::Vector2d>& pixels,
-                                             const std::vector<Eigen::Vector2d>& floor_m) {
-  if (pixels.size() < kMinRadialPoints || pixels.size() != floor_m.size()) return std::nullopt;
+                                             const std::vector<Eigen::Vector2d>& floor_m, LensTerms lens,
+                                             int correction_order, const RadialFloorModel* start) {
+  if (pixels.size() < static_cast<std::size_t>(kMinRadialPoints) || pixels.size() != floor_m.size()) {
+    return std::nullopt;
+  }
   RadialFloorModel model;
-  model.normalization = PixelNormalization::FromPixels(pixels);
-  model.centre_px = {model.normalization.cx_px, model.normalization.cy_px};
-  std::vector<Eigen::Vector2d> normalized;
-  for (const auto& p : pixels) normalized.push_back(model.normalization.Apply(p));
-  const auto h = InitialHomography(normalized, floor_m);
-  if (!h) return std::nullopt;
-  model.floor_from_undistorted = *h;
+  if (start) {
+    model = *start;
+  } else {
+    model.normalization = PixelNormalization::FromPixels(pixels);
+    model.centre_px = {model.normalization.cx_px, model.normalization.cy_px};
+    std::vector<Eigen::Vector2d> normalized;
+    for (const auto& p : pixels) normalized.push_back(model.normalization.Apply(p));
+    const auto h = InitialHomography(normalized, floor_m);
+    if (!h) return std::nullopt;
+    model.floor_from_undistorted = *h;
+  }
+  // A start with fewer terms grows: the new ones begin at zero.
+  const Eigen::MatrixX2d old_correction = model.correction;
+  const int old_terms = model.CorrectionTermCount();
+  model.lens = lens;
+  model.correction_order = correction_order;
+  model.correction = Eigen::MatrixX2d::Zero(model.CorrectionTermCount(), 2);
+  model.correction.topRows(std::min(old_terms, model.CorrectionTermCount())) =
+      old_correction.topRows(std::min(old_terms, model.CorrectionTermCount()));
+  const Eigen::Vector2d prior_centre(model.normalization.cx_px, model.normalization.cy_px);
 
-  // The centre is measured in pixels, the rest is of order 1: scale the centre so that the
-  // numerical Jacobian and the damping treat all parameters alike.
+  // The centre is measured in pixels, the rest is of order 1: the solver sees the centre divided by
+  // s so that Marquardt's damping treats all parameters alike.
   const double s = model.normalization.scale_px;
-  auto unscale = [s](Eigen::VectorXd theta) {
-    theta.tail<2>() *= s;
+  const Eigen::Index parameters = model.ParameterCount();
+  const Eigen::Index centre = parameters - 2 - 2 * model.CorrectionTermCount();
+  auto unscale = [s, centre](Eigen::VectorXd theta) {
+    theta.segment<2>(centre) *= s;
     return theta;
   };
-  const ResidualFunction residuals = [&](const Eigen::VectorXd& scaled) {
+  const auto n = static_cast<Eigen::Index>(pixels.size());
+  const ResidualJacobianFunction residuals = [&](const Eigen::VectorXd& scaled, Eigen::VectorXd* r,
+                                                 Eigen::MatrixXd* jac) {
     RadialFloorModel m = model;
     m.SetParameters(unscale(scaled));
-    const auto n = static_cast<Eigen::Index>(pixels.size());
-    Eigen::VectorXd r(2 * n + 2);
-    for (Eigen::Index i = 0; i < n; ++i) r.segment<2>(2 * i) = m.Map(pixels[i]) - floor_m[i];
+    r->resize(2 * n + 2);
+    if (jac) jac->resize(2 * n + 2, parameters);
+    Eigen::Matrix<double, 2, Eigen::Dynamic> point_jacobian;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      r->segment<2>(2 * i) = m.Map(pixels[i], jac ? &point_jacobian : nullptr) - floor_m[i];
+      if (jac) jac->middleRows<2>(2 * i) = point_jacobian;
+    }
     // Weak prior on the distortion centre (see kCentrePriorM): without it the centre is
-    // undetermined whenever the data show no distortion (k1 = k2 = 0 makes it irrelevant).
-    r.tail<2>() = kCentrePriorM * (m.centre_px - model.centre_px) / s;
-    return r;
+    // undetermined whenever the data show no distortion (no lens terms make it irrelevant).
+    r->tail<2>() = kCentrePriorM * (m.centre_px - prior_centre) / s;
+    if (jac) {
+      jac->middleCols<2>(centre) *= s;  // d r / d (c / s) = s d r / d c
+      jac->bottomRows<2>().setZero();
+      jac->bottomRightCorner(2, parameters - centre).leftCols<2>() = kCentrePriorM * Eigen::Matrix2d::Identity();
+    }
   };
-  Eigen::VectorXd start = model.Parameters();
-  start.tail<2>() /= s;
-  const LevenbergMarquardtResult solved = SolveLevenbergMarquardt(residuals, start);
+  Eigen::VectorXd initial = model.Parameters();
+  initial.segment<2>(centre) /= s;
+  const LevenbergMarquardtResult solved = SolveLevenbergMarquardt(residuals, initial);
   RadialFit fit;
   fit.model = model;
   fit.model.SetParameters(unscale(solved.parameters));
   fit.jacobian = solved.jacobian;
-  fit.jacobian.rightCols<2>() /= s;  // d r / d c = d r / d (c / s) / s
+  fit.jacobian.middleCols<2>(centre) /= s;  // d r / d c = d r / d (c / s) / s
   fit.converged = solved.converged;
   return fit;
 }

@@ -40,10 +40,13 @@ std::optional<Eigen::Vector2i> ParseImageSize(const std::string& text) {
 int RunCalibrate(const CalibrateOptions& o) {
   core::FloorCalibrationConfig config;
   config.order = ParseOrder(o.order);
-  config.model = o.model;
-  if (config.order > 0 && config.model == "auto") config.model = "poly";
-  if (config.order > 0 && config.model == "radial") throw core::InputError("--order applies to --model poly only");
+  config.model = core::ParseFloorModelChoice(o.model);
+  if (config.order > 0 && config.model == core::FloorModelChoice::kAuto) config.model = core::FloorModelChoice::kPolynomial;
+  if (config.order > 0 && config.model == core::FloorModelChoice::kRadial) {
+    throw core::InputError("--order applies to --model poly only");
+  }
   config.outlier_k = o.outlier_k;
+  config.Validate();
   const auto image_size = ParseImageSize(o.image_size);
   const auto points = core::ReadReferenceTable(o.points);
   core::FloorCalibrationResult result;

@@ -62,6 +62,13 @@ class Reader {
     if (length >= 0 && v.size() != length) Fail(key, "expected " + std::to_string(length) + " numbers");
     return v;
   }
+  bool Has(const std::string& key, const YAML::Node& base) const {
+    if (!base.IsMap()) return false;
+    for (const auto& entry : base) {
+      if (entry.first.IsScalar() && entry.first.Scalar() == key) return true;
+    }
+    return false;
+  }
   std::string String(const std::string& key) const {
     const YAML::Node n = Node(key);
     if (!n.IsScalar()) Fail(key, "expected a string");
@@ -134,6 +141,17 @@ void WriteCalibrationFile(const std::string& path, const CalibrationFile& c) {
     out << YAML::Key << "k1" << YAML::Value << m.radial.k1 << YAML::Key << "k2" << YAML::Value << m.radial.k2;
     out << YAML::Key << "centre_px" << YAML::Value;
     EmitVector(out, m.radial.centre_px);
+    if (m.radial.lens == core::LensTerms::kBrown5) {
+      out << YAML::Key << "k3" << YAML::Value << m.radial.k3 << YAML::Key << "p1" << YAML::Value << m.radial.p1;
+      out << YAML::Key << "p2" << YAML::Value << m.radial.p2;
+    }
+    if (m.radial.correction_order > 0) {
+      out << YAML::Key << "correction_order" << YAML::Value << m.radial.correction_order;
+      out << YAML::Key << "correction_x_mm" << YAML::Value;
+      EmitVector(out, m.radial.correction.col(0), 1000.0);
+      out << YAML::Key << "correction_y_mm" << YAML::Value;
+      EmitVector(out, m.radial.correction.col(1), 1000.0);
+    }
     out << YAML::EndMap;
   }
   out << YAML::Key << "uncertainty" << YAML::Value << YAML::BeginMap;
@@ -197,6 +215,23 @@ CalibrationFile ReadCalibrationFile(const std::string& path) {
     c.model.radial.k1 = r.Number("k1", p);
     c.model.radial.k2 = r.Number("k2", p);
     c.model.radial.centre_px = r.Numbers("centre_px", p, 2);
+    if (r.Has("k3", p)) {  // radial5: Brown-Conrady k3 and tangential p1, p2
+      c.model.radial.lens = core::LensTerms::kBrown5;
+      c.model.radial.k3 = r.Number("k3", p);
+      c.model.radial.p1 = r.Number("p1", p);
+      c.model.radial.p2 = r.Number("p2", p);
+    }
+    if (r.Has("correction_order", p)) {
+      const double q = r.Number("correction_order", p);
+      if (q < 2 || q > core::kMaxCorrectionOrder || q != std::floor(q)) {
+        r.Fail("radial.correction_order", "must be an integer in 2.." + std::to_string(core::kMaxCorrectionOrder));
+      }
+      c.model.radial.correction_order = static_cast<int>(q);
+      const Eigen::Index terms = c.model.radial.CorrectionTermCount();
+      c.model.radial.correction.resize(terms, 2);
+      c.model.radial.correction.col(0) = r.Numbers("correction_x_mm", p, terms) / 1000.0;
+      c.model.radial.correction.col(1) = r.Numbers("correction_y_mm", p, terms) / 1000.0;
+    }
   } else {
     r.Fail("model", "'" + model + "' is not poly or radial");
   }
@@ -205,7 +240,7 @@ CalibrationFile ReadCalibrationFile(const std::string& path) {
   const auto size = static_cast<Eigen::Index>(cov.size());
   const Eigen::Index expected = c.model.kind == core::FloorModelKind::kPolynomial
                                     ? core::PolynomialTermCount(c.model.polynomial.order)
-                                    : core::RadialFloorModel::kParameterCount;
+                                    : c.model.radial.ParameterCount();
   if (size != 0 && size != expected) r.Fail("uncertainty.unscaled_covariance", "wrong size");
   c.model.unscaled_covariance.resize(size, size);
   for (Eigen::Index i = 0; i < size; ++i) {

@@ -243,7 +243,7 @@ nlohmann::json RunExperiment(const sim::Scenario& s, const std::string& out, boo
 
   // 3. Every order, the radial model and navcal's choice, with the control-point figures.
   core::FloorCalibrationConfig calibration_config;
-  calibration_config.model = s.calibration.model;
+  calibration_config.model = core::ParseFloorModelChoice(s.calibration.model);
   calibration_config.order = s.calibration.order;
   const core::FloorCalibrationResult fit = core::CalibrateFloor(reference, calibration_config);
   WriteCalibrationFile(out + "/calib.yaml",

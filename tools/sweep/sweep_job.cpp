@@ -114,7 +114,7 @@ void RunCalibrationJob(const sim::Scenario& s, const std::optional<std::string>&
   std::vector<core::ReferencePoint> reference;
   for (const auto& p : session.reference) reference.push_back({p.id, p.pixel_in_image, p.measured_in_floor_m});
   core::FloorCalibrationConfig config;
-  config.model = s.calibration.model;
+  config.model = core::ParseFloorModelChoice(s.calibration.model);
   config.order = s.calibration.order;
   try {
     const core::FloorCalibrationResult fit = core::CalibrateFloor(reference, config);
