@@ -16,7 +16,8 @@ navcal_add_test(core_foundation_test
   SOURCES core/csv_test.cpp core/telemetry_protocol_test.cpp
   LIBS navcal_core)
 navcal_add_test(core_calibration_test
-  SOURCES core/floor_calibration_test.cpp
+  SOURCES core/floor_calibration_test.cpp core/floor_model_selection_test.cpp core/radial_floor_model_test.cpp
+          core/levenberg_marquardt_test.cpp
   LIBS navcal_core)
 navcal_add_test(sim_scenario_test
   SOURCES sim/scenario_test.cpp sim/random_test.cpp sim/scenario_sweep_keys_test.cpp
@@ -34,6 +35,9 @@ navcal_add_test(core_frame_sources_test
 add_executable(detect_bench bench/detect_bench.cpp)
 target_link_libraries(detect_bench PRIVATE navcal_core navcal_synthetic benchmark::benchmark)
 navcal_set_warnings(detect_bench)
+add_executable(calibration_bench bench/calibration_bench.cpp)
+target_link_libraries(calibration_bench PRIVATE navcal_core benchmark::benchmark)
+navcal_set_warnings(calibration_bench)
 add_executable(physics_bench bench/physics_bench.cpp)
 target_link_libraries(physics_bench PRIVATE navcal_sim benchmark::benchmark)
 navcal_set_warnings(physics_bench)

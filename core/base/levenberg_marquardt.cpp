@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 #include <Eigen/Cholesky>
@@ -13,6 +12,22 @@ namespace navcal::core {
 namespace {
 
 constexpr int kDampingAttempts = 30;  // lambda grows 10x per attempt: 1e30 times the start at most
+// When no damping lowers the cost any more, the cost is at its minimum to rounding if the residual
+// is also orthogonal to the Jacobian's columns to this cosine.
+constexpr double kNoDescentCosine = 1e-6;
+
+// MINPACK's orthogonality measure: max_j |J_j^T r| / (|J_j| |r|), 0 at a stationary point.
+double GradientCosine(const Eigen::MatrixXd& jacobian, const Eigen::VectorXd& residuals) {
+  const double r = residuals.norm();
+  if (r == 0.0) return 0.0;
+  const Eigen::VectorXd g = jacobian.transpose() * residuals;
+  double worst = 0.0;
+  for (Eigen::Index j = 0; j < g.size(); ++j) {
+    const double c = jacobian.col(j).norm();
+    if (c > 0.0) worst = std::max(worst, std::abs(g[j]) / (c * r));
+  }
+  return worst;
+}
 
 void RequirePositive(double value, const char* field) {
   if (!(value > 0.0) || !std::isfinite(value)) {
@@ -69,8 +84,7 @@ LevenbergMarquardtResult SolveLevenbergMarquardt(const ResidualJacobianFunction&
     result.iterations = iteration + 1;
     const Eigen::MatrixXd jtj = result.jacobian.transpose() * result.jacobian;
     const Eigen::VectorXd gradient = result.jacobian.transpose() * result.residuals;
-    if (result.cost == 0.0 || gradient.cwiseAbs().maxCoeff() <=
-                                  config.gradient_tolerance * std::max(result.cost, std::numeric_limits<double>::min())) {
+    if (GradientCosine(result.jacobian, result.residuals) <= config.gradient_tolerance) {
       result.stop = LevenbergMarquardtStop::kGradientTolerance;
       break;
     }
@@ -111,12 +125,9 @@ LevenbergMarquardtResult SolveLevenbergMarquardt(const ResidualJacobianFunction&
     f(result.parameters, &result.residuals, &result.jacobian);
     if (stopped) break;
   }
-  if (result.stop == LevenbergMarquardtStop::kNoDescent) {
-    // No damping lowers the cost: at a minimum to working precision when even the tiniest step
-    // along the gradient cannot gain anything, i.e. the gradient is at rounding level.
-    const Eigen::VectorXd gradient = result.jacobian.transpose() * result.residuals;
-    const double rounding = 1e-10 * std::sqrt(result.cost) * result.jacobian.norm();
-    if (gradient.norm() <= rounding) result.stop = LevenbergMarquardtStop::kGradientTolerance;
+  result.gradient_cosine = GradientCosine(result.jacobian, result.residuals);
+  if (result.stop == LevenbergMarquardtStop::kNoDescent && result.gradient_cosine <= kNoDescentCosine) {
+    result.stop = LevenbergMarquardtStop::kGradientTolerance;
   }
   result.converged = result.stop == LevenbergMarquardtStop::kCostTolerance ||
                      result.stop == LevenbergMarquardtStop::kStepTolerance ||

@@ -13,8 +13,10 @@ struct LevenbergMarquardtConfig {
   double initial_lambda = 1e-3;       ///< damping, relative to the diagonal of J^T J, > 0
   double relative_tolerance = 1e-12;  ///< converged when an accepted step lowers the cost by less than this fraction
   double step_tolerance = 1e-12;      ///< converged when |delta| < this * (|theta| + this)
-  double gradient_tolerance = 1e-12;  ///< converged when max |J^T r| < this * max(cost, tiny)
-  double jacobian_step = 1e-6;        ///< central-difference step, relative to max(|theta_i|, 1)
+  /// converged when the residual is orthogonal to every column of J to this cosine (MINPACK's gtol):
+  /// max_j |J_j^T r| / (|J_j| |r|) <= gradient_tolerance
+  double gradient_tolerance = 1e-10;
+  double jacobian_step = 1e-6;  ///< central-difference step, relative to max(|theta_i|, 1)
 
   /// Throws InputError naming the field and its value when a setting is out of range.
   void Validate() const;
@@ -26,7 +28,8 @@ enum class LevenbergMarquardtStop {
   kStepTolerance,      ///< the accepted step was negligible against the parameters
   kGradientTolerance,  ///< the gradient vanished (includes a zero cost)
   kMaxIterations,      ///< still improving when the iteration budget ran out: not converged
-  kNoDescent,          ///< no damping found a lower cost though the gradient is not small: not converged
+  kNoDescent,  ///< no damping found a lower cost though the residual is not orthogonal to J (cosine > 1e-6): not
+               ///< converged
 };
 
 /// Result of a least-squares solve: parameters, the Jacobian at the solution, the cost.
@@ -36,7 +39,8 @@ struct LevenbergMarquardtResult {
   Eigen::VectorXd residuals;
   double cost = 0.0;  ///< sum of squared residuals
   int iterations = 0;
-  bool converged = false;  ///< true only for the three tolerance stops
+  bool converged = false;        ///< true only for the three tolerance stops
+  double gradient_cosine = 0.0;  ///< max_j |J_j^T r| / (|J_j| |r|) at the solution: 0 at an exact minimum
   LevenbergMarquardtStop stop = LevenbergMarquardtStop::kMaxIterations;
 };
 

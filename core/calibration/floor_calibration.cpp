@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 
 #include "core/base/error.hpp"
@@ -245,14 +246,18 @@ struct Candidates {
 // Every model on offer, fitted to one set of points.
 Candidates FitEveryModel(const std::vector<ReferencePoint>& points, const FloorCalibrationConfig& config) {
   Candidates c;
-  for (int t = kMinPolynomialOrder; t <= kMaxPolynomialOrder; ++t) c.orders.push_back(FitPolynomialOrder(points, t, config));
+  for (int t = kMinPolynomialOrder; t <= kMaxPolynomialOrder; ++t)
+    c.orders.push_back(FitPolynomialOrder(points, t, config));
   c.radial = FitRadial(points, LensTerms::kRadial2, 0, config);
-  const ModelFit brown = FitRadial(points, LensTerms::kBrown5, 0, config, c.radial.supported ? &c.radial.model.radial : nullptr);
-  c.lens_models.push_back(brown);
+  c.lens_models.push_back(
+      FitRadial(points, LensTerms::kBrown5, 0, config, c.radial.supported ? &c.radial.model.radial : nullptr));
+  // The corrections start from radial5 as fitted (refitting it when that did not converge, so that
+  // its verdict carries over).
+  const ModelFit& brown = c.lens_models.front();
+  const std::optional<RadialFloorModel> lens =
+      brown.supported && brown.converged ? std::optional(brown.model.radial) : std::nullopt;
   for (int q = 2; q <= kMaxCorrectionOrder; ++q) {
-    const ModelFit& previous = c.lens_models.back();
-    c.lens_models.push_back(FitRadial(points, LensTerms::kBrown5, q, config,
-                                      previous.supported ? &previous.model.radial : nullptr));
+    c.lens_models.push_back(FitRadial(points, LensTerms::kBrown5, q, config, lens ? &*lens : nullptr));
   }
   return c;
 }
@@ -321,7 +326,8 @@ std::string FloorModel::Name() const {
 // Least squares on the normalised design matrix A (n x N) by SVD: coefficients V S^-1 U^T b, the
 // hat matrix U U^T, leave-one-out residuals e_i / (1 - h_ii) without refitting, and the
 // unscaled covariance (A^T A)^-1 = V S^-2 V^T for predicted standard errors.
-ModelFit FitPolynomialOrder(const std::vector<ReferencePoint>& points, int order, const FloorCalibrationConfig& config) {
+ModelFit FitPolynomialOrder(const std::vector<ReferencePoint>& points, int order,
+                            const FloorCalibrationConfig& config) {
   ModelFit fit;
   fit.kind = FloorModelKind::kPolynomial;
   fit.order = order;
@@ -407,8 +413,8 @@ ModelFit FitRadial(const std::vector<ReferencePoint>& points, LensTerms lens, in
   }
   const auto solved = FitRadialFloorModel(Pixels(points), floor, lens, correction_order, start);
   if (!solved) {
-    fit.note = "needs at least " + std::to_string(kMinRadialPoints) + " points in general position, has " +
-               std::to_string(n);
+    fit.note =
+        "needs at least " + std::to_string(kMinRadialPoints) + " points in general position, has " + std::to_string(n);
     return fit;
   }
   const Eigen::VectorXd norms = solved->jacobian.colwise().norm().cwiseMax(1e-300);
@@ -455,9 +461,11 @@ ModelFit FitRadial(const std::vector<ReferencePoint>& points, LensTerms lens, in
   const double dof = 2.0 * static_cast<double>(n) + 2.0 - static_cast<double>(fit.rank);
   fit.model.sigma_m = std::sqrt(ssr / dof);
   JudgeDesign(fit, points, config, !overlapping, "");
+  fit.converged = solved->converged;
   if (!solved->converged) {
     fit.ill_conditioned = true;
-    fit.note = "Levenberg-Marquardt did not converge";
+    fit.note = "Levenberg-Marquardt did not converge (" + std::to_string(solved->iterations) +
+               " iterations, gradient cosine " + Format(solved->gradient_cosine) + ")";
   }
   return fit;
 }
@@ -560,8 +568,7 @@ FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points,
   result.chosen = *chosen;
   result.inliers = inliers.size();
   for (std::size_t i = 0; sigma && i < inliers.size(); ++i) {
-    if (Standardised(result.chosen, i) > k * *sigma &&
-        result.chosen.loo_residuals_m[i].norm() > config.outlier_min_m) {
+    if (Standardised(result.chosen, i) > k * *sigma && result.chosen.loo_residuals_m[i].norm() > config.outlier_min_m) {
       result.model_error_ids.push_back(inliers[i].id);
     }
   }

@@ -61,6 +61,7 @@ struct ModelFit {
   int n_coeffs = 0;              ///< coefficients per axis (polynomial) or parameters / 2 (radial)
   bool supported = false;        ///< false: the data cannot determine this model (see note)
   bool ill_conditioned = false;  ///< fitted, but the points barely determine it (never chosen by auto)
+  bool converged = true;         ///< false when the radial model's Levenberg-Marquardt solve did not converge
   std::string note;              ///< why unsupported or ill-conditioned; empty when sound
   int rank = 0;                  ///< numerical rank of the design matrix (per axis) / Jacobian
   int effective_parameters = 0;  ///< parameters the data determine, both axes: 2 rank / rank
@@ -84,8 +85,8 @@ struct FloorCalibrationConfig {
   /// A point is an outlier when its standardised LOO residual exceeds k robust sigmas of the model
   /// that fits best, with k = max(outlier_k, sqrt(2 ln(n / family_wise_alpha))) for n points...
   double outlier_k = 5.0;
-  double family_wise_alpha = 0.01;  ///< ...so that a clean table of any size loses a point this rarely
-  double outlier_min_m = 0.005;     ///< ...and its LOO residual exceeds this (5 mm: above rangefinder noise)
+  double family_wise_alpha = 0.01;    ///< ...so that a clean table of any size loses a point this rarely
+  double outlier_min_m = 0.005;       ///< ...and its LOO residual exceeds this (5 mm: above rangefinder noise)
   double max_outlier_fraction = 0.2;  ///< never flag more than this share of the points
   double max_condition_number = 1e6;  ///< above this (normalised design) a model is ill-conditioned
   /// Above this mean predictive leverage over the points' hull a model is ill-conditioned: between
@@ -98,8 +99,8 @@ struct FloorCalibrationConfig {
 
 /// Everything a calibration run finds.
 struct FloorCalibrationResult {
-  std::vector<ModelFit> orders;    ///< polynomial orders 1..8 (unsupported ones included)
-  std::optional<ModelFit> radial;  ///< the classic radial model (k1, k2)
+  std::vector<ModelFit> orders;       ///< polynomial orders 1..8 (unsupported ones included)
+  std::optional<ModelFit> radial;     ///< the classic radial model (k1, k2)
   std::vector<ModelFit> lens_models;  ///< radial5 and radial5 with polynomial corrections of order 2..4
   ModelFit chosen;                    ///< the model navcal picked (or the one asked for)
   std::string best_model;             ///< name of the model the outliers were judged against (lowest LOO)

@@ -84,8 +84,8 @@ Eigen::Vector2d RadialFloorModel::Map(const Eigen::Vector2d& p, Eigen::Matrix<do
   j->block<1, 3>(1, 3) = w * nh.transpose();
   j->col(6) = -w * n.x() * f;
   j->col(7) = -w * n.y() * f;
-  const Eigen::Matrix2d a = w * (floor_from_undistorted.topLeftCorner<2, 2>() -
-                                 f * floor_from_undistorted.block<1, 2>(2, 0));
+  const Eigen::Matrix2d a =
+      w * (floor_from_undistorted.topLeftCorner<2, 2>() - f * floor_from_undistorted.block<1, 2>(2, 0));
   const Eigen::Matrix2d b = a / s;
   int col = 8;
   j->col(col++) = b * d * r2;
@@ -154,11 +154,62 @@ void RadialFloorModel::SetParameters(const Eigen::VectorXd& t) {
   }
 }
 
+namespace {
+
+// The two rows of the weak prior on the distortion centre (see kCentrePriorM), in the Jacobian of
+// a model with `parameters` parameters whose centre starts at column `centre`.
+void CentrePriorRows(Eigen::MatrixXd& jacobian, Eigen::Index centre, double scale_px) {
+  jacobian.bottomRows<2>().setZero();
+  jacobian.block<2, 2>(jacobian.rows() - 2, centre) = (kCentrePriorM / scale_px) * Eigen::Matrix2d::Identity();
+}
+
+// The correction stage: the lens part stays as fitted, the polynomial of degree 2..order is the
+// linear least-squares fit of what it leaves. The Jacobian is that of the whole model, so that
+// leave-one-out and covariance see every parameter.
+RadialFit FitCorrection(const std::vector<Eigen::Vector2d>& pixels, const std::vector<Eigen::Vector2d>& floor_m,
+                        RadialFloorModel model, int correction_order) {
+  model.correction_order = correction_order;
+  const int terms = model.CorrectionTermCount();
+  const auto n = static_cast<Eigen::Index>(pixels.size());
+  Eigen::MatrixXd m(n, terms);
+  Eigen::MatrixX2d left(n, 2);
+  model.correction = Eigen::MatrixX2d::Zero(terms, 2);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    m.row(i) = PolynomialTerms(model.normalization.Apply(pixels[i]), correction_order).tail(terms).transpose();
+    left.row(i) = (floor_m[i] - model.Map(pixels[i])).transpose();
+  }
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(m);
+  model.correction = qr.solve(left);
+  RadialFit fit;
+  fit.model = model;
+  fit.converged = true;  // linear: solved, not iterated
+  fit.jacobian.resize(2 * n + 2, model.ParameterCount());
+  Eigen::Matrix<double, 2, Eigen::Dynamic> point_jacobian;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    model.Map(pixels[i], &point_jacobian);
+    fit.jacobian.middleRows<2>(2 * i) = point_jacobian;
+  }
+  CentrePriorRows(fit.jacobian, model.ParameterCount() - 2 - 2 * terms, model.normalization.scale_px);
+  return fit;
+}
+
+}  // namespace
+
 std::optional<RadialFit> FitRadialFloorModel(const std::vector<Eigen::Vector2d>& pixels,
                                              const std::vector<Eigen::Vector2d>& floor_m, LensTerms lens,
                                              int correction_order, const RadialFloorModel* start) {
   if (pixels.size() < static_cast<std::size_t>(kMinRadialPoints) || pixels.size() != floor_m.size()) {
     return std::nullopt;
+  }
+  if (correction_order > 0) {
+    if (start && start->lens == lens && start->correction_order == 0) {
+      return FitCorrection(pixels, floor_m, *start, correction_order);
+    }
+    const auto lens_fit = FitRadialFloorModel(pixels, floor_m, lens, 0, start);
+    if (!lens_fit) return std::nullopt;
+    RadialFit fit = FitCorrection(pixels, floor_m, lens_fit->model, correction_order);
+    fit.converged = lens_fit->converged;
+    return fit;
   }
   RadialFloorModel model;
   if (start) {
@@ -172,21 +223,16 @@ std::optional<RadialFit> FitRadialFloorModel(const std::vector<Eigen::Vector2d>&
     if (!h) return std::nullopt;
     model.floor_from_undistorted = *h;
   }
-  // A start with fewer terms grows: the new ones begin at zero.
-  const Eigen::MatrixX2d old_correction = model.correction;
-  const int old_terms = model.CorrectionTermCount();
   model.lens = lens;
-  model.correction_order = correction_order;
-  model.correction = Eigen::MatrixX2d::Zero(model.CorrectionTermCount(), 2);
-  model.correction.topRows(std::min(old_terms, model.CorrectionTermCount())) =
-      old_correction.topRows(std::min(old_terms, model.CorrectionTermCount()));
+  model.correction_order = 0;
+  model.correction.resize(0, 2);
   const Eigen::Vector2d prior_centre(model.normalization.cx_px, model.normalization.cy_px);
 
   // The centre is measured in pixels, the rest is of order 1: the solver sees the centre divided by
   // s so that Marquardt's damping treats all parameters alike.
   const double s = model.normalization.scale_px;
   const Eigen::Index parameters = model.ParameterCount();
-  const Eigen::Index centre = parameters - 2 - 2 * model.CorrectionTermCount();
+  const Eigen::Index centre = parameters - 2;
   auto unscale = [s, centre](Eigen::VectorXd theta) {
     theta.segment<2>(centre) *= s;
     return theta;
@@ -207,20 +253,27 @@ std::optional<RadialFit> FitRadialFloorModel(const std::vector<Eigen::Vector2d>&
     // undetermined whenever the data show no distortion (no lens terms make it irrelevant).
     r->tail<2>() = kCentrePriorM * (m.centre_px - prior_centre) / s;
     if (jac) {
+      CentrePriorRows(*jac, centre, s);
       jac->middleCols<2>(centre) *= s;  // d r / d (c / s) = s d r / d c
-      jac->bottomRows<2>().setZero();
-      jac->bottomRightCorner(2, parameters - centre).leftCols<2>() = kCentrePriorM * Eigen::Matrix2d::Identity();
     }
   };
   Eigen::VectorXd initial = model.Parameters();
   initial.segment<2>(centre) /= s;
-  const LevenbergMarquardtResult solved = SolveLevenbergMarquardt(residuals, initial);
+  // Converged when a step changes the cost by less than 1e-9 of itself: the RMS by 5e-10 relative,
+  // far below a micrometre. Stricter stops crawl along the near-trade-off of the centre with the
+  // tangential terms, which only the weak centre prior resolves.
+  LevenbergMarquardtConfig solver;
+  solver.relative_tolerance = 1e-9;
+  solver.max_iterations = 2000;
+  const LevenbergMarquardtResult solved = SolveLevenbergMarquardt(residuals, initial, solver);
   RadialFit fit;
   fit.model = model;
   fit.model.SetParameters(unscale(solved.parameters));
   fit.jacobian = solved.jacobian;
   fit.jacobian.middleCols<2>(centre) /= s;  // d r / d c = d r / d (c / s) / s
   fit.converged = solved.converged;
+  fit.iterations = solved.iterations;
+  fit.gradient_cosine = solved.gradient_cosine;
   return fit;
 }
 

@@ -34,12 +34,12 @@ struct RadialFloorModel {
   LensTerms lens = LensTerms::kRadial2;
   double k1 = 0.0;
   double k2 = 0.0;
-  double k3 = 0.0;  ///< kBrown5 only
-  double p1 = 0.0;  ///< kBrown5 only
-  double p2 = 0.0;  ///< kBrown5 only
+  double k3 = 0.0;                                      ///< kBrown5 only
+  double p1 = 0.0;                                      ///< kBrown5 only
+  double p2 = 0.0;                                      ///< kBrown5 only
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  ///< distortion centre, pixels
   int correction_order = 0;                             ///< 0 (none) or 2..kMaxCorrectionOrder
-  Eigen::MatrixX2d correction;  ///< one row per monomial of degree 2..correction_order, metres
+  Eigen::MatrixX2d correction;                          ///< one row per monomial of degree 2..correction_order, metres
 
   /// Number of parameters: 12 for the classic model, up to 15 + 2 * 12.
   int ParameterCount() const;
@@ -62,7 +62,9 @@ struct RadialFit {
   /// d residual / d theta, rows (x0, y0, x1, y1, ..., then the two rows of the weak prior on the
   /// distortion centre), columns as Parameters()
   Eigen::MatrixXd jacobian;
-  bool converged = false;  ///< the Levenberg-Marquardt solve stopped by a tolerance
+  bool converged = false;        ///< the Levenberg-Marquardt solve stopped by a tolerance
+  int iterations = 0;            ///< of the Levenberg-Marquardt solve
+  double gradient_cosine = 0.0;  ///< its MINPACK orthogonality measure at the solution (0: exact minimum)
 };
 
 /// Minimum number of points a radial model is fitted to.

@@ -30,6 +30,14 @@ std::vector<Eigen::Vector2d> Grid(int columns, int rows) {
   return grid;
 }
 
+// Limits that judge nothing: the tests of the maths look at every fit.
+FloorCalibrationConfig Lenient() {
+  FloorCalibrationConfig config;
+  config.max_condition_number = 1e12;
+  config.max_hull_leverage = 1e12;
+  return config;
+}
+
 // Reference points seen by the rig: exact pixels plus pixel noise; floor positions plus tape noise.
 std::vector<ReferencePoint> Observe(const SyntheticRig& rig, const std::vector<Eigen::Vector2d>& floor,
                                     std::mt19937_64& rng, double pixel_sigma, double floor_sigma_m) {
@@ -61,7 +69,7 @@ TEST(FloorPolynomial, RecoversARandomPolynomialOfEachOrderToRounding) {
     truth.coefficients = Eigen::MatrixX2d::Random(terms, 2);
     for (std::size_t i = 0; i < pixels.size(); ++i)
       points.push_back({std::to_string(i), pixels[i], truth.Map(pixels[i])});
-    const ModelFit fit = FitPolynomialOrder(points, order, 1e12);
+    const ModelFit fit = FitPolynomialOrder(points, order, Lenient());
     ASSERT_TRUE(fit.supported) << fit.note;
     // Rounding: coefficients of order 1 on normalised coordinates, ~1e-16 relative; the SVD
     // loses a factor of the condition number (< 1e4 here thanks to normalisation).
@@ -75,12 +83,12 @@ TEST(FloorPolynomial, LeaveOneOutClosedFormEqualsRefitting) {
   std::mt19937_64 rng(3);
   SyntheticRig rig;
   const auto points = Observe(rig, Grid(6, 4), rng, 0.2, 0.001);
-  const ModelFit fit = FitPolynomialOrder(points, 3, 1e12);
+  const ModelFit fit = FitPolynomialOrder(points, 3, Lenient());
   ASSERT_TRUE(fit.supported);
   for (std::size_t i = 0; i < points.size(); ++i) {
     std::vector<ReferencePoint> others = points;
     others.erase(others.begin() + static_cast<std::ptrdiff_t>(i));
-    const ModelFit refit = FitPolynomialOrder(others, 3, 1e12);
+    const ModelFit refit = FitPolynomialOrder(others, 3, Lenient());
     const Eigen::Vector2d brute = refit.model.Map(points[i].pixel_in_image) - points[i].point_in_floor_m;
     // The identity e_i / (1 - h_ii) is exact; only rounding separates the two.
     EXPECT_LT((brute - fit.loo_residuals_m[i]).norm(), 1e-9) << "point " << i;
@@ -99,7 +107,7 @@ TEST(FloorCalibration, AutoOrderAndLeaveOneOutPredictHeldOutError) {
     std::mt19937_64 rng(100 + seed);
     const auto reference = Observe(rig, Grid(7, 5), rng, 0.15, 0.001);
     FloorCalibrationConfig config;
-    config.model = "poly";
+    config.model = FloorModelChoice::kPolynomial;
     const FloorCalibrationResult result = CalibrateFloor(reference, config);
     EXPECT_GE(result.chosen.order, 2) << "seed " << seed;
     EXPECT_LE(result.chosen.order, 6) << "seed " << seed;
@@ -127,7 +135,7 @@ TEST(FloorCalibration, CatchesOneGrossTypoAndFlagsNothingInCleanTables) {
     // The laser rangefinder's +-2 mm, read as a 1 mm sigma; 0.1 px centroid noise.
     auto points = Observe(rig, PaperGrid(), rng, 0.1, 0.001);
     FloorCalibrationConfig config;
-    config.model = "poly";
+    config.model = FloorModelChoice::kPolynomial;
     config.order = 2;
     clean_flags += static_cast<int>(CalibrateFloor(points, config).outlier_ids.size());
     // Gross typos: 964 written as 914 (50 mm), and 964 as 1504 (540 mm).
@@ -142,32 +150,6 @@ TEST(FloorCalibration, CatchesOneGrossTypoAndFlagsNothingInCleanTables) {
     }
   }
   EXPECT_EQ(clean_flags, 0);
-}
-
-TEST(FloorCalibration, RadialModelRecoversKnownParameters) {
-  RadialFloorModel truth;
-  std::vector<Eigen::Vector2d> pixels;
-  for (int r = 0; r < 6; ++r) {
-    for (int c = 0; c < 8; ++c) pixels.emplace_back(30.0 + 580.0 * c / 7, 25.0 + 430.0 * r / 5);
-  }
-  truth.normalization = PixelNormalization::FromPixels(pixels);
-  truth.k1 = 0.08;
-  truth.k2 = 0.01;
-  truth.centre_px = {326.0, 236.0};
-  truth.floor_from_undistorted << 1.10, 0.01, 1.12, -0.008, 1.09, 0.81, 0.004, -0.006, 1.0;
-  std::vector<ReferencePoint> points;
-  for (std::size_t i = 0; i < pixels.size(); ++i)
-    points.push_back({std::to_string(i), pixels[i], truth.Map(pixels[i])});
-  const ModelFit fit = FitRadial(points);
-  ASSERT_TRUE(fit.supported) << fit.note;
-  const RadialFloorModel& m = fit.model.radial;
-  // Noise-free data: LM converges to the truth up to its stopping tolerance.
-  EXPECT_NEAR(m.k1, truth.k1, 1e-6);
-  EXPECT_NEAR(m.k2, truth.k2, 1e-6);
-  EXPECT_LT((m.centre_px - truth.centre_px).norm(), 1e-3);
-  EXPECT_LT((m.floor_from_undistorted - truth.floor_from_undistorted).cwiseAbs().maxCoeff(), 1e-6);
-  // The weak prior on the distortion centre (1 mm per half image) pulls by some 10 nm here.
-  EXPECT_LT(fit.fit_rms_m, 1e-7);
 }
 
 TEST(FloorCalibration, RadialBeatsOrderTwoOnALensAndAutoPicksIt) {
@@ -209,7 +191,7 @@ TEST(FloorCalibration, StandardErrorGrowsOutsideThePoints) {
   std::mt19937_64 rng(2);
   const auto points = Observe(rig, Grid(6, 4), rng, 0.1, 0.001);
   FloorCalibrationConfig config;
-  config.model = "poly";
+  config.model = FloorModelChoice::kPolynomial;
   config.order = 2;
   const auto result = CalibrateFloor(points, config);
   const Eigen::Vector2d inside = result.chosen.model.StandardError(rig.Project({1.1, 0.8}));

@@ -1,12 +1,15 @@
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 
 namespace navcal::test {
 
-/// A downward-looking pinhole camera with Brown-Conrady radial distortion, for calibration tests:
+/// A downward-looking pinhole camera with Brown-Conrady distortion (radial k1..k3, tangential
+/// p1, p2) and thin-prism terms s1, s3 (beyond what Brown-Conrady models), for calibration tests:
 /// floor point (metres, at marker height already folded in) -> pixel. Deliberately independent of
-/// sim/ so that core tests need no simulator.
+/// sim/ and of core's models so that core tests need no simulator and test no formula with itself.
 struct SyntheticRig {
   double height_m = 2.644;  ///< camera above the plane of the points
   double focal_px = 760.0;
@@ -14,6 +17,13 @@ struct SyntheticRig {
   Eigen::Vector2d centre_in_floor_m{1.115, 0.815};  ///< floor point on the optical axis
   double k1 = -0.2;
   double k2 = 0.0;
+  double k3 = 0.0;
+  double p1 = 0.0;  ///< tangential (decentring)
+  double p2 = 0.0;
+  double s1 = 0.0;  ///< thin prism: x += s1 r^2
+  double s3 = 0.0;  ///< thin prism: y += s3 r^2
+  double anamorphic =
+      0.0;  ///< x alone stretched by (1 + anamorphic r^2): no rotationally symmetric lens model follows it
   double tilt_rad = 0.0;  ///< rotation about the image x axis (pitch)
 
   Eigen::Vector2d Project(const Eigen::Vector2d& point_in_floor_m) const {
@@ -24,8 +34,10 @@ struct SyntheticRig {
     const Eigen::Vector3d q(p.x(), c * p.y() - s * p.z(), s * p.y() + c * p.z());
     const double x = q.x() / q.z(), y = q.y() / q.z();
     const double r2 = x * x + y * y;
-    const double d = 1.0 + k1 * r2 + k2 * r2 * r2;
-    return {principal_px.x() + focal_px * x * d, principal_px.y() + focal_px * y * d};
+    const double d = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double xd = x * (d + anamorphic * r2) + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x) + s1 * r2;
+    const double yd = y * d + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y + s3 * r2;
+    return {principal_px.x() + focal_px * xd, principal_px.y() + focal_px * yd};
   }
 };
 

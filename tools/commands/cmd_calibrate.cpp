@@ -41,7 +41,8 @@ int RunCalibrate(const CalibrateOptions& o) {
   core::FloorCalibrationConfig config;
   config.order = ParseOrder(o.order);
   config.model = core::ParseFloorModelChoice(o.model);
-  if (config.order > 0 && config.model == core::FloorModelChoice::kAuto) config.model = core::FloorModelChoice::kPolynomial;
+  if (config.order > 0 && config.model == core::FloorModelChoice::kAuto)
+    config.model = core::FloorModelChoice::kPolynomial;
   if (config.order > 0 && config.model == core::FloorModelChoice::kRadial) {
     throw core::InputError("--order applies to --model poly only");
   }
