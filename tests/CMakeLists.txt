@@ -13,7 +13,7 @@ function(navcal_add_test name)
 endfunction()
 
 navcal_add_test(core_foundation_test
-  SOURCES core/csv_test.cpp core/telemetry_protocol_test.cpp
+  SOURCES core/csv_test.cpp core/telemetry_protocol_test.cpp core/input_ranges_test.cpp
   LIBS navcal_core)
 navcal_add_test(core_calibration_test
   SOURCES core/floor_calibration_test.cpp
@@ -56,7 +56,7 @@ navcal_add_test(core_evaluation_test
   LIBS navcal_core)
 navcal_add_test(sim_robot_test
   SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp sim/firmware_test.cpp
-          sim/robot_config_test.cpp sim/motor_test.cpp
+          sim/robot_config_test.cpp sim/motor_test.cpp sim/drivers_test.cpp
   LIBS navcal_sim)
 navcal_add_test(tools_telemetry_sources_test
   SOURCES tools/telemetry_sources_test.cpp
@@ -94,3 +94,8 @@ navcal_add_test(tools_sweep_test
   LIBS navcal_sweep)
 add_dependencies(tools_sweep_test navcal)
 add_subdirectory(layout)
+
+# CALIB.yaml read as a user hands it over (ranges of docs/reliability.md).
+navcal_add_test(tools_io_test
+  SOURCES tools/calibration_file_test.cpp
+  LIBS navcal_io)

@@ -1,5 +1,7 @@
 #include "core/base/atomic_file.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -15,13 +17,14 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   const fs::path temp = target.string() + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot write file");
+    if (!out) throw std::runtime_error(path + ": cannot write file: " + std::strerror(errno));
     out << content;
-    out.flush();
+    out.close();  // a full disk may show only when the last block is written
     if (!out) {
-      out.close();
-      fs::remove(temp);
-      throw std::runtime_error(path + ": write failed");
+      const int error = errno;
+      std::error_code ignored;
+      fs::remove(temp, ignored);
+      throw std::runtime_error(path + ": write failed: " + std::strerror(error));
     }
   }
   fs::rename(temp, target);

@@ -46,13 +46,21 @@ std::vector<std::string> SplitLine(const std::string& line) {
   return fields;
 }
 
-bool LooksBinary(const std::string& text) {
+bool LooksBinary(std::string_view text) {
   std::size_t bad = 0;
   for (unsigned char c : text) {
     if (c == 0) return true;
     if (c < 0x20 && c != '\n' && c != '\r' && c != '\t') ++bad;
   }
   return bad > 0;
+}
+
+// A limit as a message shows it, exactly up to 10 digits: "1000000", "2147483647", "1e+12", "0.5".
+std::string FormatNumber(double value) {
+  std::ostringstream out;
+  out.precision(10);
+  out << value;
+  return out.str();
 }
 
 }  // namespace
@@ -78,21 +86,28 @@ std::string CsvEscape(const std::string& field) {
   return out + "\"";
 }
 
-CsvTable CsvTable::Read(const std::string& path) {
+std::string_view StripBom(std::string_view text) {
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
+  return text;
+}
+
+std::string ReadTextFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
   std::ostringstream buffer;
   buffer << in.rdbuf();
-  return Parse(buffer.str(), path);
+  return buffer.str();
 }
 
-CsvTable CsvTable::Parse(const std::string& raw, const std::string& source) {
+CsvTable CsvTable::Read(const std::string& path, CsvTail tail) { return Parse(ReadTextFile(path), path, tail); }
+
+CsvTable CsvTable::Parse(const std::string& raw, const std::string& source, CsvTail tail) {
   CsvTable table;
   table.source_ = source;
-  std::string text = raw;
-  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
+  std::string_view text = StripBom(raw);
+  if (tail == CsvTail::kDropUnended) text = text.substr(0, text.rfind('\n') + 1);  // npos + 1 == 0
   if (LooksBinary(text)) throw InputError(source + ": not a CSV text file (binary data)");
-  std::istringstream in(text);
+  std::istringstream in{std::string(text)};
   std::string line;
   std::size_t line_number = 0;
   while (std::getline(in, line)) {
@@ -134,6 +149,24 @@ double CsvTable::Number(std::size_t row, std::size_t column) const {
   if (auto value = ParseFiniteDouble(rows_[row][column])) return *value;
   throw InputError(source_ + ":" + std::to_string(lines_[row]) + ": column '" + header_[column] + "': '" +
                    rows_[row][column] + "' is not a finite number");
+}
+
+double CsvTable::Number(std::size_t row, std::size_t column, double min, double max) const {
+  const double value = Number(row, column);
+  if (value < min || value > max) {
+    throw InputError(source_ + ":" + std::to_string(lines_[row]) + ": column '" + header_[column] + "': " +
+                     rows_[row][column] + " is out of range [" + FormatNumber(min) + ", " + FormatNumber(max) + "]");
+  }
+  return value;
+}
+
+std::int64_t CsvTable::Integer(std::size_t row, std::size_t column, std::int64_t min, std::int64_t max) const {
+  const double value = Number(row, column, static_cast<double>(min), static_cast<double>(max));
+  if (value != std::floor(value)) {
+    throw InputError(source_ + ":" + std::to_string(lines_[row]) + ": column '" + header_[column] +
+                     "': " + rows_[row][column] + " is not a whole number");
+  }
+  return static_cast<std::int64_t>(value);
 }
 
 }  // namespace navcal::core

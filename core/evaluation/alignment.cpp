@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
@@ -73,6 +74,12 @@ std::optional<Alignment> AlignOdometry(const std::vector<double>& t_s, const std
     return out;
   }
   std::size_t n = t_s.size();
+  if (config.method == AlignmentMethod::kInitialSegment && t_s.back() - t_s.front() < config.initial_s) {
+    char text[96];
+    std::snprintf(text, sizeof text, "too short to align: %.1f s of track, needs %.1f", t_s.back() - t_s.front(),
+                  config.initial_s);
+    return say(text);
+  }
   if (config.method == AlignmentMethod::kInitialSegment) {
     // Distance as the farthest excursion from the start, not the path length: camera noise on a
     // standing robot adds path length but no extent.

@@ -44,7 +44,9 @@ std::optional<Pose2> FitRigid2D(const std::vector<Eigen::Vector2d>& a, const std
 
 /// Aligns an odometry track to the reference. All vectors are sample-paired (same times):
 /// `t_s` times, `odom` odometry poses, `reference` floor positions, `reference_heading` floor
-/// headings (may be empty: kKnownStart then needs one). nullopt with `why` when impossible.
+/// headings (may be empty: kKnownStart then needs one). nullopt with `why` when impossible; for
+/// kInitialSegment on paired samples spanning less than initial_s, `why` is "too short to align:
+/// N s of track, needs M".
 std::optional<Alignment> AlignOdometry(const std::vector<double>& t_s, const std::vector<Pose2>& odom,
                                        const std::vector<Eigen::Vector2d>& reference,
                                        const std::vector<double>& reference_heading, const AlignmentConfig& config,

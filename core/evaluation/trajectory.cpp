@@ -1,6 +1,7 @@
 #include "core/evaluation/trajectory.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -9,6 +10,7 @@
 
 #include "core/base/csv.hpp"
 #include "core/base/error.hpp"
+#include "core/base/input_limits.hpp"
 
 namespace navcal::core {
 
@@ -151,6 +153,8 @@ Trajectory Trajectory::WithMotionHeading(double half_window_s, double min_speed_
 
 namespace {
 
+constexpr std::array<const char*, 8> kTumFields = {"t", "x", "y", "z", "qx", "qy", "qz", "qw"};
+
 std::string ReadWhole(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
@@ -189,8 +193,10 @@ Trajectory ParseTumTrajectory(const std::string& text, const std::string& source
     if (first == std::string::npos || line[first] == '#') continue;
     std::istringstream fields(line);
     std::vector<double> v;
+    std::vector<std::string> tokens;
     std::string token;
     while (fields >> token) {
+      tokens.push_back(token);
       const auto d = ParseFiniteDouble(token);
       if (!d) throw InputError(source + ":" + std::to_string(number) + ": '" + token + "' is not a finite number");
       v.push_back(*d);
@@ -198,6 +204,16 @@ Trajectory ParseTumTrajectory(const std::string& text, const std::string& source
     if (v.size() != 8)
       throw InputError(source + ":" + std::to_string(number) + ": expected 8 fields (t x y z qx qy qz qw), found " +
                        std::to_string(v.size()));
+    // Ranges of physical sense (InputLimits); a quaternion's components beyond 1e6 would
+    // overflow its squares.
+    constexpr double kM = InputLimits::kFloorMm / 1000.0;
+    const std::array<double, 8> limit = {InputLimits::kTimeS, kM, kM, kM, 1e6, 1e6, 1e6, 1e6};
+    for (std::size_t k = 0; k < 8; ++k) {
+      if (std::abs(v[k]) > limit[k])
+        throw InputError(source + ":" + std::to_string(number) + ": field " + std::to_string(k + 1) + " (" +
+                         kTumFields[k] + "): " + tokens[k] +
+                         " is out of range (|value| <= " + std::to_string(static_cast<long long>(limit[k])) + ")");
+    }
     const double qx = v[4], qy = v[5], qz = v[6], qw = v[7];
     if (qx * qx + qy * qy + qz * qz + qw * qw < 1e-12)
       throw InputError(source + ":" + std::to_string(number) + ": zero quaternion");
@@ -217,8 +233,9 @@ Trajectory ReadCsvTrajectory(const std::string& path) {
   std::vector<TimedPose> poses;
   std::vector<std::size_t> lines;
   for (std::size_t r = 0; r < table.rows(); ++r) {
-    poses.push_back(
-        {table.Number(r, ct), table.Number(r, cx) * 1e-3, table.Number(r, cy) * 1e-3, ch ? table.Number(r, *ch) : 0.0});
+    constexpr double kT = InputLimits::kTimeS, kMm = InputLimits::kFloorMm;
+    poses.push_back({table.Number(r, ct, -kT, kT), table.Number(r, cx, -kMm, kMm) * 1e-3,
+                     table.Number(r, cy, -kMm, kMm) * 1e-3, ch ? table.Number(r, *ch, -kT, kT) : 0.0});
     lines.push_back(table.LineOf(r));
   }
   return Build(std::move(poses), lines, ch.has_value(), path);

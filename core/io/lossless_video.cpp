@@ -6,11 +6,20 @@
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
+#include <libavutil/crc.h>
 #include <libavutil/dict.h>
 #include <libavutil/error.h>
 }
 
 namespace navcal::core {
+
+std::uint32_t PixelChecksum(const cv::Mat& image) {
+  const AVCRC* table = av_crc_get_table(AV_CRC_32_IEEE_LE);
+  std::uint32_t crc = 0xFFFFFFFFu;
+  const auto row_bytes = static_cast<std::size_t>(image.cols) * image.elemSize();
+  for (int y = 0; y < image.rows; ++y) crc = av_crc(table, crc, image.ptr<std::uint8_t>(y), row_bytes);
+  return crc ^ 0xFFFFFFFFu;
+}
 
 std::string VideoCodecName(VideoCodec codec) { return codec == VideoCodec::kFfv1 ? "ffv1" : "ffvhuff"; }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,6 +15,10 @@ enum class VideoCodec {
   kFfv1,     ///< FFV1 (RFC 9043): the smaller file (~2.2:1 on sensor noise), ~8 ms per 640x480 frame
   kFfvhuff,  ///< FFmpeg's Huffyuv: ~20% larger, ~10x faster to encode (simulated runs; tests/bench/video_bench)
 };
+
+/// CRC-32 (IEEE 802.3, as zlib's crc32) of an image's pixel bytes, row by row without padding:
+/// what frames.csv stores per frame so that a replay knows a frame decoded from a damaged video.
+std::uint32_t PixelChecksum(const cv::Mat& image);
 
 /// "ffv1" or "ffvhuff".
 std::string VideoCodecName(VideoCodec codec);

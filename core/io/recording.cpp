@@ -1,6 +1,9 @@
 #include "core/io/recording.hpp"
 
+#include <cerrno>
+#include <charconv>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,6 +14,7 @@
 #include "core/base/atomic_file.hpp"
 #include "core/base/csv.hpp"
 #include "core/base/error.hpp"
+#include "core/base/input_limits.hpp"
 
 namespace navcal::core {
 namespace {
@@ -21,7 +25,7 @@ double NowS() { return std::chrono::duration<double>(std::chrono::steady_clock::
 
 std::FILE* OpenText(const std::string& path, const char* header) {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) throw std::runtime_error("cannot create " + path);
+  if (f == nullptr) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
   std::fputs(header, f);
   return f;
 }
@@ -35,45 +39,7 @@ std::string Quote(const std::string& s) {
   return out + "\"";
 }
 
-// Complete lines of a text file: a last line without its line end was cut by a kill and is
-// dropped. The header line is returned first.
-std::vector<std::string> CompleteLines(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
-  std::vector<std::string> lines;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    const std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) break;  // truncated last line
-    std::string line = text.substr(start, end - start);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back(std::move(line));
-    start = end + 1;
-  }
-  return lines;
-}
-
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> fields;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return fields;
-}
-
-double Number(const std::string& field, const std::string& path, std::size_t line) {
-  const auto v = ParseFiniteDouble(field);
-  if (!v) throw InputError(path + ":" + std::to_string(line) + ": '" + field + "' is not a finite number");
-  return *v;
-}
-
+/// Frames whose decoded pixels differ from the checksum frames.csv stored for them.
 class RecordingFrames final : public FrameSource {
  public:
   RecordingFrames(const std::string& video, std::vector<FrameTiming> frames)
@@ -81,28 +47,87 @@ class RecordingFrames final : public FrameSource {
     if (!capture_.isOpened()) throw InputError(video + ": cannot open the video");
   }
   std::optional<Frame> Next() override {
-    if (next_ >= frames_.size()) return std::nullopt;
-    cv::Mat image;
-    if (!capture_.read(image) || image.empty()) return std::nullopt;  // video shorter: a killed run
-    Frame frame;
-    if (image.channels() == 3) {
-      cv::cvtColor(image, frame.image, cv::COLOR_BGR2GRAY);
-    } else {
-      frame.image = image;
+    while (next_ < frames_.size()) {
+      cv::Mat image;
+      if (!capture_.read(image) || image.empty()) return std::nullopt;  // video shorter: a killed run
+      const FrameTiming& timing = frames_[next_++];
+      Frame frame;
+      if (image.channels() == 3) {
+        cv::cvtColor(image, frame.image, cv::COLOR_BGR2GRAY);
+      } else {
+        frame.image = image;
+      }
+      // A damaged video decodes to other pixels: such a frame is counted, never measured.
+      if (timing.pixels_crc32 && PixelChecksum(frame.image) != *timing.pixels_crc32) {
+        ++corrupt_;
+        continue;
+      }
+      frame.t_s = timing.t_s;
+      frame.index = timing.frame;
+      return frame;
     }
-    frame.t_s = frames_[next_].t_s;
-    frame.index = frames_[next_].frame;
-    ++next_;
-    return frame;
+    return std::nullopt;
   }
+  std::int64_t corrupt_frames() const override { return corrupt_; }
   std::string Describe() const override { return name_; }
 
  private:
   cv::VideoCapture capture_;
   std::vector<FrameTiming> frames_;
   std::size_t next_ = 0;
+  std::int64_t corrupt_ = 0;
   std::string name_;
 };
+
+// truth.csv rows (simulation only).
+std::vector<TruthRow> TruthOf(const CsvTable& t) {
+  const std::size_t c_frame = t.RequireColumn("frame"), c_t = t.RequireColumn("t_s"),
+                    c_robot = t.RequireColumn("robot");
+  const std::size_t c_x = t.RequireColumn("x_mm"), c_y = t.RequireColumn("y_mm"), c_th = t.RequireColumn("theta_rad");
+  const std::size_t c_px = t.RequireColumn("led_px"), c_py = t.RequireColumn("led_py");
+  constexpr double kTime = InputLimits::kTimeS, kMm = InputLimits::kFloorMm, kPx = InputLimits::kPixel;
+  std::vector<TruthRow> rows;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    TruthRow r;
+    r.frame = t.Integer(i, c_frame, 0, InputLimits::kCount);
+    r.t_s = t.Number(i, c_t, -kTime, kTime);
+    r.robot = static_cast<int>(t.Integer(i, c_robot, 0, 999));
+    r.x_mm = t.Number(i, c_x, -kMm, kMm);
+    r.y_mm = t.Number(i, c_y, -kMm, kMm);
+    r.theta_rad = t.Number(i, c_th, -kTime, kTime);  // unwrapped: any number of turns
+    if (!t.Field(i, c_px).empty()) r.led_px = t.Number(i, c_px, -kPx, kPx);
+    if (!t.Field(i, c_py).empty()) r.led_py = t.Number(i, c_py, -kPx, kPx);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::vector<FrameTiming> FramesOf(const CsvTable& t) {
+  const std::size_t c_frame = t.RequireColumn("frame"), c_t = t.RequireColumn("t_s");
+  const std::size_t c_exposure = t.RequireColumn("exposure_s");
+  const auto c_crc = t.FindColumn("pixels_crc32");  // absent in recordings made before it existed
+  constexpr double kTime = InputLimits::kTimeS;
+  std::vector<FrameTiming> frames;
+  frames.reserve(t.rows());
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    FrameTiming f;
+    f.frame = t.Integer(i, c_frame, 0, InputLimits::kCount);
+    f.t_s = t.Number(i, c_t, -kTime, kTime);
+    f.exposure_s = t.Number(i, c_exposure, 0.0, 3600.0);
+    if (c_crc && !t.Field(i, *c_crc).empty()) {
+      const std::string& text = t.Field(i, *c_crc);
+      std::uint32_t crc = 0;
+      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), crc, 16);
+      if (ec != std::errc() || end != text.data() + text.size() || text.size() != 8) {
+        throw InputError(t.source() + ":" + std::to_string(t.LineOf(i)) + ": column 'pixels_crc32': '" + text +
+                         "' is not 8 hex digits");
+      }
+      f.pixels_crc32 = crc;
+    }
+    frames.push_back(f);
+  }
+  return frames;
+}
 
 }  // namespace
 
@@ -111,7 +136,7 @@ RecordingWriter::RecordingWriter(const std::string& dir, const RecordingMeta& me
   // Both codecs are lossless and keep GRAY8, so frames read back exactly.
   video_ = std::make_unique<LosslessVideoWriter>(dir + "/video.mkv", meta.width_px, meta.height_px, meta.fps,
                                                  meta.video_codec);
-  frames_csv_ = OpenText(dir + "/frames.csv", "frame,t_s,exposure_s\n");
+  frames_csv_ = OpenText(dir + "/frames.csv", "frame,t_s,exposure_s,pixels_crc32\n");
   if (meta.simulated) truth_csv_ = OpenText(dir + "/truth.csv", "frame,t_s,robot,x_mm,y_mm,theta_rad,led_px,led_py\n");
   TelemetryLogWriterConfig log_config;
   log_config.flush_interval_s = kFlushIntervalS;
@@ -155,7 +180,8 @@ std::int64_t RecordingWriter::AddFrame(const cv::Mat& image, double t_s, double 
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   if (grey.type() != CV_8UC1) throw std::runtime_error("RecordingWriter: frames must be 8-bit");
   video_->Write(grey);
-  std::fprintf(frames_csv_, "%lld,%.6f,%.6f\n", static_cast<long long>(frames_), t_s, exposure_s);
+  std::fprintf(frames_csv_, "%lld,%.6f,%.6f,%08x\n", static_cast<long long>(frames_), t_s, exposure_s,
+               static_cast<unsigned>(PixelChecksum(grey)));
   FlushIfDue();
   return frames_++;
 }
@@ -183,8 +209,11 @@ void RecordingWriter::FlushIfDue() {
 
 void RecordingWriter::Flush() {
   if (video_) video_->Flush();
-  if (frames_csv_ != nullptr) std::fflush(frames_csv_);
-  if (truth_csv_ != nullptr) std::fflush(truth_csv_);
+  // A full disk shows here first: say so with the reason rather than record on into nothing.
+  for (std::FILE* file : {frames_csv_, truth_csv_}) {
+    if (file != nullptr && (std::fflush(file) != 0 || std::ferror(file) != 0))
+      throw std::runtime_error(dir_ + ": error writing the recording: " + std::strerror(errno));
+  }
   if (telemetry_) telemetry_->Flush();
   last_flush_s_ = NowS();
 }
@@ -198,42 +227,16 @@ void RecordingWriter::Close() {
   frames_csv_ = truth_csv_ = nullptr;
   telemetry_.reset();
   WriteMeta(true);
-  if (!ok) throw std::runtime_error(dir_ + ": error writing the recording");
+  if (!ok) throw std::runtime_error(dir_ + ": error writing the recording: " + std::strerror(errno));
 }
 
 RecordingReader::RecordingReader(const std::string& dir) : dir_(dir) {
   const std::string frames_path = dir + "/frames.csv";
   if (!std::filesystem::is_regular_file(frames_path)) throw InputError(dir + ": not a recording (no frames.csv)");
   if (!std::filesystem::is_regular_file(dir + "/video.mkv")) throw InputError(dir + ": not a recording (no video.mkv)");
-  const std::vector<std::string> lines = CompleteLines(frames_path);
-  if (lines.empty() || lines[0] != "frame,t_s,exposure_s")
-    throw InputError(frames_path + ":1: expected the header frame,t_s,exposure_s");
-  for (std::size_t i = 1; i < lines.size(); ++i) {
-    if (lines[i].empty()) continue;
-    const auto f = Split(lines[i]);
-    if (f.size() != 3) throw InputError(frames_path + ":" + std::to_string(i + 1) + ": expected 3 fields");
-    frames_.push_back({static_cast<std::int64_t>(Number(f[0], frames_path, i + 1)), Number(f[1], frames_path, i + 1),
-                       Number(f[2], frames_path, i + 1)});
-  }
+  frames_ = FramesOf(CsvTable::Read(frames_path, CsvTail::kDropUnended));
   const std::string truth_path = dir + "/truth.csv";
-  if (std::filesystem::is_regular_file(truth_path)) {
-    const std::vector<std::string> tl = CompleteLines(truth_path);
-    for (std::size_t i = 1; i < tl.size(); ++i) {
-      if (tl[i].empty()) continue;
-      const auto f = Split(tl[i]);
-      if (f.size() != 8) throw InputError(truth_path + ":" + std::to_string(i + 1) + ": expected 8 fields");
-      TruthRow r;
-      r.frame = static_cast<std::int64_t>(Number(f[0], truth_path, i + 1));
-      r.t_s = Number(f[1], truth_path, i + 1);
-      r.robot = static_cast<int>(Number(f[2], truth_path, i + 1));
-      r.x_mm = Number(f[3], truth_path, i + 1);
-      r.y_mm = Number(f[4], truth_path, i + 1);
-      r.theta_rad = Number(f[5], truth_path, i + 1);
-      if (!f[6].empty()) r.led_px = Number(f[6], truth_path, i + 1);
-      if (!f[7].empty()) r.led_py = Number(f[7], truth_path, i + 1);
-      truth_.push_back(r);
-    }
-  }
+  if (std::filesystem::is_regular_file(truth_path)) truth_ = TruthOf(CsvTable::Read(truth_path, CsvTail::kDropUnended));
   std::ifstream meta(dir + "/meta.yaml");
   if (meta) {
     std::stringstream buffer;
@@ -246,6 +249,10 @@ TelemetryLog RecordingReader::ReadTelemetry(const TelemetryCheckerConfig& config
   const std::string path = dir_ + "/telemetry.log";
   if (!std::filesystem::is_regular_file(path)) return {};
   return ReadTelemetryLog(path, config);
+}
+
+std::vector<FrameTiming> ParseFramesCsv(const std::string& text, const std::string& source) {
+  return FramesOf(CsvTable::Parse(text, source, CsvTail::kDropUnended));
 }
 
 std::unique_ptr<FrameSource> RecordingReader::OpenFrames() const {

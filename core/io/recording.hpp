@@ -20,7 +20,8 @@ namespace navcal::core {
 
 /// A recording directory (DESIGN.md), what a capture writes and `navcal evaluate` reads:
 ///   video.mkv      lossless (FFV1 or FFVHUFF), 8-bit grey frames, in frame order
-///   frames.csv     frame,t_s,exposure_s (host time of each frame, seconds)
+///   frames.csv     frame,t_s,exposure_s,pixels_crc32 (host time of each frame, seconds; CRC-32 of its
+///                  pixels, 8 hex digits, checked on replay; recordings made before it have no such column)
 ///   telemetry.log  "<host time, 6 decimals> <raw line>" per received line (core/telemetry/telemetry_log.hpp)
 ///   meta.yaml      camera, scenario, versions (plain text, written at the start and at the end)
 ///   truth.csv      simulation only: frame,t_s,robot,x_mm,y_mm,theta_rad,led_px,led_py
@@ -51,9 +52,14 @@ struct TruthRow {
 /// One row of frames.csv.
 struct FrameTiming {
   std::int64_t frame = 0;
-  double t_s = 0.0;         ///< host time of the frame, seconds
-  double exposure_s = 0.0;  ///< exposure, seconds (0 when unknown)
+  double t_s = 0.0;                           ///< host time of the frame, seconds
+  double exposure_s = 0.0;                    ///< exposure, seconds (0 when unknown)
+  std::optional<std::uint32_t> pixels_crc32;  ///< PixelChecksum of the frame as written; empty in old recordings
 };
+
+/// Parses the text of a frames.csv (a truncated last line is dropped, as a kill leaves it); throws
+/// InputError naming `source`, the line and the column for a missing column or a bad value.
+std::vector<FrameTiming> ParseFramesCsv(const std::string& text, const std::string& source);
 
 /// Writes a recording directory as it streams in, in constant memory. Text files are flushed
 /// to the kernel at least once a second, so a killed run leaves a readable prefix (the reader
@@ -110,7 +116,8 @@ class RecordingReader {
   const std::string& meta_text() const { return meta_text_; }
   /// telemetry.log parsed and checked (empty if absent).
   TelemetryLog ReadTelemetry(const TelemetryCheckerConfig& config = {}) const;
-  /// The frames as a FrameSource (grey CV_8UC1, t_s from frames.csv).
+  /// The frames as a FrameSource (grey CV_8UC1, t_s from frames.csv). A frame whose pixels do not
+  /// match its pixels_crc32 is skipped and counted in corrupt_frames().
   std::unique_ptr<FrameSource> OpenFrames() const;
 
  private:

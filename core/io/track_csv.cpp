@@ -6,6 +6,7 @@
 #include "core/base/atomic_file.hpp"
 #include "core/base/csv.hpp"
 #include "core/base/error.hpp"
+#include "core/base/input_limits.hpp"
 
 namespace navcal::core {
 
@@ -42,8 +43,9 @@ std::string TrackCsvWriter::Text() const { return std::string(kTrackCsvHeader) +
 
 void TrackCsvWriter::Write(const std::string& path) const { WriteFileAtomic(path, Text()); }
 
-std::vector<TrackRow> ReadTrackCsv(const std::string& path) {
-  const auto t = CsvTable::Read(path);
+namespace {
+
+std::vector<TrackRow> RowsOf(const CsvTable& t) {
   const auto c_frame = t.RequireColumn("frame");
   const auto c_t = t.RequireColumn("t_s");
   const auto c_marker = t.RequireColumn("marker");
@@ -54,23 +56,35 @@ std::vector<TrackRow> ReadTrackCsv(const std::string& path) {
   const auto c_a = t.RequireColumn("area_px");
   const auto c_peak = t.FindColumn("peak");
   const auto c_heading = t.FindColumn("heading_deg");
+  constexpr double kPx = InputLimits::kPixel, kTime = InputLimits::kTimeS;
+  // Sizes and areas are pixel counts of one frame: at most kPixel wide, kPixel^2 in area, which
+  // fits an int only up to 46,340 squared; an area beyond 2^31 - 1 is refused as out of range.
+  constexpr std::int64_t kSize = static_cast<std::int64_t>(kPx), kArea = 2'147'483'647, kMarker = 1'000'000;
   std::vector<TrackRow> rows;
   rows.reserve(t.rows());
   for (std::size_t i = 0; i < t.rows(); ++i) {
     TrackRow r;
-    r.frame = static_cast<std::int64_t>(t.Number(i, c_frame));
-    r.t_s = t.Number(i, c_t);
-    r.marker = static_cast<int>(t.Number(i, c_marker));
-    r.px = t.Number(i, c_px);
-    r.py = t.Number(i, c_py);
-    r.width_px = static_cast<int>(t.Number(i, c_w));
-    r.height_px = static_cast<int>(t.Number(i, c_h));
-    r.area_px = static_cast<int>(t.Number(i, c_a));
-    if (c_peak) r.peak = static_cast<int>(t.Number(i, *c_peak));
-    if (c_heading && !t.Field(i, *c_heading).empty()) r.heading_deg = t.Number(i, *c_heading);
+    r.frame = t.Integer(i, c_frame, 0, InputLimits::kCount);
+    r.t_s = t.Number(i, c_t, -kTime, kTime);
+    r.marker = static_cast<int>(t.Integer(i, c_marker, 0, kMarker));
+    r.px = t.Number(i, c_px, -kPx, kPx);
+    r.py = t.Number(i, c_py, -kPx, kPx);
+    r.width_px = static_cast<int>(t.Integer(i, c_w, 0, kSize));
+    r.height_px = static_cast<int>(t.Integer(i, c_h, 0, kSize));
+    r.area_px = static_cast<int>(t.Integer(i, c_a, 0, kArea));
+    if (c_peak) r.peak = static_cast<int>(t.Integer(i, *c_peak, 0, 65535));
+    if (c_heading && !t.Field(i, *c_heading).empty()) r.heading_deg = t.Number(i, *c_heading, -360.0, 360.0);
     rows.push_back(r);
   }
   return rows;
+}
+
+}  // namespace
+
+std::vector<TrackRow> ReadTrackCsv(const std::string& path) { return RowsOf(CsvTable::Read(path)); }
+
+std::vector<TrackRow> ParseTrackCsv(const std::string& text, const std::string& source) {
+  return RowsOf(CsvTable::Parse(text, source));
 }
 
 }  // namespace navcal::core

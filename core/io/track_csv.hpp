@@ -42,7 +42,11 @@ class TrackCsvWriter {
   std::size_t rows_ = 0;
 };
 
-/// Reads a track file; throws InputError naming the file, line and column.
+/// Reads a track file; throws InputError naming the file, line and column, also for a value
+/// beyond its range (docs/reliability.md): frame 0..1e12, |t_s| <= 1e10, |px|, |py| <= 1e5,
+/// sizes 0..1e5 pixels, |heading_deg| <= 360, whole numbers where the column counts.
 std::vector<TrackRow> ReadTrackCsv(const std::string& path);
+/// The same for the text of a track file; `source` names it in messages.
+std::vector<TrackRow> ParseTrackCsv(const std::string& text, const std::string& source);
 
 }  // namespace navcal::core

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -156,7 +158,8 @@ TelemetryLogWriter::TelemetryLogWriter(const std::string& path, TelemetryLogWrit
   std::error_code ec;
   if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path(), ec);
   file_ = std::fopen(path.c_str(), "ab");
-  if (file_ == nullptr) throw std::runtime_error(path + ": cannot open telemetry log for writing");
+  if (file_ == nullptr)
+    throw std::runtime_error(path + ": cannot open telemetry log for writing: " + std::strerror(errno));
   // The buffer is ours; the FILE's own buffer would delay writes beyond the flush interval.
   std::setvbuf(file_, nullptr, _IONBF, 0);
   last_flush_s_ = Now();
@@ -189,8 +192,9 @@ void TelemetryLogWriter::Flush() {
   if (buffer_.empty()) return;
   const std::size_t written = std::fwrite(buffer_.data(), 1, buffer_.size(), file_);
   const bool ok = written == buffer_.size();
+  const int error = errno;
   buffer_.erase(0, written);
-  if (!ok) throw std::runtime_error(path_ + ": write failed");
+  if (!ok) throw std::runtime_error(path_ + ": write failed: " + std::strerror(error));
 }
 
 }  // namespace navcal::core

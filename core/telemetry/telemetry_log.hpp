@@ -33,9 +33,9 @@ struct TelemetryStats {
   std::int64_t samples = 0;     ///< lines accepted as samples
   std::int64_t bad_lines = 0;   ///< lines refused (sum of bad_by_kind)
   std::int64_t duplicates = 0;  ///< good lines dropped because their robot had sent that seq already
-  /// Refused lines per kind: "length", "syntax", "checksum", "version", "robot_id" (all present).
-  std::map<std::string, std::int64_t> bad_by_kind = {
-      {"length", 0}, {"syntax", 0}, {"checksum", 0}, {"version", 0}, {"robot_id", 0}};
+  /// Refused lines per kind: "length", "syntax", "checksum", "version", "robot_id", "range" (all present).
+  std::map<std::string, std::int64_t> bad_by_kind = {{"length", 0},  {"syntax", 0},   {"checksum", 0},
+                                                     {"version", 0}, {"robot_id", 0}, {"range", 0}};
 };
 
 struct TelemetryCheckerConfig {

@@ -41,6 +41,8 @@ const char* LineErrorName(LineError error) {
       return "version";
     case LineError::kRobotId:
       return "robot_id";
+    case LineError::kRange:
+      return "range";
   }
   return "unknown";
 }
@@ -88,6 +90,13 @@ ParsedLine ParseTelemetryLine(std::string_view line) {
   }
   if (v[0] < 0 || v[0] > 999) return {std::nullopt, LineError::kRobotId};
   if (v[1] < 0 || v[1] > 0xFFFFFFFFLL) return {std::nullopt, LineError::kSyntax};
+  using L = TelemetryLimits;
+  const auto within = [](std::int64_t value, std::int64_t limit) { return value >= -limit && value <= limit; };
+  if (v[2] < 0 || v[2] > L::kRobotTimeUs || !within(v[3], L::kEncoderCounts) || !within(v[4], L::kEncoderCounts) ||
+      !within(v[5], L::kPositionUm) || !within(v[6], L::kPositionUm) || !within(v[7], L::kHeadingUrad) ||
+      !within(v[8], L::kGyroUradS) || !within(v[9], L::kAccelMmS2) || !within(v[10], L::kAccelMmS2)) {
+    return {std::nullopt, LineError::kRange};
+  }
   TelemetrySample s;
   s.robot_id = static_cast<int>(v[0]);
   s.seq = static_cast<std::uint32_t>(v[1]);

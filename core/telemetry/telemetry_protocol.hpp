@@ -25,12 +25,23 @@ struct TelemetrySample {
 };
 
 /// Why a received line was refused.
-enum class LineError { kNone, kLength, kSyntax, kChecksum, kVersion, kRobotId };
+enum class LineError { kNone, kLength, kSyntax, kChecksum, kVersion, kRobotId, kRange };
 const char* LineErrorName(LineError error);
 
 /// The longest line the protocol allows, without the line end.
 inline constexpr std::size_t kMaxTelemetryLineLength = 200;
 inline constexpr int kTelemetryProtocolVersion = 1;
+
+/// The ranges of physical sense of a sample's fields (docs/reliability.md); a line beyond them is
+/// refused as kRange. They keep every later sum and difference of counts far from overflow.
+struct TelemetryLimits {
+  static constexpr std::int64_t kRobotTimeUs = 10'000'000'000'000'000;   ///< 0..this: 317 years
+  static constexpr std::int64_t kEncoderCounts = 1'000'000'000'000'000;  ///< |counts|
+  static constexpr std::int64_t kPositionUm = 1'000'000'000;             ///< |x|, |y|: 1 km
+  static constexpr std::int64_t kHeadingUrad = 10'000'000'000'000;       ///< |theta|: 1.6 million turns
+  static constexpr std::int64_t kGyroUradS = 100'000'000;                ///< |gyro z|: 100 rad/s
+  static constexpr std::int64_t kAccelMmS2 = 1'000'000;                  ///< |accel|: about 100 g
+};
 
 /// Formats "$NAV,1,<id>,<seq>,<t_us>,<encL>,<encR>,<x_um>,<y_um>,<th_urad>,<gz_urad_s>,<ax>,<ay>*HH"
 /// (no line end); HH is the XOR of the bytes between '$' and '*', two upper-case hex digits.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 namespace navcal::sim {
@@ -44,6 +45,7 @@ DriveCommand PurePursuitDriver::Update(const DriverInput& input) {
   if (segment_ == 0 && path_.size() >= 1 &&
       (path_.size() == 1 || std::hypot(path_[0].x_m - pose.x_m, path_[0].y_m - pose.y_m) > 1e-3)) {
     path_.insert(path_.begin(), Waypoint{pose.x_m, pose.y_m});  // start the route where the robot is
+    started_at_robot_ = true;
   }
   if (segment_ == 0) segment_ = 1;  // segment k runs from path_[k-1] to path_[k]
   // Project onto the current segment; move on once past its end.
@@ -89,6 +91,7 @@ DriveCommand PurePursuitDriver::Update(const DriverInput& input) {
     done_ = true;
     return {};
   }
+  CheckDeadline(input.time_s);
   // Slow down on the final approach so that the stop lands on the goal.
   const double speed = std::min(config_.speed_m_s, std::max(0.03, 1.5 * to_goal));
   if (segment_ + 1 == path_.size() && to_goal < config_.lookahead_m) {
@@ -96,6 +99,28 @@ DriveCommand PurePursuitDriver::Update(const DriverInput& input) {
     ty = goal.y_m;
   }
   return SteerTo(pose, tx, ty, speed, config_);
+}
+
+void PurePursuitDriver::CheckDeadline(double time_s) {
+  const Waypoint& a = path_[segment_ - 1];
+  const Waypoint& b = path_[segment_];
+  if (segment_ != timed_segment_) {
+    // A new leg: its time from its straight length at cruise speed.
+    leg_budget_s_ =
+        config_.timeout_factor * std::hypot(b.x_m - a.x_m, b.y_m - a.y_m) / config_.speed_m_s + config_.timeout_extra_s;
+    deadline_s_ = time_s + leg_budget_s_;
+    timed_segment_ = segment_;
+    return;
+  }
+  if (time_s <= deadline_s_) return;
+  const std::size_t index = started_at_robot_ ? segment_ - 1 : segment_;
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "route waypoint %zu (%.0f, %.0f) mm not reached in %.1f s (%.1f x its leg at %.2f m/s + %.0f s): can "
+                "the robot get there?",
+                index, b.x_m * 1000.0, b.y_m * 1000.0, leg_budget_s_, config_.timeout_factor, config_.speed_m_s,
+                config_.timeout_extra_s);
+  throw UnreachableWaypoint(index, text);
 }
 
 ScriptedDriver::ScriptedDriver(std::vector<ScriptSegment> segments) : segments_(std::move(segments)) {

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base/error.hpp"
 #include "core/base/pose2.hpp"
 #include "sim/base/random.hpp"
 
@@ -47,6 +48,23 @@ struct PursuitConfig {
   double max_omega_rad_s = 2.5;    ///< turn-rate limit, rad/s
   double turn_in_place_rad = 1.0;  ///< rotate on the spot while the target is this far off the heading, rad
   double goal_tolerance_m = 0.01;  ///< the last waypoint counts as reached within this, metres
+  /// A waypoint must be reached within timeout_factor * distance / speed_m_s + timeout_extra_s of
+  /// leaving the previous one (distance: the straight leg, metres); otherwise the drive fails
+  /// with UnreachableWaypoint. Turning on the spot and the slow final approach fit in the extra.
+  double timeout_factor = 2.0;
+  double timeout_extra_s = 10.0;  ///< seconds
+};
+
+/// A route waypoint the robot could not reach in its time (a corner on the field's edge, behind
+/// a wall): bad input of the scenario, never an endless drive. The message names the waypoint by
+/// its 0-based index in the route, its position and the time it was given.
+class UnreachableWaypoint : public core::InputError {
+ public:
+  UnreachableWaypoint(std::size_t index, const std::string& message) : core::InputError(message), index_(index) {}
+  std::size_t index() const { return index_; }
+
+ private:
+  std::size_t index_;
 };
 
 /// Which pose a closed-loop driver steers by.
@@ -61,10 +79,16 @@ class PurePursuitDriver : public Driver {
   bool Done() const override { return done_; }
 
  private:
+  void CheckDeadline(double time_s);
+
   std::vector<Waypoint> path_;
   PursuitConfig config_;
   PoseSource source_;
   std::size_t segment_ = 0;
+  bool started_at_robot_ = false;  // path_[0] is the robot's start, not a route waypoint
+  std::size_t timed_segment_ = 0;  // the segment whose deadline runs
+  double leg_budget_s_ = 0.0;
+  double deadline_s_ = 0.0;
   bool done_ = false;
 };
 

@@ -5,6 +5,7 @@
 #include <optional>
 #include <sstream>
 
+#include "core/base/csv.hpp"
 #include "core/base/error.hpp"
 
 namespace navcal::sim {
@@ -156,10 +157,14 @@ void ConfigNode::Finish() const {
 
 YAML::Node LoadYamlFile(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw core::InputError(path + ": no such file");
+  return ParseYamlText(core::ReadTextFile(path), path);
+}
+
+YAML::Node ParseYamlText(const std::string& text, const std::string& source) {
   try {
-    return YAML::LoadFile(path);
+    return YAML::Load(std::string(core::StripBom(text)));
   } catch (const YAML::Exception& e) {
-    throw core::InputError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    throw core::InputError(source + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
 }
 

@@ -57,5 +57,8 @@ class ConfigNode {
 
 /// Loads a YAML file; a missing file or a syntax error is an InputError naming file and line.
 YAML::Node LoadYamlFile(const std::string& path);
+/// Parses YAML text (a UTF-8 byte-order mark is skipped, as by every navcal reader); a syntax
+/// error is an InputError naming `source` and the line.
+YAML::Node ParseYamlText(const std::string& text, const std::string& source);
 
 }  // namespace navcal::sim

@@ -78,5 +78,24 @@ TEST(Alignment, MethodsOnADriftingOdometry) {
   EXPECT_NE(why.find("heading"), std::string::npos);
 }
 
+TEST(Alignment, ATrackShorterThanTheInitialSegmentSaysSo) {
+  // 1.5 s of a robot driving at 0.3 m/s (a recording cut short): 45 cm would pass the extent
+  // check, but the initial segment needs 3 s, so the alignment is refused with the reason.
+  std::vector<double> t;
+  std::vector<Pose2> odom;
+  std::vector<Eigen::Vector2d> ref;
+  for (int i = 0; i <= 75; ++i) {
+    t.push_back(100.0 + 0.02 * i);
+    odom.push_back({0.006 * i, 0.0, 0.0});
+    ref.emplace_back(0.5 + 0.006 * i, 0.5);
+  }
+  std::string why;
+  EXPECT_FALSE(AlignOdometry(t, odom, ref, {}, AlignmentConfig{}, &why));
+  EXPECT_EQ(why, "too short to align: 1.5 s of track, needs 3.0");
+  AlignmentConfig known_start;
+  known_start.method = AlignmentMethod::kWholePath;
+  EXPECT_TRUE(AlignOdometry(t, odom, ref, {}, known_start));  // other methods have no minimum time
+}
+
 }  // namespace
 }  // namespace navcal::core

@@ -1,5 +1,6 @@
 #include "core/io/recording.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -164,6 +165,64 @@ TEST(LosslessVideo, KilledWriterLeavesAReadablePrefix) {
 }
 
 TEST(Recording, MissingDirectoryIsInputError) { EXPECT_THROW(RecordingReader(TempDir("missing")), InputError); }
+
+TEST(LosslessVideo, PixelChecksumIsCrc32) {
+  // The CRC-32 check value of "123456789" (zlib's crc32, IEEE 802.3): 0xCBF43926; a padded row
+  // (a view into a wider image) is summed without its padding.
+  const std::string digits = "123456789";
+  cv::Mat wide(1, 12, CV_8UC1, cv::Scalar(0));
+  std::copy(digits.begin(), digits.end(), wide.ptr<char>(0));
+  EXPECT_EQ(PixelChecksum(wide.colRange(0, 9)), 0xCBF43926u);
+  cv::Mat two_rows(2, 12, CV_8UC1, cv::Scalar(0));
+  std::copy(digits.begin(), digits.begin() + 4, two_rows.ptr<char>(0));
+  std::copy(digits.begin() + 4, digits.end(), two_rows.ptr<char>(1));
+  EXPECT_NE(PixelChecksum(two_rows.colRange(0, 5)), 0xCBF43926u);  // "12340" "56789": other bytes
+}
+
+TEST(Recording, DamagedVideoFramesAreCountedNeverMeasured) {
+  // Bytes flipped in the video (a bad disk, a copy cut short and patched): FFVHUFF has no CRC of
+  // its own, so the damaged frames decode to other pixels. frames.csv's checksums must catch
+  // them: every frame the reader hands out is the one written, the others are counted.
+  const std::string dir = TempDir("damaged");
+  const int n = 20;
+  RecordingMeta meta = SmallMeta(false);
+  meta.video_codec = VideoCodec::kFfvhuff;
+  {
+    RecordingWriter writer(dir, meta);
+    for (int k = 0; k < n; ++k) writer.AddFrame(TestFrame(k), 0.04 * k, 0.01);
+  }
+  const std::string video = dir + "/video.mkv";
+  std::string bytes = FileBytes(video);
+  for (std::size_t i = bytes.size() * 3 / 10; i < bytes.size() * 8 / 10; i += bytes.size() / 40) bytes[i] ^= 0x5A;
+  std::ofstream(video, std::ios::binary | std::ios::trunc) << bytes;
+  RecordingReader reader(dir);
+  const auto source = reader.OpenFrames();
+  int intact = 0;
+  while (const auto frame = source->Next()) {
+    ASSERT_GE(frame->index, 0);
+    ASSERT_LT(frame->index, n);
+    EXPECT_EQ(cv::norm(frame->image, TestFrame(static_cast<int>(frame->index)), cv::NORM_INF), 0.0)
+        << "frame " << frame->index << " was damaged but handed out";
+    ++intact;
+  }
+  EXPECT_GT(source->corrupt_frames(), 0) << intact << " intact frames";
+  EXPECT_LE(intact + source->corrupt_frames(), n);
+}
+
+TEST(Recording, OldRecordingWithoutChecksumsStillReads) {
+  const std::string dir = TempDir("old");
+  {
+    RecordingWriter writer(dir, SmallMeta(false));
+    for (int k = 0; k < 4; ++k) writer.AddFrame(TestFrame(k), 0.04 * k, 0.01);
+  }
+  std::ofstream(dir + "/frames.csv", std::ios::trunc) << "frame,t_s,exposure_s\n0,0,0.01\n1,0.04,0.01\n2,0.08,0.01\n";
+  RecordingReader reader(dir);
+  const auto source = reader.OpenFrames();
+  int read = 0;
+  while (source->Next()) ++read;
+  EXPECT_EQ(read, 3);
+  EXPECT_EQ(source->corrupt_frames(), 0);
+}
 
 }  // namespace
 }  // namespace navcal::core

@@ -52,5 +52,27 @@ TEST(TelemetryProtocol, NamesTheReason) {
   EXPECT_EQ(ParseTelemetryLine(FormatTelemetryLine(s)).error, LineError::kRobotId);
 }
 
+TEST(TelemetryProtocol, RefusesValuesBeyondPhysicalSense) {
+  // Each field one step beyond its limit (the firmware's own types could send them): refused as
+  // "range", so that no sum of counts can overflow later. At the limit itself: accepted.
+  using L = TelemetryLimits;
+  const auto error_with = [](auto set) {
+    TelemetrySample s;
+    set(s);
+    return ParseTelemetryLine(FormatTelemetryLine(s)).error;
+  };
+  EXPECT_EQ(error_with([](TelemetrySample& s) { s.robot_time_us = -1; }), LineError::kRange);
+  EXPECT_EQ(error_with([](TelemetrySample& s) { s.robot_time_us = L::kRobotTimeUs + 1; }), LineError::kRange);
+  EXPECT_EQ(error_with([](TelemetrySample& s) { s.enc_left = INT64_MIN; }), LineError::kRange);
+  EXPECT_EQ(error_with([](TelemetrySample& s) { s.enc_right = L::kEncoderCounts + 1; }), LineError::kRange);
+  EXPECT_EQ(error_with([](TelemetrySample& s) { s.x_um = -L::kPositionUm - 1; }), LineError::kRange);
+  EXPECT_EQ(error_with([](TelemetrySample& s) { s.y_um = L::kPositionUm + 1; }), LineError::kRange);
+  EXPECT_EQ(error_with([](TelemetrySample& s) { s.theta_urad = L::kHeadingUrad + 1; }), LineError::kRange);
+  EXPECT_EQ(error_with([](TelemetrySample& s) { s.gyro_z_urad_s = L::kGyroUradS + 1; }), LineError::kRange);
+  EXPECT_EQ(error_with([](TelemetrySample& s) { s.accel_y_mm_s2 = -L::kAccelMmS2 - 1; }), LineError::kRange);
+  EXPECT_EQ(error_with([](TelemetrySample& s) { s.x_um = L::kPositionUm; }), LineError::kNone);
+  EXPECT_STREQ(LineErrorName(LineError::kRange), "range");
+}
+
 }  // namespace
 }  // namespace navcal::core

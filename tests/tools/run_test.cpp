@@ -3,6 +3,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -78,6 +81,92 @@ TEST_F(QuickRun, EvaluatingTheRecordingReproducesTheRunTwice) {
   // The run measures the track in-process on the same lossless pixels: equal to rounding.
   EXPECT_NEAR(e1["drift"]["rate_mm_per_m"].get<double>(), run["rate_mm_per_m"].get<double>(), 1e-6);
   EXPECT_NEAR(e1["drift"]["max_error_mm"].get<double>(), run["max_error_mm"].get<double>(), 1e-6);
+}
+
+std::string Text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A copy of the run's recording to damage.
+fs::path CopyOfRecording(const std::string& name) {
+  const fs::path copy = Root() / name;
+  fs::remove_all(copy);
+  fs::copy(Root() / "run/recording", copy, fs::copy_options::recursive);
+  return copy;
+}
+
+std::string EvaluateArgs(const fs::path& recording, const std::string& out) {
+  return "evaluate --recording " + recording.string() + " --calib " + (Root() / "run/calib.yaml").string() + " --out " +
+         (Root() / out).string();
+}
+
+TEST_F(QuickRun, ARecordingCutToOneAndAHalfSecondsIsTooShortToAlign) {
+  // What a capture killed early leaves: frames.csv of the first 1.5 s (the video goes on). It
+  // used to crash (SIGSEGV writing the trajectory of an alignment that was not there).
+  const fs::path cut = CopyOfRecording("cut");
+  std::istringstream in(Text(cut / "frames.csv"));
+  std::string line, kept;
+  std::getline(in, line);
+  kept = line + "\n";
+  double first = -1.0;
+  while (std::getline(in, line)) {
+    const double t = std::stod(line.substr(line.find(',') + 1));
+    if (first < 0) first = t;
+    if (t - first <= 1.5) kept += line + "\n";
+  }
+  std::ofstream(cut / "frames.csv", std::ios::trunc) << kept;
+  EXPECT_EQ(Navcal(EvaluateArgs(cut, "cut_eval"), "cut.log"), 2) << Text(Root() / "cut.log");
+  const std::string log = Text(Root() / "cut.log");
+  EXPECT_NE(log.find("too short to align: 1.5 s of track, needs 3.0"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(Root() / "cut_eval/report.json")) << "a report of a failed evaluation";
+}
+
+TEST_F(QuickRun, FlippedVideoBytesAreCountedNotMeasured) {
+  // 200 bytes flipped in the middle of the video: the frames they damage fail frames.csv's pixel
+  // checksums and count as corrupt; before, they passed as data (detection rate 22 %).
+  const fs::path damaged = CopyOfRecording("damaged");
+  std::string bytes = Text(damaged / "video.mkv");
+  for (int k = 0; k < 200; ++k)
+    bytes[bytes.size() / 3 + static_cast<std::size_t>(k) * 997 % (bytes.size() / 3)] ^= 0xFF;
+  std::ofstream(damaged / "video.mkv", std::ios::binary | std::ios::trunc) << bytes;
+  const int status = Navcal(EvaluateArgs(damaged, "damaged_eval"), "damaged.log");
+  ASSERT_TRUE(status == 0 || status == 2) << Text(Root() / "damaged.log");
+  if (status == 0) {
+    const auto camera = Json(Root() / "damaged_eval/report.json")["camera"];
+    EXPECT_GT(camera["corrupt_frames"].get<int>(), 0) << camera;
+  }
+}
+
+TEST(Faults, ARouteCornerOnTheFieldsEdgeEndsWithExit2) {
+  // The route: the corner (500, 0) mm lies on the field's edge, the robot never gets
+  // there. It used to drive on for up to 4 simulated hours; now the leg's time (2 x 1.41 m at
+  // 0.35 m/s + 10 s) runs out and the run names the waypoint.
+  fs::create_directories(Root());  // QuickRun removed it when it ended
+  std::string scenario = Text(fs::path(NAVCAL_SOURCE_DIR) / "scenarios/quick.yaml");
+  const std::string route = "route_y_mm: [500, 500, 1000, 1000, 500]";
+  ASSERT_NE(scenario.find(route), std::string::npos);
+  scenario.replace(scenario.find(route), route.size(), "route_y_mm: [500, 500, 1000, 0, 500]");
+  const fs::path file = Root() / "edge.yaml";
+  std::ofstream(file) << scenario;
+  EXPECT_EQ(Navcal("run " + file.string() + " --out " + (Root() / "edge").string(), "edge.log"), 2);
+  const std::string log = Text(Root() / "edge.log");
+  EXPECT_NE(log.find(file.string() + ": drive.route_x_mm/route_y_mm[3]: route waypoint 3 (500, 0) mm not reached"),
+            std::string::npos)
+      << log;
+  EXPECT_FALSE(fs::exists(Root() / "edge/report.json"));
+}
+
+TEST(Faults, AbsurdReferencePointIsBadInputNamingLineAndColumn) {
+  fs::create_directories(Root());
+  const fs::path table = Root() / "absurd.csv";
+  std::ofstream(table) << Text(fs::path(NAVCAL_SOURCE_DIR) / "docs/examples/reference_table.csv")
+                       << "X1,5,5,1e308,10\n";
+  EXPECT_EQ(
+      Navcal("calibrate --points " + table.string() + " --out " + (Root() / "absurd.yaml").string(), "absurd.log"), 2);
+  const std::string log = Text(Root() / "absurd.log");
+  EXPECT_NE(log.find("column 'x_mm': 1e308 is out of range"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(Root() / "absurd.yaml"));
 }
 
 }  // namespace

@@ -51,6 +51,7 @@ int RunEvaluateTrajectories(const EvaluateOptions& o) {
   const core::Trajectory estimate = core::ReadTrajectory(o.estimate);
   const core::EvaluationConfig config = MakeConfig(o);
   const core::EvaluationResult result = core::EvaluateTrajectories(truth, estimate, config);
+  if (!result.alignment) throw core::InputError(o.estimate + ": " + result.alignment_note);
   nlohmann::json report = EvaluationReportJson(result, config);
   report["inputs"] = {{"truth", o.truth}, {"estimate", o.estimate}};
   WriteEvaluationOutputs(o.out, report, result);

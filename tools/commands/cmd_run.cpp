@@ -22,7 +22,7 @@ std::string Figure(const nlohmann::json& j, const char* fmt_text) {
 int RunRun(const RunOptions& o) {
   sim::Scenario scenario = sim::LoadScenario(o.scenario);
   if (o.seed) scenario.seed = *o.seed;
-  const nlohmann::json report = RunExperiment(scenario, o.out, true);
+  const nlohmann::json report = WithRouteNamed(o.scenario, [&] { return RunExperiment(scenario, o.out, true); });
   const auto& chosen = report["calibration"]["chosen"];
   std::cout << fmt::format(
       "calibration: {} {} control RMS {} mm against truth ({} mm against the measured points)\n",

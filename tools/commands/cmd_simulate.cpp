@@ -18,7 +18,8 @@ int RunSimulate(const SimulateOptions& o) {
   sim::Scenario scenario = sim::LoadScenario(o.scenario);
   if (o.seed) scenario.seed = *o.seed;
   sim::SimulatedCamera camera(scenario.camera, scenario.scene, scenario.sensor, DriveCameraSeed(scenario));
-  const sim::DriveSession session = SimulateRecording(scenario, camera, o.out);
+  const sim::DriveSession session =
+      WithRouteNamed(o.scenario, [&] { return SimulateRecording(scenario, camera, o.out); });
   std::cerr << "recorded " << session.frames << " frames, " << session.simulated_s << " s, " << session.path_length_m
             << " m driven, to " << o.out << "\n";
   return 0;

@@ -4,16 +4,28 @@
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
 #include "core/base/atomic_file.hpp"
+#include "core/base/csv.hpp"
 #include "core/base/error.hpp"
+#include "core/base/input_limits.hpp"
 
 namespace navcal::tools {
 namespace {
 
 constexpr int kFormatVersion = 1;
+// The ranges of a calibration file's numbers (docs/reliability.md): floor millimetres and pixels
+// as InputLimits; distortion coefficients of normalised radii; covariances of normalised terms; fit
+// statistics, which a well-posed fit keeps far below these.
+constexpr double kMm = core::InputLimits::kFloorMm;
+constexpr double kPx = core::InputLimits::kPixel;
+constexpr double kMaxDistortion = 1e3;
+constexpr double kMaxCovariance = 1e15;
+constexpr double kMaxConditionNumber = 1e300;
+constexpr double kMaxCount = 1e9;
 
 std::string NowUtc() {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
@@ -42,24 +54,20 @@ class Reader {
     }
     Fail(key, "missing");
   }
-  double Number(const std::string& key) const { return Number(key, root_); }
-  double Number(const std::string& key, const YAML::Node& parent) const {
-    const YAML::Node n = Node(key, parent);
-    double v = 0.0;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) Fail(key, "expected a number");
-    return v;
+  /// A finite number within +-limit (or [0, limit] when `non_negative`).
+  double Number(const std::string& key, const YAML::Node& parent, double limit, bool non_negative = false) const {
+    return Checked(key, Node(key, parent), limit, non_negative);
   }
-  Eigen::VectorXd Numbers(const std::string& key, const YAML::Node& parent, Eigen::Index length = -1) const {
+  double Number(const std::string& key, double limit) const { return Number(key, root_, limit); }
+  /// A list of finite numbers within +-limit, of `length` entries unless it is -1.
+  Eigen::VectorXd Numbers(const std::string& key, const YAML::Node& parent, double limit,
+                          Eigen::Index length = -1) const {
     const YAML::Node n = Node(key, parent);
     if (!n.IsSequence()) Fail(key, "expected a list of numbers");
+    if (length >= 0 && static_cast<Eigen::Index>(n.size()) != length)
+      Fail(key, "expected " + std::to_string(length) + " numbers");
     Eigen::VectorXd v(static_cast<Eigen::Index>(n.size()));
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      double x = 0.0;
-      if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], x) || !std::isfinite(x))
-        Fail(key, "expected numbers");
-      v[static_cast<Eigen::Index>(i)] = x;
-    }
-    if (length >= 0 && v.size() != length) Fail(key, "expected " + std::to_string(length) + " numbers");
+    for (std::size_t i = 0; i < n.size(); ++i) v[static_cast<Eigen::Index>(i)] = Checked(key, n[i], limit, false);
     return v;
   }
   std::string String(const std::string& key) const {
@@ -72,6 +80,17 @@ class Reader {
   }
 
  private:
+  double Checked(const std::string& key, const YAML::Node& n, double limit, bool non_negative) const {
+    double v = 0.0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) Fail(key, "expected a number");
+    if (v > limit || v < (non_negative ? 0.0 : -limit)) {
+      std::ostringstream what;
+      what << n.Scalar() << " is out of range [" << (non_negative ? 0.0 : -limit) << ", " << limit << "]";
+      Fail(key, what.str());
+    }
+    return v;
+  }
+
   YAML::Node root_;
   std::string path_;
 };
@@ -157,25 +176,31 @@ void WriteCalibrationFile(const std::string& path, const CalibrationFile& c) {
 
 CalibrationFile ReadCalibrationFile(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw core::InputError(path + ": no such calibration file");
+  return ParseCalibrationFile(core::ReadTextFile(path), path);
+}
+
+CalibrationFile ParseCalibrationFile(const std::string& text, const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw core::InputError(path + ":" + std::to_string(e.mark.line + 1) +
                            ": not a calibration file (YAML syntax error)");
   }
   if (!root.IsMap()) throw core::InputError(path + ": not a navcal calibration file");
   const Reader r(root, path);
-  if (r.Number("navcal_calibration") != kFormatVersion) r.Fail("navcal_calibration", "unknown format version");
+  if (r.Number("navcal_calibration", kMaxCount) != kFormatVersion)
+    r.Fail("navcal_calibration", "unknown format version");
   CalibrationFile c;
   const std::string model = r.String("model");
   const YAML::Node norm = r.Node("normalization");
-  core::PixelNormalization n{r.Number("cx_px", norm), r.Number("cy_px", norm), r.Number("scale_px", norm)};
+  core::PixelNormalization n{r.Number("cx_px", norm, kPx), r.Number("cy_px", norm, kPx),
+                             r.Number("scale_px", norm, kPx)};
   if (n.scale_px <= 0.0) r.Fail("normalization.scale_px", "must be positive");
   const YAML::Node unc = r.Node("uncertainty");
-  c.model.sigma_m = r.Number("sigma_mm", unc) / 1000.0;
+  c.model.sigma_m = r.Number("sigma_mm", unc, kMm, true) / 1000.0;
   if (model == "poly") {
-    const double order = r.Number("order");
+    const double order = r.Number("order", kMaxCount);
     if (order < core::kMinPolynomialOrder || order > core::kMaxPolynomialOrder || order != std::floor(order)) {
       r.Fail("order", "must be an integer in 1..8");
     }
@@ -185,18 +210,18 @@ CalibrationFile ReadCalibrationFile(const std::string& path) {
     const Eigen::Index terms = core::PolynomialTermCount(c.model.polynomial.order);
     const YAML::Node p = r.Node("polynomial");
     c.model.polynomial.coefficients.resize(terms, 2);
-    c.model.polynomial.coefficients.col(0) = r.Numbers("x_mm", p, terms) / 1000.0;
-    c.model.polynomial.coefficients.col(1) = r.Numbers("y_mm", p, terms) / 1000.0;
+    c.model.polynomial.coefficients.col(0) = r.Numbers("x_mm", p, kMm, terms) / 1000.0;
+    c.model.polynomial.coefficients.col(1) = r.Numbers("y_mm", p, kMm, terms) / 1000.0;
   } else if (model == "radial") {
     c.model.kind = core::FloorModelKind::kRadial;
     const YAML::Node p = r.Node("radial");
-    const Eigen::VectorXd h = r.Numbers("floor_from_undistorted_mm", p, 9);
+    const Eigen::VectorXd h = r.Numbers("floor_from_undistorted_mm", p, kMm, 9);
     c.model.radial.normalization = n;
     c.model.radial.floor_from_undistorted = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(h.data());
     c.model.radial.floor_from_undistorted.topRows<2>() /= 1000.0;
-    c.model.radial.k1 = r.Number("k1", p);
-    c.model.radial.k2 = r.Number("k2", p);
-    c.model.radial.centre_px = r.Numbers("centre_px", p, 2);
+    c.model.radial.k1 = r.Number("k1", p, kMaxDistortion);
+    c.model.radial.k2 = r.Number("k2", p, kMaxDistortion);
+    c.model.radial.centre_px = r.Numbers("centre_px", p, kPx, 2);
   } else {
     r.Fail("model", "'" + model + "' is not poly or radial");
   }
@@ -211,29 +236,29 @@ CalibrationFile ReadCalibrationFile(const std::string& path) {
   for (Eigen::Index i = 0; i < size; ++i) {
     YAML::Node wrap;
     wrap["row"] = cov[static_cast<std::size_t>(i)];
-    c.model.unscaled_covariance.row(i) = r.Numbers("row", wrap, size).transpose();
+    c.model.unscaled_covariance.row(i) = r.Numbers("row", wrap, kMaxCovariance, size).transpose();
   }
   const YAML::Node hull = r.Node("hull_px");
   if (!hull.IsSequence()) r.Fail("hull_px", "expected a list of [x, y] points");
   for (std::size_t i = 0; i < hull.size(); ++i) {
     YAML::Node wrap;
     wrap["hull_px"] = hull[i];
-    const Eigen::VectorXd v = r.Numbers("hull_px", wrap, 2);
+    const Eigen::VectorXd v = r.Numbers("hull_px", wrap, kPx, 2);
     c.hull_px.emplace_back(v[0], v[1]);
   }
   const YAML::Node size_node = r.Node("image_size_px");
   if (size_node.IsSequence()) {
-    const Eigen::VectorXd v = r.Numbers("image_size_px", root, 2);
+    const Eigen::VectorXd v = r.Numbers("image_size_px", root, kPx, 2);
     c.image_size_px = Eigen::Vector2i(static_cast<int>(v[0]), static_cast<int>(v[1]));
   }
   c.source = r.String("source");
   c.created_utc = r.String("created_utc");
   const YAML::Node stats = r.Node("statistics");
-  c.points = static_cast<int>(r.Number("points", stats));
-  c.inliers = static_cast<int>(r.Number("inliers", stats));
-  c.fit_rms_mm = r.Number("fit_rms_mm", stats);
-  c.loo_rms_mm = r.Number("loo_rms_mm", stats);
-  c.condition_number = r.Number("condition_number", stats);
+  c.points = static_cast<int>(r.Number("points", stats, kMaxCount, true));
+  c.inliers = static_cast<int>(r.Number("inliers", stats, kMaxCount, true));
+  c.fit_rms_mm = r.Number("fit_rms_mm", stats, kMm, true);
+  c.loo_rms_mm = r.Number("loo_rms_mm", stats, kMm, true);
+  c.condition_number = r.Number("condition_number", stats, kMaxConditionNumber, true);
   return c;
 }
 

@@ -34,7 +34,11 @@ CalibrationFile MakeCalibrationFile(const core::FloorCalibrationResult& result, 
                                     std::optional<Eigen::Vector2i> image_size_px);
 /// Writes CALIB.yaml atomically.
 void WriteCalibrationFile(const std::string& path, const CalibrationFile& calibration);
-/// Reads and checks CALIB.yaml; any problem is a core::InputError naming the file and field.
+/// Reads and checks CALIB.yaml; any problem is a core::InputError naming the file and field,
+/// including a number beyond its range of physical sense (docs/reliability.md): coefficients and
+/// statistics in mm within +-1e6, pixels within +-1e5, distortion within +-1e3.
 CalibrationFile ReadCalibrationFile(const std::string& path);
+/// The same for the text of a CALIB.yaml; `path` names it in messages.
+CalibrationFile ParseCalibrationFile(const std::string& text, const std::string& path);
 
 }  // namespace navcal::tools

@@ -23,13 +23,21 @@ nlohmann::json TelemetryJson(const core::TelemetryStats& s) {
 nlohmann::json CameraJson(const core::CameraTrack& c) {
   std::int64_t locks = 0, losses = 0;
   for (const auto& e : c.events) (e.kind == core::TrackEvent::Kind::kLock ? locks : losses)++;
-  return {{"frames", c.frames},
-          {"detections", c.points.size()},
-          {"detection_rate", c.frames > 0 ? static_cast<double>(c.points.size()) / static_cast<double>(c.frames) : 0.0},
-          {"corrupt_frames", c.corrupt_frames},
-          {"extrapolated", c.extrapolated},
-          {"locks", locks},
-          {"losses", losses}};
+  nlohmann::json j = {
+      {"frames", c.frames},
+      {"detections", c.points.size()},
+      {"detection_rate", c.frames > 0 ? static_cast<double>(c.points.size()) / static_cast<double>(c.frames) : 0.0},
+      {"corrupt_frames", c.corrupt_frames},
+      {"extrapolated", c.extrapolated},
+      {"locks", locks},
+      {"losses", losses}};
+  // Above 1 % of damaged frames the video itself is suspect (docs/reliability.md): say so.
+  const std::int64_t all = c.frames + c.corrupt_frames;
+  if (all > 0 && 100 * c.corrupt_frames > all) {
+    j["note"] = std::to_string(c.corrupt_frames) + " of " + std::to_string(all) +
+                " frames were damaged (undecodable or failing their pixel checksum) and were not measured";
+  }
+  return j;
 }
 
 std::string TrajectoryCsv(const std::vector<double>& t, const std::vector<core::Pose2>& poses) {
@@ -65,18 +73,23 @@ core::OdometryParameters OdometryFromMeta(const std::string& meta_text) {
     return p;
   }
   if (!meta.IsMap()) return p;
-  auto read = [&meta](const char* key, double& value) {
+  // A stated value beyond physical sense is bad input, never a nominal parameter.
+  auto read = [&meta](const char* key, double& value, double max) {
     for (const auto& entry : meta) {
       double v = 0.0;
-      if (entry.first.Scalar() == key && entry.second.IsScalar() && YAML::convert<double>::decode(entry.second, v)) {
+      if (entry.first.IsScalar() && entry.first.Scalar() == key && entry.second.IsScalar() &&
+          YAML::convert<double>::decode(entry.second, v)) {
+        if (!(v > 0.0 && v <= max))
+          throw core::InputError("meta.yaml: " + std::string(key) + ": '" + entry.second.Scalar() + "' is not in (0, " +
+                                 std::to_string(static_cast<long long>(max)) + "]");
         value = v;
       }
     }
   };
-  read("odometry_left_radius_m", p.left_radius_m);
-  read("odometry_right_radius_m", p.right_radius_m);
-  read("odometry_track_m", p.track_m);
-  read("odometry_counts_per_rev", p.counts_per_rev);
+  read("odometry_left_radius_m", p.left_radius_m, 10.0);
+  read("odometry_right_radius_m", p.right_radius_m, 10.0);
+  read("odometry_track_m", p.track_m, 100.0);
+  read("odometry_counts_per_rev", p.counts_per_rev, 1e9);
   return p;
 }
 
@@ -89,6 +102,8 @@ RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::Te
     throw core::InputError("the marker was seen in fewer than 2 frames: nothing to evaluate");
   if (e.telemetry.samples.empty()) throw core::InputError("no valid telemetry lines: nothing to evaluate");
   e.result = core::EvaluateRecording(e.camera.track, e.telemetry.samples, config);
+  // No alignment, no drift: refuse rather than write figures and trajectories of nothing.
+  if (!e.result.alignment) throw core::InputError(e.result.alignment_note);
   e.report = EvaluationReportJson(e.result, config);
   e.report["telemetry"] = TelemetryJson(e.telemetry.stats);
   e.report["camera"] = CameraJson(e.camera);

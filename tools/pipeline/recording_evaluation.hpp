@@ -20,7 +20,8 @@ struct RecordingEvaluation {
 };
 
 /// The nominal odometry parameters a recording's meta.yaml states (odometry_* keys), or the
-/// defaults when it states none.
+/// defaults when it states none. A stated value that is not a positive number of sense (radii
+/// up to 10 m, track up to 100 m, counts up to 1e9 a turn) is an InputError naming meta.yaml.
 core::OdometryParameters OdometryFromMeta(const std::string& meta_text);
 
 /// Reads a recording (real or simulated: the same code), tracks the marker in its video, maps it
