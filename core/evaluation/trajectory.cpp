@@ -1,10 +1,12 @@
 #include "core/evaluation/trajectory.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
 #include "core/base/error.hpp"
+#include "core/base/input_limits.hpp"
 
 namespace navcal::core {
 

@@ -97,6 +97,7 @@ int RunEvaluateTrajectories(const EvaluateOptions& o) {
   const core::PoseTrack truth = ReadInput(o.truth, o, o.truth_times, o.truth_topic);
   const core::PoseTrack estimate = ReadInput(o.estimate, o, o.estimate_times, o.estimate_topic);
   const core::EvaluationResult result = core::EvaluateTrajectories(truth, estimate, config);
+  if (!result.alignment) throw core::InputError(o.estimate + ": " + result.alignment_note);
   RunReport report = MakeRunReport(result, config);
   report.inputs = {{"truth", o.truth},
                    {"estimate", o.estimate},

@@ -5,6 +5,7 @@
 
 #include "sim/scenario/scenario.hpp"
 #include "tools/commands/command.hpp"
+#include "tools/commands/route_named.hpp"
 #include "tools/pipeline/simulation_run.hpp"
 
 namespace navcal::tools {
@@ -19,7 +20,7 @@ int RunRun(const RunOptions& o) {
   sim::Scenario scenario = sim::LoadScenario(o.scenario);
   if (o.seed) scenario.seed = *o.seed;
   // RunExperiment fills calibration, truth and timing.
-  const RunReport report = RunExperiment(scenario, o.out, true);
+  const RunReport report = WithRouteNamed(o.scenario, [&] { return RunExperiment(scenario, o.out, true); });
   const ModelFitReport& chosen = report.calibration->chosen;
   const DriftReport& drift = report.evaluation.drift;
   const TimingReport& timing = *report.timing;

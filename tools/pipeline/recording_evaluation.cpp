@@ -32,18 +32,23 @@ core::OdometryParameters OdometryFromMeta(const std::string& meta_text) {
     return p;
   }
   if (!meta.IsMap()) return p;
-  auto read = [&meta](const char* key, double& value) {
+  // A stated value beyond physical sense is bad input, never a nominal parameter.
+  auto read = [&meta](const char* key, double& value, double max) {
     for (const auto& entry : meta) {
       double v = 0.0;
-      if (entry.first.Scalar() == key && entry.second.IsScalar() && YAML::convert<double>::decode(entry.second, v)) {
+      if (entry.first.IsScalar() && entry.first.Scalar() == key && entry.second.IsScalar() &&
+          YAML::convert<double>::decode(entry.second, v)) {
+        if (!(v > 0.0 && v <= max))
+          throw core::InputError("meta.yaml: " + std::string(key) + ": '" + entry.second.Scalar() + "' is not in (0, " +
+                                 std::to_string(static_cast<long long>(max)) + "]");
         value = v;
       }
     }
   };
-  read("odometry_left_radius_m", p.left_radius_m);
-  read("odometry_right_radius_m", p.right_radius_m);
-  read("odometry_track_m", p.track_m);
-  read("odometry_counts_per_rev", p.counts_per_rev);
+  read("odometry_left_radius_m", p.left_radius_m, 10.0);
+  read("odometry_right_radius_m", p.right_radius_m, 10.0);
+  read("odometry_track_m", p.track_m, 100.0);
+  read("odometry_counts_per_rev", p.counts_per_rev, 1e9);
   return p;
 }
 
@@ -56,6 +61,8 @@ RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::Te
     throw core::InputError("the marker was seen in fewer than 2 frames: nothing to evaluate");
   if (e.telemetry.samples.empty()) throw core::InputError("no valid telemetry lines: nothing to evaluate");
   e.result = core::EvaluateRecording(e.camera.track, e.telemetry.samples, config);
+  // No alignment, no drift: refuse rather than write figures and trajectories of nothing.
+  if (!e.result.alignment) throw core::InputError(e.result.alignment_note);
   e.report = MakeRunReport(e.result, config);
   e.report.telemetry = MakeTelemetryReport(e.telemetry.stats);
   e.report.camera = MakeCameraReport(e.camera);

@@ -42,6 +42,12 @@ CameraReport MakeCameraReport(const core::CameraTrack& c) {
   r.detection_rate = c.frames > 0 ? static_cast<double>(c.points.size()) / static_cast<double>(c.frames) : 0.0;
   r.corrupt_frames = c.corrupt_frames;
   r.extrapolated = c.extrapolated;
+  // Above 1 % of damaged frames the video itself is suspect (docs/reliability.md): say so.
+  const std::int64_t all = c.frames + c.corrupt_frames;
+  if (all > 0 && 100 * c.corrupt_frames > all) {
+    r.note = std::to_string(c.corrupt_frames) + " of " + std::to_string(all) +
+             " frames were damaged (undecodable or failing their pixel checksum) and were not measured";
+  }
   return r;
 }
 

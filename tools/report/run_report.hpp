@@ -66,6 +66,7 @@ struct CameraReport {
   std::int64_t extrapolated = 0;
   std::int64_t locks = 0;
   std::int64_t losses = 0;
+  std::optional<std::string> note;  ///< above 1 % damaged frames: how many could not be trusted
 };
 
 /// report.json of `navcal run`, `navcal evaluate` and `navcal track`: the evaluation's keys at the
@@ -103,6 +104,6 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RadioReport, sent, lost, overflo
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FieldReport, width_mm, height_mm)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TelemetryReport, lines, samples, bad_lines, duplicates, bad_by_kind)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CameraReport, frames, detections, detection_rate, corrupt_frames,
-                                                extrapolated, locks, losses)
+                                                extrapolated, locks, losses, note)
 
 }  // namespace navcal::tools
