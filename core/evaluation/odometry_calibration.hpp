@@ -26,7 +26,7 @@ struct EncoderSample {
   std::int64_t right = 0;  ///< cumulative counts, right wheel
 };
 
-/// Dead reckoning from encoder counts (REFERENCE.md: d = (r_R phi_R + r_L phi_L) / 2,
+/// Dead reckoning from encoder counts (docs/method.md: d = (r_R phi_R + r_L phi_L) / 2,
 /// dtheta = (r_R phi_R - r_L phi_L) / b), moving along the mid-step heading (second order).
 /// One pose per sample, the first equal to `start`.
 std::vector<Pose2> IntegrateEncoders(const std::vector<EncoderSample>& encoders, const OdometryParameters& params,

@@ -18,7 +18,7 @@
 
 namespace navcal::core {
 
-/// A recording directory (DESIGN.md), what a capture writes and `navcal evaluate` reads:
+/// A recording directory (docs/design.md), what a capture writes and `navcal evaluate` reads:
 ///   video.mkv      lossless (FFV1 or FFVHUFF), 8-bit grey frames, in frame order
 ///   frames.csv     frame,t_s,exposure_s,pixels_crc32 (host time of each frame, seconds; CRC-32 of its
 ///                  pixels, 8 hex digits, checked on replay; recordings made before it have no such column)

@@ -9,7 +9,7 @@
 
 namespace navcal::core {
 
-/// One row of a track file (DESIGN.md): one marker in one frame.
+/// One row of a track file (docs/design.md): one marker in one frame.
 struct TrackRow {
   std::int64_t frame = 0;  ///< 0-based index of the frame in source order
   double t_s = 0.0;        ///< frame time, seconds

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/base/error.hpp"
+#include "core/base/input_limits.hpp"
 
 namespace navcal::core {
 
@@ -42,6 +43,14 @@ PoseTrack MakePoseTrack(std::vector<TimedPose3> samples, const std::vector<std::
     auto& s = samples[i];
     if (!std::isfinite(s.t_s) || !s.position_m.allFinite() || !s.orientation.coeffs().allFinite())
       throw InputError(origin.Describe(numbers[i]) + ": not a finite number");
+    // Ranges of physical sense (core/base/input_limits.hpp): a finite 1e19 m coordinate is no
+    // position, and would turn path lengths and drift rates into nonsense beside plausible ones.
+    if (std::abs(s.t_s) > InputLimits::kTimeS)
+      throw InputError(origin.Describe(numbers[i]) + ": time " + std::to_string(s.t_s) + " s is out of range (|t| <= " +
+                       std::to_string(static_cast<long long>(InputLimits::kTimeS)) + " s)");
+    if (s.position_m.cwiseAbs().maxCoeff() > InputLimits::kFloorMm / 1000.0)
+      throw InputError(origin.Describe(numbers[i]) + ": a coordinate beyond " +
+                       std::to_string(static_cast<long long>(InputLimits::kFloorMm / 1000.0)) + " m is out of range");
     const double norm = s.orientation.norm();
     if (norm < 1e-6) throw InputError(origin.Describe(numbers[i]) + ": zero quaternion");
     s.orientation.coeffs() /= norm;

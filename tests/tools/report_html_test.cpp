@@ -281,7 +281,7 @@ TEST(ReportHtmlTest, OnlyThePaperScenarioDeclaresThePaperFigures) {
 }
 
 TEST(ReportJsonTest, HasTheDesignKeys) {
-  // DESIGN.md's report.json keys are a contract: renaming a field of the report structs breaks this.
+  // docs/design.md's report.json keys are a contract: renaming a field of the report structs breaks this.
   const nlohmann::json j = SimulatedRunReport(PaperTable3());
   const auto has = [&j](const std::string& pointer) {
     EXPECT_TRUE(j.contains(nlohmann::json::json_pointer(pointer))) << pointer;

@@ -1,4 +1,4 @@
-// End to end: `navcal run scenarios/quick.yaml` writes the report DESIGN.md promises, and
+// End to end: `navcal run scenarios/quick.yaml` writes the report docs/design.md promises, and
 // `navcal evaluate` on its recording gives the same figures, twice in a row.
 #include <cmath>
 #include <cstdlib>

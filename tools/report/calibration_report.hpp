@@ -21,7 +21,7 @@ struct ControlFigures {
   std::optional<double> control_rms_truth_mm;
 };
 
-/// One `orders` row of the calibration report (DESIGN.md keys); figures the fit cannot support are null.
+/// One `orders` row of the calibration report (docs/design.md keys); figures the fit cannot support are null.
 struct ModelFitReport {
   std::string model = "poly";                  ///< "poly" or "radial"
   std::optional<int> order;                    ///< polynomial order; null for the radial model
@@ -64,7 +64,7 @@ struct CalibrationProcedureReport {
   CalibrationDetection detection;
 };
 
-/// The `calibrate --json` report and report.json's `calibration` (DESIGN.md keys): chosen_order,
+/// The `calibrate --json` report and report.json's `calibration` (docs/design.md keys): chosen_order,
 /// chosen_model, chosen, orders, radial, points, outliers; in a simulated run also the procedure's
 /// counts (reference_points, control_points, missing_points, detection) at the same level.
 struct CalibrationReport {

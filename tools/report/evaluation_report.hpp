@@ -13,7 +13,7 @@
 
 namespace navcal::tools {
 
-/// report.json `drift` (DESIGN.md keys): the camera-measured drift of the estimate, report units.
+/// report.json `drift` (docs/design.md keys): the camera-measured drift of the estimate, report units.
 struct DriftReport {
   double distance_m = 0.0;                                  ///< reference path length (chords), metres
   double duration_s = 0.0;                                  ///< seconds
@@ -156,7 +156,7 @@ struct GyroReport {
   std::optional<std::string> note;
 };
 
-/// The evaluation part of report.json (DESIGN.md keys): `drift`, `heading_source`, `samples`,
+/// The evaluation part of report.json (docs/design.md keys): `drift`, `heading_source`, `samples`,
 /// `sync`, `alignment`, `segments`, `reanchor`, `odometry_calibration`, `gyro`. Every figure in
 /// report units (mm, deg, s); a figure the data cannot support is null and a `note` says why.
 struct EvaluationReport {
