@@ -11,7 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libasio-dev libfmt-dev libzstd-dev liblz4-dev
   gnuplot-nox clang-format clang-tidy socat
-  clang-14 libfuzzer-14-dev libclang-rt-14-dev
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev ninja-build
   slurmctld slurmd slurm-client munge
 )
 # Nothing to do when every package is already there (a second call makes no network request).

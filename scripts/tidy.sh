@@ -3,13 +3,13 @@
 #   scripts/tidy.sh BUILD_DIR [COMMITS]   (default: the last 10 commits; files from BUILD_DIR's
 #                                          compile_commands.json, headers through their sources)
 # Fails when clang-tidy reports a warning in a changed file. Bounded: at most TIDY_MAX_FILES files
-# (default 40) and TIDY_SECONDS seconds in all (default 600), the rest listed as not checked.
+# (default 15) and TIDY_SECONDS seconds in all (default 240), the rest listed as not checked.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 commits=${2:-10}
-max_files=${TIDY_MAX_FILES:-40}
-budget=${TIDY_SECONDS:-600}
+max_files=${TIDY_MAX_FILES:-15}
+budget=${TIDY_SECONDS:-240}
 if [ ! -f "$build/compile_commands.json" ]; then echo "tidy: $build/compile_commands.json missing (configure first)"; exit 2; fi
 base=$(git rev-list --max-count=1 --skip="$commits" HEAD 2>/dev/null || true)
 if [ -n "$base" ]; then

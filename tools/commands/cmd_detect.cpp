@@ -16,22 +16,21 @@
 #include "core/io/frame_sources.hpp"
 #include "core/io/track_csv.hpp"
 #include "tools/commands/command.hpp"
+#include "tools/commands/frame_source_flags.hpp"
+#include "tools/io/frame_source_options.hpp"
 
 namespace navcal::tools {
 namespace {
 
 struct DetectOptions {
-  std::string video, camera, images, out, frames_csv;
+  FrameSourceOptions frames;  ///< --video, --camera or --images, with the options every frame reader takes
+  std::string out;
   std::string threshold = "auto";
   std::string centroid = "weighted";
   std::string two_led;  // "", "size" or "brightness"
   int min_size_px = 5;
   int max_markers = 1;
-  double fps = 0.0;
   double learn_mask_s = 0.0;
-  int width_px = 0, height_px = 0;
-  std::optional<double> exposure, gain;
-  std::int64_t max_frames = 0;
   std::optional<bool> track;  // unset: track videos and cameras, not image sequences
 };
 
@@ -69,39 +68,9 @@ core::MarkerTrackerConfig TrackerConfig(const DetectOptions& o) {
   }
   // Image files are independent frames unless --track says otherwise: every frame is searched
   // whole, and a marker may be anywhere in the next one (ids still follow the nearest marker).
-  if (!o.track.value_or(o.images.empty())) c = core::ForIndependentFrames(c);
+  if (!o.track.value_or(o.frames.images.empty())) c = core::ForIndependentFrames(c);
   c.Validate();
   return c;
-}
-
-std::unique_ptr<core::FrameSource> OpenSource(const DetectOptions& o) {
-  const int given = !o.video.empty() + !o.camera.empty() + !o.images.empty();
-  if (given != 1) throw core::InputError("detect: give exactly one of --video, --camera, --images");
-  if (o.fps < 0) throw core::InputError("--fps: must be > 0");
-  if (!o.video.empty()) {
-    core::VideoFileConfig c;
-    c.path = o.video;
-    c.fps = o.fps;
-    c.frames_csv = o.frames_csv;
-    return std::make_unique<core::VideoFileSource>(c);
-  }
-  if (!o.images.empty()) {
-    core::ImageSequenceConfig c;
-    c.pattern = o.images;
-    if (o.fps > 0) c.fps = o.fps;
-    return std::make_unique<core::ImageSequenceSource>(c);
-  }
-  core::CameraConfig c;
-  c.device = o.camera;
-  c.width_px = o.width_px;
-  c.height_px = o.height_px;
-  c.fps = o.fps;
-  c.exposure = o.exposure;
-  c.gain = o.gain;
-  c.max_frames = o.max_frames;
-  auto camera = std::make_unique<core::CameraSource>(c);
-  for (const auto& w : camera->warnings()) std::cerr << "navcal detect: " << w << "\n";
-  return camera;
 }
 
 cv::Mat GreyOf(const core::Frame& frame, const core::FrameSource& source) {
@@ -118,7 +87,7 @@ int RunDetect(const DetectOptions& o) {
   const auto detector_config = DetectorConfig(o);
   const auto tracker_config = TrackerConfig(o);
   if (o.learn_mask_s < 0) throw core::InputError("--learn-mask: seconds must be >= 0");
-  auto source = OpenSource(o);
+  auto source = OpenFrameSource(o.frames, "detect");
 
   // Static glare: learned over the first seconds. Files are read twice (learn, then detect from
   // the start); a camera cannot rewind, so its learning frames are not detected.
@@ -127,7 +96,7 @@ int RunDetect(const DetectOptions& o) {
   if (o.learn_mask_s > 0) {
     core::MarkerDetector probe(detector_config);
     std::optional<double> t0;
-    const bool rewindable = o.camera.empty();
+    const bool rewindable = o.frames.camera.empty();
     while (auto frame = source->Next()) {
       if (!t0) t0 = frame->t_s;
       if (frame->t_s - *t0 >= o.learn_mask_s) break;
@@ -136,7 +105,7 @@ int RunDetect(const DetectOptions& o) {
       if (!rewindable) ++learning_frames_skipped;
     }
     mask.Finish();
-    if (rewindable) source = OpenSource(o);
+    if (rewindable) source = OpenFrameSource(o.frames, "detect");
   }
 
   core::MarkerTracker tracker(detector_config, tracker_config);
@@ -178,32 +147,19 @@ int RunDetect(const DetectOptions& o) {
 void AddDetectCommand(CLI::App& app, CommandRun* run) {
   auto o = std::make_shared<DetectOptions>();
   CLI::App* cmd = app.add_subcommand("detect", Describe("detect"));
-  auto* video =
-      cmd->add_option("--video", o->video, "video file (frame times from frames.csv beside it, or index/fps)");
-  auto* camera = cmd->add_option("--camera", o->camera, "camera device: index (0) or path (/dev/video2)");
-  auto* images = cmd->add_option("--images", o->images, "image glob, e.g. 'shots/*.png' (sorted by name)");
-  video->excludes(camera)->excludes(images);
-  camera->excludes(images);
+  AddFrameSourceFlags(cmd, o->frames, true);
   cmd->add_option("--out", o->out, "track CSV to write (frame,t_s,marker,px,py,width_px,height_px,area_px,...)")
       ->required();
   cmd->add_option("--threshold", o->threshold, "auto, or a fixed grey level 1..255 (default auto)");
   cmd->add_option("--centroid", o->centroid, "weighted (sub-pixel, default) or binary (mean of bright pixels)");
   cmd->add_option("--min-size", o->min_size_px, "minimum marker width and height, pixels (default 5)");
   cmd->add_option("--max-markers", o->max_markers, "markers (robots) tracked at most (default 1)");
-  cmd->add_option("--fps", o->fps, "frame rate: file times are index/fps; a camera is asked for it");
-  cmd->add_option("--frames-csv", o->frames_csv,
-                  "frame times (frame,t_s) for --video, instead of frames.csv beside it");
   cmd->add_option("--learn-mask", o->learn_mask_s, "learn static glare over the first SECONDS and suppress it");
   cmd->add_option("--two-led", o->two_led, "robot markers of two LEDs, main one told by 'size' or 'brightness'");
-  cmd->add_option("--width", o->width_px, "camera: requested frame width, pixels");
-  cmd->add_option("--height", o->height_px, "camera: requested frame height, pixels");
-  cmd->add_option("--exposure", o->exposure, "camera: manual exposure, backend units");
-  cmd->add_option("--gain", o->gain, "camera: gain, backend units");
   cmd->add_flag_function(
       "--track,!--no-track", [o](std::int64_t count) { o->track = count > 0; },
       "follow markers frame to frame in windows (default for --video and --camera); --no-track searches every "
       "frame whole (default for --images)");
-  cmd->add_option("--max-frames", o->max_frames, "camera: stop after this many frames (default: until it stops)");
   cmd->callback([o, run] { *run = [o] { return RunDetect(*o); }; });
 }
 

@@ -48,7 +48,7 @@ bool RunsInLauncher(std::string_view name) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   if (!RunsInLauncher(NamedCommand(argc, argv))) HandOver(argv);
   CLI::App app{"navcal: measure a mobile robot's navigation error with a fixed overhead camera", "navcal"};
   app.require_subcommand(1);
@@ -65,4 +65,7 @@ int main(int argc, char** argv) {
     }
   }
   return navcal::tools::RunCommandLine(app, run, argc, argv);
+} catch (const std::exception& e) {  // setting up the parser itself failed (out of memory)
+  std::cerr << "navcal: error: " << e.what() << "\n";
+  return 1;
 }

@@ -1,10 +1,13 @@
 // navcal-all: every subcommand in one process (the launcher `navcal` hands it all but the light
 // ones). Thin subcommands (cmd_*.cpp) parse arguments and call the libraries.
+#include <exception>
+#include <iostream>
+
 #include <CLI/CLI.hpp>
 
 #include "tools/commands/command.hpp"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"navcal: measure a mobile robot's navigation error with a fixed overhead camera", "navcal"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "navcal 0.1.0");
@@ -24,4 +27,7 @@ int main(int argc, char** argv) {
   navcal::tools::AddBenchCommand(app, &run);
   navcal::tools::AddRenderFrameCommand(app, &run);
   return navcal::tools::RunCommandLine(app, run, argc, argv);
+} catch (const std::exception& e) {  // setting up the parser itself failed (out of memory)
+  std::cerr << "navcal: error: " << e.what() << "\n";
+  return 1;
 }
