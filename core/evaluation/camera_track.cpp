@@ -1,20 +1,13 @@
 #include "core/evaluation/camera_track.hpp"
 
-#include "core/base/error.hpp"
+#include "core/base/config_check.hpp"
 
 namespace navcal::core {
 
 void CameraTrackConfig::Validate() const {
-  if (auto error = detector.Validate()) throw InputError(*error);
-  if (auto error = tracker.Validate()) throw InputError(*error);
+  detector.Validate();
+  tracker.Validate();
 }
-
-namespace {
-const CameraTrackConfig& Validated(const CameraTrackConfig& config) {
-  config.Validate();
-  return config;
-}
-}  // namespace
 
 CameraTracker::CameraTracker(const FloorModel& model, std::vector<Eigen::Vector2d> hull_px,
                              const CameraTrackConfig& config)

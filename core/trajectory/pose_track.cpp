@@ -52,6 +52,7 @@ PoseTrack MakePoseTrack(std::vector<TimedPose3> samples, const std::vector<std::
       throw InputError(origin.Describe(numbers[i]) + ": a coordinate beyond " +
                        std::to_string(static_cast<long long>(InputLimits::kFloorMm / 1000.0)) + " m is out of range");
     const double norm = s.orientation.norm();
+    if (!std::isfinite(norm)) throw InputError(origin.Describe(numbers[i]) + ": the quaternion's norm is out of range");
     if (norm < 1e-6) throw InputError(origin.Describe(numbers[i]) + ": zero quaternion");
     s.orientation.coeffs() /= norm;
     if (!track.poses.empty()) {

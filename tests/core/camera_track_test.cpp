@@ -28,7 +28,7 @@ FloorModel AffineModel() {
       const Eigen::Vector2d px(40 + 110.0 * i, 40 + 130.0 * j);
       points.push_back({std::to_string(points.size() + 1), px, AffineFloor(px)});
     }
-  return FitPolynomialOrder(points, 1, 1e12).model;
+  return FitPolynomialOrder(points, 1).model;
 }
 
 // A 640 x 480 frame: floor grey 40 with noise sigma 2, an LED of radius 4 px at `centre`,

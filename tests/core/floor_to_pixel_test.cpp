@@ -48,7 +48,7 @@ TEST(FloorToPixel, InvertsTheFittedModelOverTheImage) {
 TEST(FloorToPixel, AFloorPointNoPixelMapsToHasNoPixel) {
   // An affine model maps every pixel somewhere; a constant one (no pixel moves the point) cannot
   // be inverted: the Jacobian is singular and the answer is "none", not a made-up pixel.
-  FloorModel flat = FitPolynomialOrder(GridPoints(), 2, 1e12).model;
+  FloorModel flat = FitPolynomialOrder(GridPoints(), 2).model;
   ASSERT_EQ(flat.kind, FloorModelKind::kPolynomial);
   flat.polynomial.coefficients.setZero();
   EXPECT_FALSE(FloorToPixel(flat, Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(320, 240)));

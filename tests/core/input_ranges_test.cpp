@@ -7,9 +7,9 @@
 
 #include "core/base/error.hpp"
 #include "core/calibration/reference_table.hpp"
-#include "core/evaluation/trajectory.hpp"
 #include "core/io/recording.hpp"
 #include "core/io/track_csv.hpp"
+#include "core/trajectory/tum_format.hpp"
 
 namespace navcal::core {
 namespace {
@@ -68,13 +68,13 @@ TEST(InputRanges, FramesCsvOldAndNew) {
 TEST(InputRanges, TumTrajectoryRefusesAFarCoordinate) {
   // The file: x = -9.2e18 m gave a 1.7e19 m distance beside a plausible drift.
   const std::string good = "0 0 0 0 0 0 0 1\n1 0.1 0 0 0 0 0 1\n";
-  EXPECT_EQ(ParseTumTrajectory(good, "a.tum").size(), 2u);
-  EXPECT_EQ(MessageOf([&] { ParseTumTrajectory(good + "2 -9.2e18 0 0 0 0 0 1\n", "a.tum"); }),
-            "a.tum:3: field 2 (x): -9.2e18 is out of range (|value| <= 1000)");
+  EXPECT_EQ(ParseTum(good, "a.tum").poses.size(), 2u);
+  EXPECT_EQ(MessageOf([&] { ParseTum(good + "2 -9.2e18 0 0 0 0 0 1\n", "a.tum"); }),
+            "a.tum:3: a coordinate beyond 1000 m is out of range");
   // Quaternion components whose squares overflow used to give a NaN heading (and an exception
   // that was not an InputError).
-  EXPECT_EQ(MessageOf([&] { ParseTumTrajectory(good + "2 0.2 0 0 1e200 1e200 0 1\n", "a.tum"); }),
-            "a.tum:3: field 5 (qx): 1e200 is out of range (|value| <= 1000000)");
+  EXPECT_EQ(MessageOf([&] { ParseTum(good + "2 0.2 0 0 1e200 1e200 0 1\n", "a.tum"); }),
+            "a.tum:3: the quaternion's norm is out of range");
 }
 
 }  // namespace
