@@ -331,6 +331,7 @@ ModelFit FitPolynomialOrder(const std::vector<ReferencePoint>& points, int order
   ModelFit fit;
   fit.kind = FloorModelKind::kPolynomial;
   fit.order = order;
+  fit.model.polynomial.order = order;  // named by Name() even when unsupported
   const int terms = PolynomialTermCount(order);
   fit.n_coeffs = terms;
   const auto n = static_cast<Eigen::Index>(points.size());
@@ -403,6 +404,8 @@ ModelFit FitRadial(const std::vector<ReferencePoint>& points, LensTerms lens, in
   shape.correction_order = correction_order;
   const int p = shape.ParameterCount();
   fit.n_coeffs = p / 2;
+  fit.model.kind = FloorModelKind::kRadial;
+  fit.model.radial = shape;  // named by Name() even when unsupported
   std::vector<Eigen::Vector2d> floor;
   for (const auto& point : points) floor.push_back(point.point_in_floor_m);
   const auto n = static_cast<Eigen::Index>(points.size());
