@@ -8,6 +8,7 @@ ModelFitReport MakeModelFitReport(const core::ModelFit& fit) {
   ModelFitReport row;
   const bool poly = fit.kind == core::FloorModelKind::kPolynomial;
   row.model = poly ? "poly" : "radial";
+  row.name = fit.model.Name();
   if (poly) row.order = fit.order;
   row.n_coeffs = fit.n_coeffs;
   row.supported = fit.supported;
@@ -18,6 +19,7 @@ ModelFitReport MakeModelFitReport(const core::ModelFit& fit) {
     row.loo_rms_mm = Finite(fit.loo_rms_m, 1000.0);
   }
   if (fit.condition_number > 0) row.condition_number = Finite(fit.condition_number);
+  if (fit.supported) row.hull_leverage = Finite(fit.hull_leverage);
   row.note = NoteOrNull(fit.note);
   return row;
 }
@@ -30,6 +32,9 @@ CalibrationReport MakeCalibrationReport(const core::FloorCalibrationResult& resu
   r.chosen_model = r.chosen.model;
   for (const auto& f : result.orders) r.orders.push_back(MakeModelFitReport(f));
   if (result.radial) r.radial = MakeModelFitReport(*result.radial);
+  for (const auto& f : result.lens_models) r.lens_models.push_back(MakeModelFitReport(f));
+  r.best_model = result.best_model;
+  r.model_errors = result.model_error_ids;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& p = points[i];
     r.points.push_back({p.id, p.pixel_in_image.x(), p.pixel_in_image.y(), 1000.0 * p.point_in_floor_m.x(),
@@ -42,6 +47,7 @@ CalibrationReport MakeCalibrationReport(const core::FloorCalibrationResult& resu
 
 void to_json(nlohmann::json& j, const ModelFitReport& r) {
   j = {{"model", r.model},
+       {"name", r.name},
        {"order", r.order},
        {"n_coeffs", r.n_coeffs},
        {"supported", r.supported},
@@ -50,6 +56,7 @@ void to_json(nlohmann::json& j, const ModelFitReport& r) {
        {"fit_rms_mm", r.fit_rms_mm},
        {"loo_rms_mm", r.loo_rms_mm},
        {"condition_number", r.condition_number},
+       {"hull_leverage", r.hull_leverage},
        {"note", r.note}};
   if (r.control) {
     j["control_rms_mm"] = r.control->control_rms_mm;
@@ -61,6 +68,7 @@ void to_json(nlohmann::json& j, const ModelFitReport& r) {
 void from_json(const nlohmann::json& j, ModelFitReport& r) {
   r = ModelFitReport{};
   r.model = j.value("model", r.model);
+  r.name = j.value("name", r.name);
   r.order = j.value("order", r.order);
   r.n_coeffs = j.value("n_coeffs", 0);
   r.supported = j.value("supported", false);
@@ -69,6 +77,7 @@ void from_json(const nlohmann::json& j, ModelFitReport& r) {
   r.fit_rms_mm = j.value("fit_rms_mm", r.fit_rms_mm);
   r.loo_rms_mm = j.value("loo_rms_mm", r.loo_rms_mm);
   r.condition_number = j.value("condition_number", r.condition_number);
+  r.hull_leverage = j.value("hull_leverage", r.hull_leverage);
   r.note = j.value("note", r.note);
   if (j.contains("control_rms_mm") || j.contains("control_rms_truth_mm"))
     r.control = ControlFigures{j.value("control_rms_mm", std::optional<double>()),
@@ -82,8 +91,11 @@ void to_json(nlohmann::json& j, const CalibrationReport& r) {
        {"chosen", r.chosen},
        {"orders", r.orders},
        {"radial", r.radial},
+       {"lens_models", r.lens_models},
+       {"best_model", r.best_model},
        {"points", r.points},
-       {"outliers", r.outliers}};
+       {"outliers", r.outliers},
+       {"model_errors", r.model_errors}};
   if (r.procedure) {
     j["reference_points"] = r.procedure->reference_points;
     j["control_points"] = r.procedure->control_points;
@@ -99,6 +111,9 @@ void from_json(const nlohmann::json& j, CalibrationReport& r) {
   r.chosen = j.value("chosen", r.chosen);
   r.orders = j.value("orders", r.orders);
   r.radial = j.value("radial", r.radial);
+  r.lens_models = j.value("lens_models", r.lens_models);
+  r.best_model = j.value("best_model", r.best_model);
+  r.model_errors = j.value("model_errors", r.model_errors);
   r.points = j.value("points", r.points);
   r.outliers = j.value("outliers", r.outliers);
   if (j.contains("reference_points")) {
@@ -114,17 +129,19 @@ void from_json(const nlohmann::json& j, CalibrationReport& r) {
 std::string CalibrationText(const core::FloorCalibrationResult& result,
                             const std::vector<core::ReferencePoint>& points) {
   std::string out = fmt::format("{} reference points, {} inliers\n\n", points.size(), result.inliers);
-  out += fmt::format("{:<8} {:>6} {:>12} {:>12} {:>12}  {}\n", "model", "coeffs", "fit_rms_mm", "loo_rms_mm",
+  out += fmt::format("{:<13} {:>6} {:>12} {:>12} {:>12}  {}\n", "model", "coeffs", "fit_rms_mm", "loo_rms_mm",
                      "condition", "note");
   auto row = [&](const core::ModelFit& f) {
-    const std::string name = f.kind == core::FloorModelKind::kPolynomial ? fmt::format("order {}", f.order) : "radial";
+    const std::string name =
+        f.kind == core::FloorModelKind::kPolynomial ? fmt::format("order {}", f.order) : f.model.Name();
     if (!f.supported)
-      return fmt::format("{:<8} {:>6} {:>12} {:>12} {:>12}  {}\n", name, f.n_coeffs, "-", "-", "-", f.note);
-    return fmt::format("{:<8} {:>6} {:>12.3f} {:>12.3f} {:>12.3g}  {}\n", name, f.n_coeffs, 1000 * f.fit_rms_m,
+      return fmt::format("{:<13} {:>6} {:>12} {:>12} {:>12}  {}\n", name, f.n_coeffs, "-", "-", "-", f.note);
+    return fmt::format("{:<13} {:>6} {:>12.3f} {:>12.3f} {:>12.3g}  {}\n", name, f.n_coeffs, 1000 * f.fit_rms_m,
                        1000 * f.loo_rms_m, f.condition_number, f.note);
   };
   for (const auto& f : result.orders) out += row(f);
   if (result.radial) out += row(*result.radial);
+  for (const auto& f : result.lens_models) out += row(f);
   out += fmt::format("\nchosen: {} (leave-one-out RMS {:.3f} mm)\n", result.chosen.model.Name(),
                      1000 * result.chosen.loo_rms_m);
   const core::FloorModel& m = result.chosen.model;

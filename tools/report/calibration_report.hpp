@@ -24,6 +24,7 @@ struct ControlFigures {
 /// One `orders` row of the calibration report (docs/design.md keys); figures the fit cannot support are null.
 struct ModelFitReport {
   std::string model = "poly";                  ///< "poly" or "radial"
+  std::string name;                            ///< "poly2", "radial", "radial5", "radial5+poly3"
   std::optional<int> order;                    ///< polynomial order; null for the radial model
   int n_coeffs = 0;                            ///< coefficients per axis
   bool supported = false;                      ///< false: the data cannot determine this model
@@ -32,6 +33,7 @@ struct ModelFitReport {
   std::optional<double> fit_rms_mm;            ///< RMS residual over the inliers, mm
   std::optional<double> loo_rms_mm;            ///< leave-one-out RMS, mm
   std::optional<double> condition_number;      ///< of the normalised design matrix
+  std::optional<double> hull_leverage;         ///< mean predictive leverage over the points' hull
   std::optional<std::string> note;             ///< why unsupported or ill-conditioned
   std::optional<ControlFigures> control;       ///< `navcal run` only: control_rms_mm, control_rms_truth_mm
   std::optional<double> paper_control_rms_mm;  ///< only when the scenario declares the paper's figures
@@ -73,8 +75,11 @@ struct CalibrationReport {
   ModelFitReport chosen;
   std::vector<ModelFitReport> orders;
   std::optional<ModelFitReport> radial;
+  std::vector<ModelFitReport> lens_models;  ///< radial5 and radial5 with polynomial corrections
+  std::string best_model;                   ///< the model outliers were judged against (lowest LOO)
   std::vector<CalibrationPointReport> points;
-  std::vector<std::string> outliers;  ///< ids
+  std::vector<std::string> outliers;      ///< ids
+  std::vector<std::string> model_errors;  ///< ids the chosen model misses although the best explains them
   std::optional<CalibrationProcedureReport> procedure;
 };
 
