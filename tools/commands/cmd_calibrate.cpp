@@ -71,7 +71,8 @@ void AddCalibrateCommand(CLI::App& app, CommandRun* run) {
   cmd->add_option("--points", options->points, "reference table CSV: px,py,x_mm,y_mm[,id]")->required();
   cmd->add_option("--out", options->out, "calibration file to write (YAML)")->required();
   cmd->add_option("--order", options->order, "polynomial order 1..8, or auto (by leave-one-out error)");
-  cmd->add_option("--model", options->model, "poly, radial or auto (chosen by leave-one-out error)")
+  cmd->add_option("--model", options->model,
+                  "poly, radial (radial, radial5, radial5+polyN) or auto (chosen by leave-one-out error)")
       ->check(CLI::IsMember({"poly", "radial", "auto"}));
   cmd->add_option("--json", options->json, "also write a JSON report");
   cmd->add_option("--outlier-k", options->outlier_k, "outlier limit in robust sigmas of the LOO residuals")
