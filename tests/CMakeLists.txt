@@ -118,3 +118,9 @@ add_subdirectory(layout)
 navcal_add_test(tools_io_test
   SOURCES tools/calibration_file_test.cpp
   LIBS navcal_io)
+
+# The launcher and navcal-all: one command table, every subcommand handed over.
+navcal_add_test(tools_launcher_test
+  SOURCES tools/launcher_test.cpp
+  LIBS)
+add_dependencies(tools_launcher_test navcal)

@@ -34,7 +34,7 @@ int RunConvert(const ConvertOptions& o) {
 
 void AddConvertCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<ConvertOptions>();
-  CLI::App* cmd = app.add_subcommand("convert", "a trajectory file to TUM, CSV, KITTI or MCAP (by --out's extension)");
+  CLI::App* cmd = app.add_subcommand("convert", Describe("convert"));
   cmd->add_option("in", options->in, "input trajectory: TUM, KITTI poses, CSV or an MCAP bag")
       ->required()
       ->check(CLI::ExistingFile);

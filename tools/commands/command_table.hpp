@@ -21,6 +21,7 @@ inline constexpr CommandInfo kCommands[] = {
     {"map", "apply a calibration to pixel coordinates", true},
     {"detect", "marker centroids per frame from a video, camera or image sequence"},
     {"evaluate", "drift analysis of a recording, or of a ground-truth trajectory against an estimate"},
+    {"convert", "a trajectory file to TUM, CSV, KITTI or MCAP (by --out's extension)"},
     {"track", "live run on hardware: record, compare in real time, report"},
     {"replay-telemetry", "play a recording's telemetry into a serial port or UDP address"},
     {"capture-points", "averaged marker pixel at each reference floor point"},
