@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <string>
 
+#include <unistd.h>
+
 #include "core/base/error.hpp"
 
 namespace navcal::fuzz {
@@ -27,6 +29,13 @@ inline void CheckFinite(double value, const char* what, double limit = 1e300) {
 /// The fuzzer's bytes as text.
 inline std::string Text(const std::uint8_t* data, std::size_t size) {
   return std::string(reinterpret_cast<const char*>(data), size);
+}
+
+/// A file for parsers that only read paths: in memory (/dev/shm) where there is one, since a
+/// disk-backed /tmp holds a target to a few hundred executions a second.
+inline std::string ScratchFile(const std::string& tag) {
+  const char* dir = ::access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
+  return std::string(dir) + "/navcal_" + tag + "_fuzz_" + std::to_string(::getpid());
 }
 
 /// Runs `parse`; bad input may only be refused as core::InputError, whose message must be one

@@ -3,14 +3,12 @@
 #include <fstream>
 #include <string>
 
-#include <unistd.h>
-
 #include "fuzz/fuzz_check.hpp"
 #include "tools/sweep/sweep_spec.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace navcal;
-  static const std::string path = "/tmp/navcal_sweep_fuzz_" + std::to_string(::getpid()) + ".yaml";
+  static const std::string path = fuzz::ScratchFile("sweep") + ".yaml";
   std::ofstream(path, std::ios::binary) << fuzz::Text(data, size);
   fuzz::ParseOrRefuse([&] {
     const tools::SweepSpec spec = tools::LoadSweepSpec(path);

@@ -3,8 +3,6 @@
 #include <fstream>
 #include <string>
 
-#include <unistd.h>
-
 #include "core/base/input_limits.hpp"
 #include "core/evaluation/trajectory.hpp"
 #include "fuzz/fuzz_check.hpp"
@@ -32,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text = fuzz::Text(data, size);
   fuzz::ParseOrRefuse([&] { CheckTrajectory(core::ParseTumTrajectory(text, "fuzz.tum")); });
   // Without a telling extension ReadTrajectory sniffs the content: the CSV reader's turn too.
-  static const std::string path = "/tmp/navcal_trajectory_fuzz_" + std::to_string(::getpid());
+  static const std::string path = fuzz::ScratchFile("trajectory");
   std::ofstream(path, std::ios::binary) << text;
   fuzz::ParseOrRefuse([&] { CheckTrajectory(core::ReadTrajectory(path)); });
   return 0;

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <chrono>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -167,6 +168,7 @@ void RecordingWriter::WriteMeta(bool finished) const {
   out << "video_codec: " << Quote(VideoCodecName(meta_.video_codec)) << "\n";
   for (const auto& [key, value] : meta_.extra) out << key << ": " << Quote(value) << "\n";
   out << "finished: " << (finished ? "true" : "false") << "\n";
+  if (failed_) out << "failed: true  # the run that wrote it ended with an error\n";
   if (finished) out << "frames: " << frames_ << "\n";
   WriteFileAtomic(dir_ + "/meta.yaml", out.str());
 }
@@ -221,6 +223,10 @@ void RecordingWriter::Flush() {
 void RecordingWriter::Close() {
   if (closed_) return;
   closed_ = true;
+  // Closed while an exception unwinds (a drive that failed, a full disk), by the destructor or an
+  // owner's: the files are closed whole, and meta.yaml says the run failed, so that nothing takes
+  // them for a complete recording.
+  failed_ = std::uncaught_exceptions() > uncaught_at_start_;
   video_->Close();
   Flush();
   const bool ok = std::fclose(frames_csv_) == 0 && (truth_csv_ == nullptr || std::fclose(truth_csv_) == 0);

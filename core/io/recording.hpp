@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <memory>
 #include <optional>
 #include <string>
@@ -81,7 +82,8 @@ class RecordingWriter {
   void AddTruth(const TruthRow& row);
   /// Flushes the text files now.
   void Flush();
-  /// Finishes the video and rewrites meta.yaml with the frame count. Idempotent.
+  /// Finishes the video and rewrites meta.yaml with the frame count (and `failed: true` when it
+  /// runs while an exception unwinds, e.g. from the destructor). Idempotent.
   void Close();
 
   std::int64_t frames() const { return frames_; }
@@ -99,6 +101,8 @@ class RecordingWriter {
   std::int64_t frames_ = 0;
   double last_flush_s_ = 0.0;
   bool closed_ = false;
+  bool failed_ = false;
+  int uncaught_at_start_ = std::uncaught_exceptions();
 };
 
 /// A recording directory read back. Tolerates a run that was killed: a truncated last line of

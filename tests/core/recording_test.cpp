@@ -224,5 +224,24 @@ TEST(Recording, OldRecordingWithoutChecksumsStillReads) {
   EXPECT_EQ(source->corrupt_frames(), 0);
 }
 
+TEST(Recording, AWriterEndedByAnErrorMarksTheRecordingFailed) {
+  const std::string dir = TempDir("failed");
+  try {
+    RecordingWriter writer(dir, SmallMeta(false));
+    for (int k = 0; k < 3; ++k) writer.AddFrame(TestFrame(k), 0.04 * k, 0.01);
+    throw std::runtime_error("the drive failed");
+  } catch (const std::runtime_error&) {
+  }
+  const RecordingReader reader(dir);
+  EXPECT_EQ(reader.frames().size(), 3u);  // what was recorded stays readable
+  EXPECT_NE(reader.meta_text().find("failed: true"), std::string::npos) << reader.meta_text();
+  const std::string ok = TempDir("ok");
+  {
+    RecordingWriter writer(ok, SmallMeta(false));
+    writer.AddFrame(TestFrame(0), 0.0, 0.01);
+  }
+  EXPECT_EQ(RecordingReader(ok).meta_text().find("failed"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace navcal::core

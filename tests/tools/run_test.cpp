@@ -193,6 +193,7 @@ TEST(Faults, ARouteCornerOnTheFieldsEdgeEndsWithExit2) {
             std::string::npos)
       << log;
   EXPECT_FALSE(fs::exists(Root() / "edge/report.json"));
+  EXPECT_NE(Text(Root() / "edge/recording/meta.yaml").find("failed: true"), std::string::npos);
 }
 
 TEST(Faults, AbsurdReferencePointIsBadInputNamingLineAndColumn) {
