@@ -13,7 +13,7 @@ dir=${FUZZ_DIR:-build-fuzz}
 seconds=${FUZZ_SECONDS:-20}
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(telemetry_line reference_table calibration_file scenario trajectory frames_csv meta_yaml track_csv
+  targets=(telemetry_line reference_table calibration_file scenario trajectory mcap frames_csv meta_yaml track_csv
            sweep_file)
 fi
 launcher=()
