@@ -5,8 +5,8 @@
 namespace navcal::core {
 
 void CameraTrackConfig::Validate() const {
-  if (auto error = detector.Validate()) throw InputError(*error);
-  if (auto error = tracker.Validate()) throw InputError(*error);
+  detector.Validate();  // both throw InputError naming the field
+  tracker.Validate();
 }
 
 namespace {

@@ -51,7 +51,7 @@ PoseTrack MakePoseTrack(std::vector<TimedPose3> samples, const std::vector<std::
     if (s.position_m.cwiseAbs().maxCoeff() > InputLimits::kFloorMm / 1000.0)
       throw InputError(origin.Describe(numbers[i]) + ": a coordinate beyond " +
                        std::to_string(static_cast<long long>(InputLimits::kFloorMm / 1000.0)) + " m is out of range");
-    const double norm = s.orientation.norm();
+    const double norm = s.orientation.coeffs().stableNorm();  // norm() overflows for components near 1e200
     if (norm < 1e-6) throw InputError(origin.Describe(numbers[i]) + ": zero quaternion");
     s.orientation.coeffs() /= norm;
     if (!track.poses.empty()) {

@@ -7,9 +7,9 @@
 
 #include "core/base/error.hpp"
 #include "core/calibration/reference_table.hpp"
-#include "core/evaluation/trajectory.hpp"
 #include "core/io/recording.hpp"
 #include "core/io/track_csv.hpp"
+#include "core/trajectory/tum_format.hpp"
 
 namespace navcal::core {
 namespace {
@@ -68,13 +68,15 @@ TEST(InputRanges, FramesCsvOldAndNew) {
 TEST(InputRanges, TumTrajectoryRefusesAFarCoordinate) {
   // The file: x = -9.2e18 m gave a 1.7e19 m distance beside a plausible drift.
   const std::string good = "0 0 0 0 0 0 0 1\n1 0.1 0 0 0 0 0 1\n";
-  EXPECT_EQ(ParseTumTrajectory(good, "a.tum").size(), 2u);
-  EXPECT_EQ(MessageOf([&] { ParseTumTrajectory(good + "2 -9.2e18 0 0 0 0 0 1\n", "a.tum"); }),
-            "a.tum:3: field 2 (x): -9.2e18 is out of range (|value| <= 1000)");
-  // Quaternion components whose squares overflow used to give a NaN heading (and an exception
-  // that was not an InputError).
-  EXPECT_EQ(MessageOf([&] { ParseTumTrajectory(good + "2 0.2 0 0 1e200 1e200 0 1\n", "a.tum"); }),
-            "a.tum:3: field 5 (qx): 1e200 is out of range (|value| <= 1000000)");
+  EXPECT_EQ(ParseTum(good, "a.tum").size(), 2u);
+  const std::string far = MessageOf([&] { ParseTum(good + "2 -9.2e18 0 0 0 0 0 1\n", "a.tum"); });
+  EXPECT_EQ(far.rfind("a.tum:3: ", 0), 0u) << far;
+  EXPECT_NE(far.find("out of range"), std::string::npos) << far;
+  // Quaternion components whose squares overflow (1e200): still a rotation, normalised without
+  // overflow. A plain norm() gave inf and turned the orientation into four zeros.
+  const PoseTrack huge = ParseTum(good + "2 0.2 0 0 1e200 1e200 0 1\n", "a.tum");
+  ASSERT_EQ(huge.size(), 3u);
+  EXPECT_NEAR(huge.poses[2].orientation.norm(), 1.0, 1e-12);
 }
 
 }  // namespace
