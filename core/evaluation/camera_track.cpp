@@ -5,7 +5,7 @@
 namespace navcal::core {
 
 void CameraTrackConfig::Validate() const {
-  detector.Validate();
+  detector.Validate();  // both throw InputError naming the field
   tracker.Validate();
 }
 
