@@ -1,24 +1,15 @@
 #include "core/evaluation/camera_track.hpp"
 
-#include "core/base/error.hpp"
-
 namespace navcal::core {
 
 void CameraTrackConfig::Validate() const {
-  if (auto error = detector.Validate()) throw InputError(*error);
-  if (auto error = tracker.Validate()) throw InputError(*error);
+  detector.Validate();
+  tracker.Validate();
 }
-
-namespace {
-const CameraTrackConfig& Validated(const CameraTrackConfig& config) {
-  config.Validate();
-  return config;
-}
-}  // namespace
 
 CameraTracker::CameraTracker(const FloorModel& model, std::vector<Eigen::Vector2d> hull_px,
                              const CameraTrackConfig& config)
-    : model_(model), hull_px_(std::move(hull_px)), tracker_(Validated(config).detector, config.tracker) {}
+    : model_(model), hull_px_(std::move(hull_px)), tracker_(config.detector, config.tracker) {}
 
 std::optional<TrackPoint> CameraTracker::Process(const Frame& frame) {
   ++result_.frames;

@@ -15,7 +15,8 @@ namespace navcal::core {
 struct CameraTrackConfig {
   MarkerDetectorConfig detector;
   MarkerTrackerConfig tracker;
-  /// Throws InputError naming the first bad field of the detector or tracker and its value.
+  /// Throws InputError naming the first bad field of the detector or tracker and its value (the
+  /// tracker also checks both when it is built).
   void Validate() const;
 };
 

@@ -24,12 +24,12 @@ std::optional<MotionPlane> FitMotionPlane(const std::vector<Eigen::Vector3d>& po
   if (lambda(2) <= 0.0) return say("every position is the same: no plane");
   Eigen::Vector3d normal = eig.eigenvectors().col(0);
   // On a line (second variance below 1e-12 of the first, rounding) the normal is not determined
-  // by the data: take the plane through the line that is closest to horizontal.
+  // by the data: take the plane through the line that is closest to horizontal, "up" being +z,
+  // or -y (KITTI's camera frame) for a line along z.
   if (lambda(1) < 1e-12 * lambda(2)) {
     const Eigen::Vector3d d = eig.eigenvectors().col(2);
-    normal = Eigen::Vector3d::UnitZ() - d.z() * d;
-    if (normal.norm() < 1e-9) return say("the positions lie on a vertical line: no plane");
-    normal.normalize();
+    const Eigen::Vector3d up = std::abs(d.z()) > 0.9 ? Eigen::Vector3d(0, -1, 0) : Eigen::Vector3d::UnitZ();
+    normal = (up - up.dot(d) * d).normalized();
   }
   constexpr double kHorizontal = 1e-3;
   if (normal.z() < -kHorizontal || (std::abs(normal.z()) <= kHorizontal && normal.y() > 0.0)) normal = -normal;

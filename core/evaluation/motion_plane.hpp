@@ -26,8 +26,8 @@ struct MotionPlane {
 
 /// Fits the plane of `points`: the normal is the direction of least variance, turned to point
 /// along +z (for a normal within 1e-3 of horizontal: along -y, up in KITTI's camera frame). For
-/// points on a line the plane through the line that is closest to horizontal. nullopt with `why`
-/// for fewer than 3 points, all points equal, or a vertical line.
+/// points on a line the plane through the line that is closest to horizontal (up: +z, or -y for a
+/// line along z). nullopt with `why` for fewer than 3 points or all points equal.
 std::optional<MotionPlane> FitMotionPlane(const std::vector<Eigen::Vector3d>& points, std::string* why = nullptr);
 
 }  // namespace navcal::core

@@ -8,6 +8,7 @@
 
 #include "core/base/error.hpp"
 #include "core/evaluation/evaluation.hpp"
+#include "core/evaluation/motion_plane.hpp"
 #include "core/trajectory/kitti_format.hpp"
 
 namespace navcal::core {
@@ -174,6 +175,17 @@ TEST(TrajectoryEvaluation3D, AnAutomaticLatencyIsAppliedWithItsUncertainty) {
   // One 10 ms grid step refined by a parabola: a few milliseconds.
   EXPECT_NEAR(r.sync.time_offset_s, -0.05, 0.005);
   EXPECT_LT(*r.sync.latency_std_s, 0.005);
+}
+
+TEST(MotionPlane, AStraightKittiDriveLiesInTheGroundPlane) {
+  // KITTI's camera frame: forward is z, down is y. A straight drive is a line along z; its plane
+  // is the one closest to horizontal, normal -y (up).
+  std::vector<Eigen::Vector3d> line;
+  for (int k = 0; k < 10; ++k) line.emplace_back(0.0, 1.65, 1.0 * k);
+  const auto plane = FitMotionPlane(line);
+  ASSERT_TRUE(plane);
+  EXPECT_NEAR((plane->normal() - Eigen::Vector3d(0, -1, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(plane->out_of_plane_rms_m, 0.0, 1e-12);
 }
 
 TEST(EvaluationConfig, ValidateNamesTheFieldAndItsValue) {

@@ -1,6 +1,8 @@
 // `navcal evaluate` on a run's own trajectory files (camera track without heading, aligned
 // odometry on the camera's clock) reproduces the run's figures, in TUM and in CSV, and
 // `navcal convert` carries them through an MCAP bag.
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -61,10 +63,14 @@ class OwnFiles : public ::testing::Test {
                   1e-6 * a["translation_pct"].get<double>())
           << "segment " << a["length_m"];
     }
+    EXPECT_EQ(again["samples"]["duplicates_dropped"], 0);
+    EXPECT_EQ(again["segments_summary"]["definition"], "navcal");
+    EXPECT_EQ(again["plane"]["fitted"], false);
     // By default the residual latency is estimated; it comes with its standard error.
     ASSERT_EQ(Navcal("evaluate " + pair + " --out " + (Root() / ("auto_" + ext)).string()), 0);
     const auto automatic = Json(Root() / ("auto_" + ext) / "report.json");
     EXPECT_EQ(automatic["heading_source"], "motion");
+    EXPECT_TRUE(automatic["sync"].contains("latency_std_s"));
   }
 };
 
@@ -87,6 +93,53 @@ TEST_F(OwnFiles, ConvertThroughMcapKeepsTheTrackAndItsMissingHeading) {
   std::ofstream(Root() / "junk.mcap", std::ios::binary) << std::string("\x89MCAP0\r\n\x01\xff\xff", 11);
   EXPECT_EQ(Navcal("convert " + (Root() / "junk.mcap").string() + " --out " + (Root() / "y.tum").string()), 2);
   EXPECT_FALSE(fs::exists(Root() / "y.tum"));
+}
+
+TEST(EvaluateFiles, KittiPairAndANonPlanarTruthFromTheCommandLine) {
+  // KITTI poses written here: a 300 m arc in the camera's x-z plane, the estimate 1% long.
+  std::ofstream gt(Root() / "gt.txt"), est(Root() / "est.txt");
+  char line[256];
+  for (int k = 0; k <= 300; ++k) {
+    const double a = 0.003 * k, c = std::cos(a), s = std::sin(a);
+    // Rotation about the camera's y axis by a, position on a circle of radius 333 m in x-z.
+    std::snprintf(line, sizeof line, "%.12f 0 %.12f %.12f 0 1 0 0 %.12f 0 %.12f %.12f\n", c, s, 333.0 * (1 - c), -s, c,
+                  333.0 * s);
+    gt << line;
+    std::snprintf(line, sizeof line, "%.12f 0 %.12f %.12f 0 1 0 0 %.12f 0 %.12f %.12f\n", c, s, 336.33 * (1 - c), -s, c,
+                  336.33 * s);
+    est << line;
+  }
+  gt.close(), est.close();
+  const fs::path out = Root() / "kitti";
+  ASSERT_EQ(Navcal("evaluate --truth " + (Root() / "gt.txt").string() + " --estimate " + (Root() / "est.txt").string() +
+                   " --segments kitti --out " + out.string()),
+            0);
+  const auto j = Json(out / "report.json");
+  EXPECT_EQ(j["segments_summary"]["definition"], "kitti");
+  EXPECT_EQ(j["plane"]["fitted"], true);
+  EXPECT_NEAR(j["plane"]["normal"][1].get<double>(), -1.0, 1e-9);  // KITTI's ground: x-z, up is -y
+  EXPECT_EQ(j["sync"]["time_offset_s"], 0.0);                      // frame k at k x 0.1 s on both
+  // Scaled 1% on a circle: the error of a segment is 1% of its chord, which is shorter than its
+  // arc (100 m: 0.996 of it, 200 m: 0.985), and no rotation at all.
+  EXPECT_GT(j["segments_summary"]["translation_pct"].get<double>(), 0.98);
+  EXPECT_LT(j["segments_summary"]["translation_pct"].get<double>(), 1.01);
+  EXPECT_LT(j["segments_summary"]["rotation_deg_per_m"].get<double>(), 1e-6);
+
+  std::ofstream helix(Root() / "helix.tum");
+  for (int k = 0; k <= 300; ++k) {
+    const double t = 0.1 * k;
+    std::snprintf(line, sizeof line, "%.3f %.9f %.9f %.9f 0 0 0 1\n", t, std::cos(0.5 * t), std::sin(0.5 * t),
+                  0.02 * t);
+    helix << line;
+  }
+  helix.close();
+  const std::string h = (Root() / "helix.tum").string();
+  EXPECT_EQ(Navcal("evaluate --truth " + h + " --estimate " + h + " --out " + (Root() / "helix").string()), 2);
+  EXPECT_FALSE(fs::exists(Root() / "helix" / "report.json"));
+  EXPECT_EQ(Navcal("evaluate --truth " + h + " --estimate " + h + " --allow-3d --out " + (Root() / "helix3d").string()),
+            0);
+  EXPECT_NE(Json(Root() / "helix3d" / "report.json")["plane"]["note"].get<std::string>().find("--allow-3d"),
+            std::string::npos);
 }
 
 }  // namespace

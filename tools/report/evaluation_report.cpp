@@ -28,6 +28,8 @@ SyncReport MakeSyncReport(const core::SyncResult& s) {
     r.latency_s = Finite(s.latency->lag_s);
     r.latency_peak_correlation = Finite(s.latency->peak_correlation);
   }
+  r.latency_std_s = Finite(s.latency_std_s);
+  r.latency_applied = s.latency_applied;
   r.latency_signal = NoteOrNull(s.latency_signal);
   r.time_offset_s = s.time_offset_s;
   r.note = NoteOrNull(s.latency_note);
@@ -129,7 +131,7 @@ EvaluationReport MakeEvaluationReport(const core::EvaluationResult& e, const cor
   EvaluationReport r;
   r.drift = MakeDriftReport(e.drift, e.sync.time_offset_s);
   r.heading_source = e.heading_source;
-  r.samples = {e.reference_samples, e.estimate_samples, e.paired_samples};
+  r.samples = {e.reference_samples, e.estimate_samples, e.paired_samples, e.duplicates_dropped};
   r.sync = MakeSyncReport(e.sync);
   r.alignment = MakeAlignmentReport(e, config);
   for (const auto& s : e.drift.segments) {
@@ -144,6 +146,19 @@ EvaluationReport MakeEvaluationReport(const core::EvaluationResult& e, const cor
       row.note = "the path is shorter than the segment";
     }
     r.segments.push_back(row);
+  }
+  const auto& summary = e.drift.segments_summary;
+  r.segments_summary = {summary.definition, Finite(summary.translation_pct), Finite(summary.rotation_deg_per_m),
+                        summary.count, NoteOrNull(summary.note)};
+  if (!e.plane.note.empty()) {
+    const auto& p = e.plane;
+    r.plane = PlaneReport{p.out_of_plane_rms_m * 1000.0,
+                          {p.normal.x(), p.normal.y(), p.normal.z()},
+                          p.note,
+                          p.fitted,
+                          p.in_plane_extent_m * 1000.0,
+                          Finite(p.scale),
+                          Finite(p.alignment_rms_m, 1000.0)};
   }
   for (const auto& a : e.drift.reanchor) {
     r.reanchor.push_back(

@@ -35,6 +35,7 @@ struct SampleCounts {
   std::size_t reference = 0;
   std::size_t estimate = 0;
   std::size_t paired = 0;
+  std::size_t duplicates_dropped = 0;  ///< input samples dropped for repeating the previous time stamp
 };
 
 /// `sync.clock`: the fitted robot clock.
@@ -54,7 +55,29 @@ struct SyncReport {
   std::optional<double> latency_s;
   std::optional<std::string> latency_signal;
   std::optional<double> latency_peak_correlation;
+  std::optional<double> latency_std_s;  ///< standard error of latency_s from independent blocks
+  bool latency_applied = false;         ///< false: not significant, not estimated, or none found
   double time_offset_s = 0.0;
+  std::optional<std::string> note;
+};
+
+/// `plane`: the plane a pair of trajectory files is evaluated in (null for recordings).
+struct PlaneReport {
+  double out_of_plane_rms_mm = 0.0;
+  std::array<double, 3> normal{0.0, 0.0, 1.0};  ///< unit, in the reference's frame
+  std::optional<std::string> note;
+  bool fitted = false;                     ///< false: both inputs planar in x-y
+  double in_plane_extent_mm = 0.0;         ///< RMS in-plane distance from the centroid
+  std::optional<double> scale;             ///< --align-scale: the estimate's fitted scale
+  std::optional<double> alignment_rms_mm;  ///< residual of the 3-D whole-path alignment
+};
+
+/// `segments_summary`: one figure for all segments (KITTI: the devkit's pooled mean).
+struct SegmentsSummaryReport {
+  std::string definition;  ///< "navcal" or "kitti"
+  std::optional<double> translation_pct;
+  std::optional<double> rotation_deg_per_m;
+  std::size_t count = 0;  ///< segments pooled (kitti) or lengths averaged (navcal)
   std::optional<std::string> note;
 };
 
@@ -166,6 +189,8 @@ struct EvaluationReport {
   SyncReport sync;
   AlignmentReport alignment;
   std::vector<SegmentReport> segments;
+  SegmentsSummaryReport segments_summary;
+  std::optional<PlaneReport> plane;
   std::vector<ReanchorReport> reanchor;
   OdometryCalibrationReport odometry_calibration;
   GyroReport gyro;
@@ -183,11 +208,16 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DriftReport, distance_m, duratio
                                                 rate_ci95_mm_per_m, max_error_mm, final_error_mm, rms_error_mm,
                                                 heading_rate_deg_per_m, max_heading_error_deg, final_heading_error_deg,
                                                 time_offset_s, note)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SampleCounts, reference, estimate, paired)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SampleCounts, reference, estimate, paired, duplicates_dropped)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClockReport, offset_s, skew_ppm, median_delay_ms, max_delay_ms, pairs,
                                                 hull_points)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SyncReport, clock, clock_note, latency_s, latency_signal,
-                                                latency_peak_correlation, time_offset_s, note)
+                                                latency_peak_correlation, latency_std_s, latency_applied, time_offset_s,
+                                                note)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlaneReport, out_of_plane_rms_mm, normal, note, fitted,
+                                                in_plane_extent_mm, scale, alignment_rms_mm)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SegmentsSummaryReport, definition, translation_pct, rotation_deg_per_m,
+                                                count, note)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseReport, x_mm, y_mm, theta_deg)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SegmentReport, length_m, count, translation_pct, rotation_deg_per_m,
                                                 note)
@@ -207,6 +237,6 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GyroReport, bias_deg_s, bias_sou
                                                 angle_random_walk_deg_per_sqrt_s, bias_instability_deg_s,
                                                 bias_instability_tau_s, allan, note)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(EvaluationReport, drift, heading_source, samples, sync, alignment,
-                                                segments, reanchor, odometry_calibration, gyro)
+                                                segments, segments_summary, plane, reanchor, odometry_calibration, gyro)
 
 }  // namespace navcal::tools
