@@ -88,6 +88,12 @@ navcal_add_test(tools_track_test
   LIBS navcal_pipeline navcal_synthetic util)
 add_dependencies(tools_track_test navcal)
 
+# End to end: navcal detect --images on independent frames from tests/core/marker_frames.
+navcal_add_test(tools_detect_test
+  SOURCES tools/detect_images_test.cpp core/marker_frames.cpp
+  LIBS navcal_core)
+add_dependencies(tools_detect_test navcal)
+
 # End to end: navcal run on the quick scenario, then evaluate on its recording.
 navcal_add_test(tools_run_test
   SOURCES tools/run_test.cpp

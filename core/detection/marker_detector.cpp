@@ -274,6 +274,39 @@ void MarkerDetector::Scan(const cv::Mat& grey, cv::Rect region, int threshold) {
 // small. A glare patch is a smooth wide bump: half / quarter = ln 2 / ln 4 = 0.5 for any Gaussian,
 // at any exposure, and its half-contrast area is wide. Both shape terms are independent of the
 // exposure; the contrast term is what makes a dim patch rank below a bright compact blob.
+// Pixels at or above `half_level`, `quarter_level` and `saturated_level` in the blob's box grown
+// step by step (by half the box's larger side, at most 4 times) until the mean of its border is
+// below `quarter_level`, or it covers the frame.
+void CountLevels(const cv::Mat& grey, cv::Rect box, int half_level, int quarter_level, int saturated_level,
+                 std::int64_t& half, std::int64_t& quarter, std::int64_t& saturated) {
+  const int step = std::max(2, std::max(box.width, box.height) / 2);
+  cv::Rect window;
+  for (int grow = step; grow <= 4 * step; grow += step) {
+    window = cv::Rect(box.x - grow, box.y - grow, box.width + 2 * grow, box.height + 2 * grow) &
+             cv::Rect(0, 0, grey.cols, grey.rows);
+    std::int64_t border_sum = 0;
+    std::int64_t border_n = 0;
+    for (int y = window.y; y < window.y + window.height; ++y) {
+      const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
+      const bool edge = y == window.y || y == window.y + window.height - 1;
+      for (int x = window.x; x < window.x + window.width; x += edge ? 1 : std::max(1, window.width - 1)) {
+        border_sum += row[x];
+        ++border_n;
+      }
+    }
+    if (border_n == 0 || border_sum < static_cast<std::int64_t>(quarter_level) * border_n) break;
+  }
+  half = quarter = saturated = 0;
+  for (int y = window.y; y < window.y + window.height; ++y) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
+    for (int x = window.x; x < window.x + window.width; ++x) {
+      half += row[x] >= half_level;
+      quarter += row[x] >= quarter_level;
+      saturated += row[x] >= saturated_level;
+    }
+  }
+}
+
 struct LedScore {
   double shape = 0.0;
   double score = 0.0;
@@ -363,22 +396,37 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
   double swy = 0.0;
   for (int y = wy0; y <= wy1; ++y) {
     const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
-    std::int64_t row_i = 0;
+    // 32-bit counts and grey sums within a row (a row of 10^4 pixels sums to under 2^22), so that
+    // the loop vectorises; the moment needs 64 bits.
+    int row_i = 0;
     std::int64_t row_ix = 0;
+    int row_half = 0;
+    int row_quarter = 0;
+    int row_saturated = 0;
     for (int x = wx0; x <= wx1; ++x) {
       const int v = row[x];
       row_i += v;
       row_ix += static_cast<std::int64_t>(v) * x;
-      half += v >= half_level;
-      quarter += v >= quarter_level;
-      saturated += v >= kSaturatedLevel;
+      row_half += v >= half_level;
+      row_quarter += v >= quarter_level;
+      row_saturated += v >= kSaturatedLevel;
     }
+    half += row_half;
+    quarter += row_quarter;
+    saturated += row_saturated;
     const int n = wx1 - wx0 + 1;
     const double row_w = static_cast<double>(row_i) - background * n;
     const double row_sum_x = 0.5 * (wx0 + wx1) * n;
     sw += row_w;
     swx += static_cast<double>(row_ix) - background * row_sum_x;
     swy += row_w * y;
+  }
+  // A blob cut high on a wide patch (a threshold set by a brighter LED elsewhere) has the window's
+  // border still above a quarter of its contrast: its quarter- and half-contrast areas reach
+  // beyond the window. Count them over a window grown until its border is below that level.
+  if (background >= quarter_level) {
+    CountLevels(grey, cv::Rect(blob.x0, blob.y0, m.width_px, m.height_px), half_level, quarter_level, kSaturatedLevel,
+                half, quarter, saturated);
   }
   const LedScore led = ScoreLed(m.contrast, half, quarter, saturated, c.max_led_diameter_px);
   m.shape = led.shape;
@@ -448,14 +496,15 @@ DetectionResult MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region) {
         const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
         scratch_.insert(scratch_.end(), row + b.x0, row + b.x1 + 1);
       }
+      // One pass over the box for the larger rank; the smaller one is among the pixels above it.
       const std::size_t k = std::min(rank, scratch_.size()) - 1;
-      const auto kth = scratch_.begin() + static_cast<std::ptrdiff_t>(k);
-      std::nth_element(scratch_.begin(), kth, scratch_.end(), std::greater<>());
-      robust_peak.push_back(*kth);
       const std::size_t k2 = std::min(shape_rank, scratch_.size()) - 1;
+      const auto kth = scratch_.begin() + static_cast<std::ptrdiff_t>(k);
       const auto kth2 = scratch_.begin() + static_cast<std::ptrdiff_t>(k2);
-      if (k2 > k) std::nth_element(kth + 1, kth2, scratch_.end(), std::greater<>());
+      std::nth_element(scratch_.begin(), kth2, scratch_.end(), std::greater<>());
       b.shape_peak = *kth2;
+      if (k < k2) std::nth_element(scratch_.begin(), kth, kth2, std::greater<>());
+      robust_peak.push_back(*kth);
       brightest = std::max(brightest, robust_peak.back());
     }
     const int high =

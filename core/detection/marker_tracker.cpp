@@ -140,6 +140,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   // stream does not.
   struct Prediction {
     double px, py, gate, unseen_s, growth_px;
+    bool reacquired = false;  // matched in step 2 below, away from the prediction
   };
   std::vector<Prediction> predicted;
   predicted.reserve(tracks_.size());
@@ -147,7 +148,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   for (const Track& t : tracks_) {
     const double dt = std::max(0.0, t_s - t.last_t_s);
     const double growth = config_.coast_growth_px_s * std::max(0.0, dt - t.interval_s);
-    predicted.push_back({t.px + t.vx_px_s * dt, t.py + t.vy_px_s * dt, config_.gate_px + growth, dt, growth});
+    predicted.push_back({t.px + t.vx_px_s * dt, t.py + t.vy_px_s * dt, config_.gate_px + growth, dt, growth, false});
     if (!t.seen_last_frame) all_healthy = false;
   }
   ++frames_since_full_;
@@ -159,7 +160,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     const int pair_reach = config_.pair.enabled ? static_cast<int>(std::ceil(config_.pair.max_distance_px)) : 0;
     for (std::size_t k = 0; k < tracks_.size(); ++k) {
       const int half = config_.search_radius_px + tracks_[k].extent_px + pair_reach +
-                       static_cast<int>(std::ceil(std::min(predicted[k].growth_px, 1e4)));
+                       static_cast<int>(std::lround(std::min(predicted[k].growth_px, 1e4)));
       const double cx_px = std::clamp(predicted[k].px, -1e6, 1e6);
       const double cy_px = std::clamp(predicted[k].py, -1e6, 1e6);
       const int cx = static_cast<int>(std::lround(cx_px));
@@ -196,10 +197,10 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
       },
       unit_of_track, unit_taken);
   // 2. Re-acquisition: a track not matched takes the nearest unexplained detection it can have
-  // reached since it was last seen.
-  std::vector<bool> reacquired(tracks_.size(), false);
-  {
-    std::vector<int> before = unit_of_track;
+  // reached since it was last seen (skipped in the common case: every track matched).
+  if (std::count(unit_of_track.begin(), unit_of_track.end(), -1) > 0 &&
+      std::count(unit_taken.begin(), unit_taken.end(), false) > 0) {
+    for (std::size_t k = 0; k < tracks_.size(); ++k) predicted[k].reacquired = unit_of_track[k] < 0;
     AssignGreedy(
         tracks_.size(), units.size(),
         [&](std::size_t k, std::size_t u) -> std::optional<double> {
@@ -209,18 +210,17 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
           return std::nullopt;
         },
         unit_of_track, unit_taken);
-    for (std::size_t k = 0; k < tracks_.size(); ++k) reacquired[k] = before[k] < 0 && unit_of_track[k] >= 0;
+    for (std::size_t k = 0; k < tracks_.size(); ++k) predicted[k].reacquired &= unit_of_track[k] >= 0;
   }
 
   std::vector<Track> kept;
-  std::vector<bool> kept_unseen;  // kept tracks not seen in this frame: a jump may end them
   kept.reserve(tracks_.size() + units.size());
   for (std::size_t k = 0; k < tracks_.size(); ++k) {
     Track t = tracks_[k];
     if (unit_of_track[k] >= 0) {
       const Unit& unit = units[static_cast<std::size_t>(unit_of_track[k])];
       const double dt = t_s - t.last_t_s;
-      if (reacquired[k] || !(dt > 0.0)) {
+      if (predicted[k].reacquired || !(dt > 0.0)) {
         t.vx_px_s = t.vy_px_s = 0.0;  // the path while unseen is unknown: start the motion model afresh
       } else {
         t.vx_px_s = (unit.led.px - t.px) / dt;
@@ -232,16 +232,14 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
       t.last_t_s = t_s;
       t.seen_last_frame = true;
       t.extent_px = std::max(unit.led.width_px, unit.led.height_px);
-      result.reacquired += reacquired[k];
+      result.reacquired += predicted[k].reacquired;
       result.markers.push_back({t.id, unit.led, unit.heading_rad});
       kept.push_back(t);
-      kept_unseen.push_back(false);
     } else if (t_s - t.last_t_s > config_.max_coast_s) {
       result.events.push_back({TrackEvent::Kind::kLoss, TrackEvent::Reason::kOcclusion, t.id, frame, t_s, t.px, t.py});
     } else {
-      t.seen_last_frame = false;
+      t.seen_last_frame = false;  // a jump may end it below
       kept.push_back(t);
-      kept_unseen.push_back(true);
     }
   }
   // 3. Detections no track explains, most LED-like first: a new track while one is free; else
@@ -253,7 +251,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     if (static_cast<int>(kept.size()) >= config_.max_markers) {
       std::optional<std::size_t> nearest;
       for (std::size_t k = 0; k < kept.size(); ++k) {
-        if (!kept_unseen[k]) continue;
+        if (kept[k].seen_last_frame) continue;
         if (!nearest || distance_to(u, kept[k].px, kept[k].py) < distance_to(u, kept[*nearest].px, kept[*nearest].py)) {
           nearest = k;
         }
@@ -262,7 +260,6 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
       const Track& old = kept[*nearest];
       result.events.push_back({TrackEvent::Kind::kLoss, TrackEvent::Reason::kJump, old.id, frame, t_s, old.px, old.py});
       kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(*nearest));
-      kept_unseen.erase(kept_unseen.begin() + static_cast<std::ptrdiff_t>(*nearest));
       reason = TrackEvent::Reason::kJump;
     }
     Track t;
@@ -272,7 +269,6 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     t.last_t_s = t_s;
     t.extent_px = std::max(units[u].led.width_px, units[u].led.height_px);
     kept.push_back(t);
-    kept_unseen.push_back(false);
     unit_taken[u] = true;
     result.markers.push_back({t.id, units[u].led, units[u].heading_rad});
     result.events.push_back({TrackEvent::Kind::kLock, reason, t.id, frame, t_s, t.px, t.py});

@@ -260,6 +260,45 @@ TEST(MarkerDetector, ADimWidePatchNeverOutranksASmallBrightLed) {
   }
 }
 
+TEST(MarkerDetector, ShapeScoreSeparatesLedDiscsFromGlarePatches) {
+  // The shape terms on their own (auto mode with both rejections off): LED discs of radius 3..6 px
+  // score high, Gaussian patches of sigma 8 px and wider low, at any brightness. The bounds leave
+  // room for the noise and the discs' random blur (0.5..1 px); docs/detection.md quotes the output.
+  MarkerDetectorConfig config;
+  config.auto_min_shape = 0.0;
+  config.auto_min_relative_score = 0.0;
+  MarkerDetector detector(config);
+  test::MarkerFramesConfig plain;
+  plain.glare_max = 0;
+  plain.speck_max = 0;
+  for (double radius : {3.0, 4.5, 6.0}) {
+    plain.led_radius_min_px = plain.led_radius_max_px = radius;
+    MarkerFrames frames(plain, 81);
+    const auto result = detector.Detect(frames.At(cv::Point2d(320.4, 240.7)).grey);
+    ASSERT_EQ(result.markers.size(), 1u) << "radius " << radius;
+    const auto& m = result.markers[0];
+    std::cout << "disc r " << radius << ": shape " << m.shape << " score " << m.score << "\n";
+    EXPECT_GE(m.shape, 0.9) << "radius " << radius;
+  }
+  for (double sigma : {8.0, 12.0, 25.0}) {
+    for (double amplitude : {60.0, 150.0}) {
+      cv::Mat frame(480, 640, CV_8UC1);
+      for (int y = 0; y < frame.rows; ++y) {
+        for (int x = 0; x < frame.cols; ++x) {
+          const double r2 = ((x - 320.0) * (x - 320.0) + (y - 240.0) * (y - 240.0)) / (2.0 * sigma * sigma);
+          frame.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(std::lround(30.0 + amplitude * std::exp(-r2)));
+        }
+      }
+      const auto result = detector.Detect(frame);
+      ASSERT_EQ(result.markers.size(), 1u) << "sigma " << sigma << " amplitude " << amplitude;
+      const auto& m = result.markers[0];
+      std::cout << "glare sigma " << sigma << " amplitude " << amplitude << ": shape " << m.shape << " score "
+                << m.score << "\n";
+      EXPECT_LT(m.shape, MarkerDetectorConfig{}.auto_min_shape) << "sigma " << sigma << " amplitude " << amplitude;
+    }
+  }
+}
+
 TEST(MarkerDetector, TheScanIsTheOneThisBuildAskedFor) {
 #if defined(NAVCAL_SCALAR_SCAN) || !defined(__SSE2__)
   EXPECT_FALSE(SimdScan());

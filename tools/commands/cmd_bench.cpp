@@ -1,9 +1,9 @@
 // navcal bench detect [--json]: detection speed against the plain OpenCV pipeline (threshold +
 // connectedComponentsWithStats + the same size filter), one thread, the same synthetic frames,
-// measured in the same run.
-#include <chrono>
+// measured in the same run; rates are frames per second of the thread's CPU time.
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -67,20 +67,27 @@ struct Timing {
   double mean_markers = 0.0;  // markers found per frame: a check that the pipeline did its job
 };
 
-// Runs `body` over the frames, looping, for at least `seconds`.
+// CPU time of the calling thread, seconds: what the pipeline costs, whatever else the machine runs
+// (wall-clock figures on a shared machine move with its load, by tens of per cent).
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Runs `body` over the frames, looping, for at least `seconds` of the thread's CPU time.
 template <typename Body>
 Timing Measure(const std::vector<cv::Mat>& frames, double seconds, Body body) {
-  using Clock = std::chrono::steady_clock;
   std::int64_t index = 0;  // frame index passed on: increasing, as in a real stream (tracking relies on it)
   std::int64_t processed = 0;
   std::int64_t found = 0;
   for (const auto& frame : frames) body(frame, index++);  // warm-up: caches, allocations, first lock
-  const auto start = Clock::now();
+  const double start = ThreadCpuSeconds();
   double elapsed = 0.0;
   do {
     for (const auto& frame : frames) found += body(frame, index++);
     processed += static_cast<std::int64_t>(frames.size());
-    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    elapsed = ThreadCpuSeconds() - start;
   } while (elapsed < seconds);
   return {static_cast<double>(processed) / elapsed, static_cast<double>(found) / static_cast<double>(processed)};
 }
