@@ -1,12 +1,10 @@
 #include "core/evaluation/camera_track.hpp"
 
-#include "core/base/error.hpp"
-
 namespace navcal::core {
 
 void CameraTrackConfig::Validate() const {
-  if (auto error = detector.Validate()) throw InputError(*error);
-  if (auto error = tracker.Validate()) throw InputError(*error);
+  detector.Validate();
+  tracker.Validate();
 }
 
 namespace {
