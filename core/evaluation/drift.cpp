@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/base/error.hpp"
+#include "core/evaluation/slope.hpp"
 
 namespace navcal::core {
 
@@ -35,9 +36,9 @@ void DriftConfig::Validate() const {
 }
 
 double SlopeThroughOrigin(const std::vector<double>& s, const std::vector<double>& e) {
-  double se = 0.0, ss = 0.0;
-  for (std::size_t i = 0; i < s.size(); ++i) se += s[i] * e[i], ss += s[i] * s[i];
-  return ss > 0.0 ? se / ss : 0.0;
+  SlopeSums sums;
+  for (std::size_t i = 0; i < s.size(); ++i) sums.Add(s[i], e[i]);
+  return sums.Slope();
 }
 
 // Circular block bootstrap (Politis & Romano 1992): draw block starts uniformly from all n

@@ -241,10 +241,6 @@ Trajectory PrepareReference(const Trajectory& reference, const EvaluationConfig&
   return r;
 }
 
-double SlopeThroughOriginOf(const std::vector<double>& x, const std::vector<double>& y) {
-  return SlopeThroughOrigin(x, y);
-}
-
 void GyroFigures(const Series& est, const Pairing& pairing, const std::vector<EncoderSample>& enc,
                  const Trajectory& reference, bool true_heading, const DriftResult& drift,
                  const EvaluationConfig& config, GyroResult& g) {
@@ -301,8 +297,8 @@ void GyroFigures(const Series& est, const Pairing& pairing, const std::vector<En
     ds.push_back(k < drift.errors.size() ? drift.errors[k].s_m : 0.0);
     err.push_back(integrated - (ref_heading[k] - ref_heading[0]));
   }
-  g.heading_drift_rad_per_s = SlopeThroughOriginOf(dt, err);
-  if (drift.distance_m > 0.0) g.heading_drift_rad_per_m = SlopeThroughOriginOf(ds, err);
+  g.heading_drift_rad_per_s = SlopeThroughOrigin(dt, err);
+  if (drift.distance_m > 0.0) g.heading_drift_rad_per_m = SlopeThroughOrigin(ds, err);
   g.final_heading_error_rad = err.back();
 }
 

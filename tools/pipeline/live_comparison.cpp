@@ -93,12 +93,11 @@ void LiveComparison::Score(double /*t_s*/, const core::Pose2& odom, const Eigen:
     }
   }
   const double e = (point - camera).norm();
-  sum_se_ += s * e;
-  sum_ss_ += s * s;
+  slope_.Add(s, e);
   figures_.error_m = e;
   figures_.distance_m = s;
   figures_.max_error_m = std::max(figures_.max_error_m, e);
-  if (s >= config_.min_distance_m && sum_ss_ > 0.0) figures_.rate_m_per_m = sum_se_ / sum_ss_;
+  if (s >= config_.min_distance_m && slope_.ss > 0.0) figures_.rate_m_per_m = slope_.Slope();
 }
 
 }  // namespace navcal::tools

@@ -8,6 +8,7 @@
 
 #include "core/base/pose2.hpp"
 #include "core/evaluation/alignment.hpp"
+#include "core/evaluation/slope.hpp"
 
 namespace navcal::tools {
 
@@ -71,8 +72,7 @@ class LiveComparison {
   std::vector<Eigen::Vector2d> odometry_in_floor_;
   std::optional<Eigen::Vector2d> chord_end_;
   double chord_s_m_ = 0.0;
-  double sum_se_ = 0.0;
-  double sum_ss_ = 0.0;
+  core::SlopeSums slope_;  // the drift slope's sums (core's one definition)
   LiveFigures figures_;
 };
 
