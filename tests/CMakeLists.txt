@@ -119,6 +119,7 @@ navcal_add_test(tools_sweep_test
   LIBS navcal_sweep)
 add_dependencies(tools_sweep_test navcal)
 add_subdirectory(layout)
+add_subdirectory(fuzz)
 
 # CALIB.yaml read as a user hands it over (ranges of docs/reliability.md).
 navcal_add_test(tools_io_test
