@@ -24,6 +24,7 @@ target_sources(navcal_sim PRIVATE
   camera/camera.cpp
   camera/camera_config.cpp
   camera/camera_model.cpp
+  camera/frame_render_queue.cpp
   camera/lens.cpp
   camera/renderer.cpp
   camera/scene.cpp
@@ -36,7 +37,7 @@ target_sources(navcal_sim PRIVATE
   scenario/experiment_config.cpp
 )
 navcal_include_root(navcal_sim sim)
-target_link_libraries(navcal_sim PUBLIC navcal_core yaml-cpp PRIVATE box2d::box2d PkgConfig::OSMesa)
+target_link_libraries(navcal_sim PUBLIC navcal_core yaml-cpp PRIVATE box2d::box2d PkgConfig::OSMesa Threads::Threads)
 navcal_set_warnings(navcal_sim)
 # The sensor's read-out loop vectorises only if sqrt need not set errno (nothing reads it).
 set_source_files_properties(camera/sensor.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -59,7 +59,7 @@ navcal_add_test(sim_lens_test
   SOURCES sim/lens_test.cpp
   LIBS navcal_sim opencv_calib3d)
 navcal_add_test(sim_camera_test
-  SOURCES sim/camera_test.cpp
+  SOURCES sim/camera_test.cpp sim/frame_render_test.cpp
   LIBS navcal_sim)
 navcal_add_test(core_evaluation_test
   SOURCES core/trajectory_test.cpp core/clock_sync_test.cpp core/alignment_test.cpp core/drift_test.cpp

@@ -25,6 +25,12 @@ std::uint64_t StableHash(std::string_view text) {
   return h;
 }
 
+std::uint64_t CounterHash(std::uint64_t key, std::uint64_t index) {
+  std::uint64_t state = key ^ (index * 0xD1B54A32D192ED03ULL);
+  SplitMix64(state);
+  return SplitMix64(state);
+}
+
 RandomStream::RandomStream(std::uint64_t master_seed, std::string_view name) {
   std::uint64_t state = master_seed ^ StableHash(name);
   for (auto& word : s_) word = SplitMix64(state);

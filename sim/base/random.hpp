@@ -34,4 +34,8 @@ class RandomStream {
 /// A 64-bit hash of a name (FNV-1a), stable across platforms: how stream names become seeds.
 std::uint64_t StableHash(std::string_view text);
 
+/// A uniform 64-bit value fixed by (key, index) alone (SplitMix64 of the pair): for noise that
+/// must not depend on the order in which it is drawn, e.g. frames rendered on several threads.
+std::uint64_t CounterHash(std::uint64_t key, std::uint64_t index);
+
 }  // namespace navcal::sim

@@ -55,6 +55,7 @@ SimulatedCamera::SimulatedCamera(const CameraConfig& camera, const SceneConfig& 
   if (rays_.size() != size || rays_.type() != CV_32FC3 || static_radiance_.size() != size ||
       static_radiance_.type() != CV_32FC1 || static_electrons_.size() != size || static_electrons_.type() != CV_32FC1)
     throw std::runtime_error("camera: the static render does not fit this camera's image");
+  static_sigma_ = sensor_.NoiseSigma(static_electrons_);
 }
 
 // The static scene through the lens: for every output pixel, four sub-pixel samples are
@@ -180,6 +181,7 @@ SimulatedCamera::SimulatedCamera(const CameraConfig& camera, const SceneConfig& 
   static_electrons_ = static_radiance_.clone();
   sensor_.Expose(static_electrons_, {0, 0});
   sensor_.Bloom(static_electrons_);
+  static_sigma_ = sensor_.NoiseSigma(static_electrons_);
 }
 
 // Bilinear interpolation of the pixel-centre ray table: the ray field is smooth, so the error
@@ -204,7 +206,8 @@ std::optional<cv::Point2d> SimulatedCamera::LedPixel(const core::Pose2& pose) co
   return model_.ProjectToImage({at.led_m[0], at.led_m[1]}, at.led_m[2]);
 }
 
-cv::Mat SimulatedCamera::Render(double t_start_s, const PoseAt& pose_at) {
+cv::Mat SimulatedCamera::Render(std::int64_t frame_key, double t_start_s, const PoseAt& pose_at,
+                                RenderBuffers& buffers) const {
   // The electrons before read-out depend on the poses only. A still scene (the calibration
   // procedure: frame after frame of a robot placed by hand) reuses the last frame's; only the
   // read-out noise differs. Poses are asked for in a fixed order, so equal lists mean equal frames.
@@ -259,12 +262,14 @@ cv::Mat SimulatedCamera::Render(double t_start_s, const PoseAt& pose_at) {
     robots.push_back(std::move(rs));
   }
   cv::Mat out;
-  if (!electrons_.empty() && poses == last_poses_) {
-    sensor_.ReadOut(electrons_, out);
+  const auto key = static_cast<std::uint64_t>(frame_key);
+  if (buffers.valid && poses == buffers.last_poses) {
+    sensor_.ReadOut(static_electrons_, static_sigma_, buffers.patches, out, key);
     return out;
   }
-  last_poses_ = std::move(poses);
-  static_electrons_.copyTo(electrons_);
+  buffers.valid = false;
+  buffers.last_poses = std::move(poses);
+  buffers.patches.clear();
   // Regions to write (footprint plus the optics' reach) and to compute (plus that again);
   // robots whose regions overlap are composited together.
   const int m = sensor_.BlurMarginPx();
@@ -292,16 +297,18 @@ cv::Mat SimulatedCamera::Render(double t_start_s, const PoseAt& pose_at) {
     for (int i : groups[g]) members.push_back(robots[i]);
     const cv::Rect& wr = write[g];
     const cv::Rect compute = cv::Rect(wr.x - m, wr.y - m, wr.width + 2 * m, wr.height + 2 * m) & frame;
-    CompositeGroup(members, compute, wr);
+    buffers.patches.push_back(CompositeGroup(members, compute, wr));
   }
-  sensor_.ReadOut(electrons_, out);
+  buffers.valid = true;
+  sensor_.ReadOut(static_electrons_, static_sigma_, buffers.patches, out, key);
   return out;
 }
 
 // The moving part of one frame in one region: the box by ray casting at ns samples per pixel,
 // each at its own sub-pixel offset and sub-frame time (antialiasing and motion blur at once),
 // then the LED at every sub-frame time (its centre matters to 0.01 px).
-void SimulatedCamera::CompositeGroup(const std::vector<RobotSamples>& robots, cv::Rect compute, cv::Rect write) {
+ElectronPatch SimulatedCamera::CompositeGroup(const std::vector<RobotSamples>& robots, cv::Rect compute,
+                                              cv::Rect write) const {
   cv::Mat patch = static_radiance_(compute).clone();
   int ns = 4;
   for (const RobotSamples& r : robots) ns = std::max(ns, static_cast<int>(r.at.size()));
@@ -382,7 +389,7 @@ void SimulatedCamera::CompositeGroup(const std::vector<RobotSamples>& robots, cv
     }
   }
   sensor_.Bloom(patch);
-  patch(cv::Rect(write.tl() - compute.tl(), write.size())).copyTo(electrons_(write));
+  return {write, patch(cv::Rect(write.tl() - compute.tl(), write.size())).clone()};
 }
 
 }  // namespace navcal::sim

@@ -31,6 +31,14 @@ struct StaticRender {
   std::string renderer_name;
 };
 
+/// The per-frame work memory of a rendering: one per thread that renders.
+struct RenderBuffers {
+  std::vector<ElectronPatch> patches;  ///< the last frame before read-out: the static image under these
+  /// Every pose the last frame asked pose_at for: the same poses give the same electrons.
+  std::vector<double> last_poses;
+  bool valid = false;  ///< false until a frame was made
+};
+
 /// The simulated overhead camera. The camera is fixed, so the static scene (floor, tiles, stains,
 /// boundary, lamp glare, window) is rendered ONCE with OpenGL as a supersampled pinhole view with
 /// a wider field of view and remapped through the lens (a table built by inverting the
@@ -54,8 +62,13 @@ class SimulatedCamera {
   SimulatedCamera(const SimulatedCamera&) = delete;
   SimulatedCamera& operator=(const SimulatedCamera&) = delete;
 
-  /// The finished CV_8UC1 frame whose exposure starts at `t_start_s` and lasts exposure_s().
-  cv::Mat Render(double t_start_s, const PoseAt& pose_at);
+  /// The finished CV_8UC1 frame whose exposure starts at `t_start_s` and lasts exposure_s(). Its
+  /// sensor noise is that of frame `frame_key` (the frame's index): the image depends on the camera,
+  /// the key and the poses only, so frames can be rendered on several threads, each with its own
+  /// `buffers`, in any order (sim/camera/frame_render_queue.hpp).
+  cv::Mat Render(std::int64_t frame_key, double t_start_s, const PoseAt& pose_at, RenderBuffers& buffers) const;
+  /// The same with the camera's own buffers and keys 0, 1, 2, ... in call order.
+  cv::Mat Render(double t_start_s, const PoseAt& pose_at) { return Render(rendered_++, t_start_s, pose_at, buffers_); }
   /// The next delivered frame time (jitter, dropped frames skipped) and its exposure.
   FrameClock::Tick NextFrameTime() { return clock_.Next(); }
   std::int64_t dropped_frames() const { return clock_.dropped(); }
@@ -78,7 +91,7 @@ class SimulatedCamera {
  private:
   struct RobotSamples;
   cv::Vec3d RayAt(double u, double v) const;
-  void CompositeGroup(const std::vector<RobotSamples>& robots, cv::Rect compute, cv::Rect write);
+  ElectronPatch CompositeGroup(const std::vector<RobotSamples>& robots, cv::Rect compute, cv::Rect write) const;
 
   CameraModel model_;
   SceneConfig scene_;
@@ -87,12 +100,12 @@ class SimulatedCamera {
   FrameClock clock_;
   RobotAppearance robot_;
   std::string renderer_name_;
-  cv::Mat rays_;              ///< CV_32FC3: ray direction (floor frame) of each pixel centre
-  cv::Mat static_radiance_;   ///< CV_32FC1, sharp
-  cv::Mat static_electrons_;  ///< CV_32FC1, after optics and exposure
-  cv::Mat electrons_;         ///< per-frame work buffer
-  /// Every pose the last frame asked pose_at for: the same poses give the same electrons_.
-  std::vector<double> last_poses_;
+  cv::Mat rays_;               ///< CV_32FC3: ray direction (floor frame) of each pixel centre
+  cv::Mat static_radiance_;    ///< CV_32FC1, sharp
+  cv::Mat static_electrons_;   ///< CV_32FC1, after optics and exposure
+  cv::Mat static_sigma_;       ///< CV_32FC1, the read-out noise sigma of static_electrons_
+  RenderBuffers buffers_;      ///< for Render(t_start_s, pose_at)
+  std::int64_t rendered_ = 0;  ///< frames made by Render(t_start_s, pose_at): the next one's key
 };
 
 }  // namespace navcal::sim

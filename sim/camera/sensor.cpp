@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -13,15 +12,18 @@ namespace {
 constexpr int kDnMax = 4095;                    // 12-bit raw
 constexpr std::size_t kNormalTable = 1u << 20;  // 4 MB of N(0, 1); rows start at random offsets
 
-// One row of electrons plus noise -> 12-bit DN, before the tone curve. Noise sigma in electrons:
-// sqrt(shot * signal + read^2) (Poisson shot noise in its Gaussian limit). Written so that it
-// vectorises: restrict pointers, scalars by value, no table look-ups (the file is built with
-// -fno-math-errno so that sqrt does too).
-void RowToDn(const float* __restrict electrons, const float* __restrict normal, int* __restrict dn, int cols,
-             float shot, float read_variance, float full_well, float dn_per_e) {
+// Noise sigma in electrons of one row: sqrt(shot * signal + read^2) (Poisson shot noise in its
+// Gaussian limit). Written so that it vectorises: restrict pointers, scalars by value, no table
+// look-ups (the file is built with -fno-math-errno so that sqrt does too).
+void RowSigma(const float* __restrict electrons, float* __restrict sigma, int cols, float shot, float read_variance) {
+  for (int u = 0; u < cols; ++u) sigma[u] = std::sqrt(shot * std::max(electrons[u], 0.0f) + read_variance);
+}
+
+// One row of electrons plus noise -> 12-bit DN, before the tone curve.
+void RowToDn(const float* __restrict electrons, const float* __restrict sigma, const float* __restrict normal,
+             int* __restrict dn, int cols, float full_well, float dn_per_e) {
   for (int u = 0; u < cols; ++u) {
-    const float ev = std::max(electrons[u], 0.0f);
-    const float noisy = std::min(ev + std::sqrt(shot * ev + read_variance) * normal[u], full_well);
+    const float noisy = std::min(std::max(electrons[u], 0.0f) + sigma[u] * normal[u], full_well);
     // Rounded, then clamped as an integer: a float clamp to known bounds makes GCC 12 pick an
     // unsigned conversion that SSE2 lacks, and the loop stays scalar.
     dn[u] = std::clamp(static_cast<int>(noisy * dn_per_e + 0.5f), 0, kDnMax);
@@ -33,7 +35,7 @@ void RowToDn(const float* __restrict electrons, const float* __restrict normal, 
 Sensor::Sensor(const SensorConfig& config, int width, int height, double cx, double cy, std::uint64_t seed)
     : config_(config),
       electrons_per_radiance_(config.exposure_s * config.sensitivity_e_per_s),
-      row_rng_(seed, "camera.noise.rows") {
+      noise_key_(seed ^ StableHash("camera.noise.rows")) {
   // Vignetting: 1 - v (r / r_corner)^2, a natural cos^4-like falloff to 1 - v in the corners.
   vignetting_.create(height, width, CV_32FC1);
   const double r2_corner = std::max({cx * cx + cy * cy, (width - 1 - cx) * (width - 1 - cx) + cy * cy,
@@ -91,25 +93,48 @@ void Sensor::Bloom(cv::Mat& patch) const {
   }
 }
 
-void Sensor::ReadOut(const cv::Mat& electrons, cv::Mat& frame) {
+void Sensor::ReadOut(const cv::Mat& electrons, cv::Mat& frame, std::uint64_t frame_key) const {
+  ReadOut(electrons, cv::Mat(), {}, frame, frame_key);
+}
+
+cv::Mat Sensor::NoiseSigma(const cv::Mat& electrons) const {
   CV_Assert(electrons.type() == CV_32FC1);
-  frame.create(electrons.size(), CV_8UC1);
-  std::vector<std::size_t> offsets(static_cast<std::size_t>(electrons.rows));
-  for (auto& o : offsets) o = static_cast<std::size_t>(row_rng_.NextU64() % kNormalTable);
+  cv::Mat sigma(electrons.size(), CV_32FC1);
+  const float shot = config_.shot_noise ? 1.0f : 0.0f;
+  const float read_variance = static_cast<float>(config_.read_noise_e * config_.read_noise_e);
+  for (int v = 0; v < electrons.rows; ++v)
+    RowSigma(electrons.ptr<float>(v), sigma.ptr<float>(v), electrons.cols, shot, read_variance);
+  return sigma;
+}
+
+void Sensor::ReadOut(const cv::Mat& base, const cv::Mat& base_sigma, const std::vector<ElectronPatch>& patches,
+                     cv::Mat& frame, std::uint64_t frame_key) const {
+  CV_Assert(base.type() == CV_32FC1 && (base_sigma.empty() || base_sigma.size() == base.size()));
+  frame.create(base.size(), CV_8UC1);
+  const std::uint64_t frame_noise = CounterHash(noise_key_, frame_key);
   const float full_well = static_cast<float>(config_.full_well_e);
   const float dn_per_e = static_cast<float>(config_.gain * kDnMax / config_.full_well_e);
   const float shot = config_.shot_noise ? 1.0f : 0.0f;
   const float read_variance = static_cast<float>(config_.read_noise_e * config_.read_noise_e);
-  const int cols = electrons.cols;
-  cv::parallel_for_(cv::Range(0, electrons.rows), [&](const cv::Range& rows) {
-    std::vector<int> dn(static_cast<std::size_t>(cols));
-    for (int v = rows.start; v < rows.end; ++v) {
-      RowToDn(electrons.ptr<float>(v), normal_table_.data() + offsets[v], dn.data(), cols, shot, read_variance,
-              full_well, dn_per_e);
-      unsigned char* out = frame.ptr<unsigned char>(v);
-      for (int u = 0; u < cols; ++u) out[u] = tone_lut_[static_cast<std::size_t>(dn[u])];
+  const int cols = base.cols;
+  // One thread: frames are read out in parallel with each other (sim/camera/frame_render_queue).
+  std::vector<int> dn(static_cast<std::size_t>(cols));
+  std::vector<float> sigma(static_cast<std::size_t>(cols));
+  for (int v = 0; v < base.rows; ++v) {
+    const float* normal = normal_table_.data() + CounterHash(frame_noise, static_cast<std::uint64_t>(v)) % kNormalTable;
+    const float* row_sigma = base_sigma.empty() ? sigma.data() : base_sigma.ptr<float>(v);
+    if (base_sigma.empty()) RowSigma(base.ptr<float>(v), sigma.data(), cols, shot, read_variance);
+    RowToDn(base.ptr<float>(v), row_sigma, normal, dn.data(), cols, full_well, dn_per_e);
+    for (const ElectronPatch& p : patches) {
+      if (v < p.rect.y || v >= p.rect.y + p.rect.height) continue;
+      const float* e = p.electrons.ptr<float>(v - p.rect.y);
+      const int x = p.rect.x, w = p.rect.width;
+      RowSigma(e, sigma.data() + x, w, shot, read_variance);
+      RowToDn(e, sigma.data() + x, normal + x, dn.data() + x, w, full_well, dn_per_e);
     }
-  });
+    unsigned char* out = frame.ptr<unsigned char>(v);
+    for (int u = 0; u < cols; ++u) out[u] = tone_lut_[static_cast<std::size_t>(dn[u])];
+  }
   if (config_.jpeg_quality > 0) {
     std::vector<unsigned char> bytes;
     cv::imencode(".jpg", frame, bytes, {cv::IMWRITE_JPEG_QUALITY, config_.jpeg_quality});

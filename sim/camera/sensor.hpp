@@ -10,6 +10,13 @@
 
 namespace navcal::sim {
 
+/// One region of a frame whose electrons differ from the static image's: a robot and the reach
+/// of the optics around it.
+struct ElectronPatch {
+  cv::Rect rect;      ///< where, in the frame
+  cv::Mat electrons;  ///< CV_32FC1 of rect.size()
+};
+
 /// The image sensor and its electronics, from scene radiance to the finished 8-bit frame:
 /// electrons = radiance * exposure * sensitivity * vignetting (after the optics' defocus blur),
 /// charge above the full well blooms into neighbours, then shot and read noise, clipping, gain,
@@ -33,8 +40,17 @@ class Sensor {
   /// Blooming, in place on electrons: a share of the charge above the full well spills into
   /// the neighbours (Gaussian), conserving charge.
   void Bloom(cv::Mat& electrons) const;
-  /// Electrons (CV_32FC1, whole frame) -> the finished CV_8UC1 frame. Draws from the noise streams.
-  void ReadOut(const cv::Mat& electrons, cv::Mat& frame);
+  /// Electrons (CV_32FC1, whole frame) -> the finished CV_8UC1 frame. The noise is fixed by the
+  /// seed and `frame_key` (the frame's index) alone, so frames can be read out on any thread, in
+  /// any order, with the same result.
+  void ReadOut(const cv::Mat& electrons, cv::Mat& frame, std::uint64_t frame_key) const;
+  /// The same for the frame that is `base` (whole frame) under `patches` (disjoint), where
+  /// `base_sigma` is NoiseSigma(base): the noise of the static pixels is scaled, not recomputed,
+  /// and the result is the same bit for bit as ReadOut of the composed electrons.
+  void ReadOut(const cv::Mat& base, const cv::Mat& base_sigma, const std::vector<ElectronPatch>& patches,
+               cv::Mat& frame, std::uint64_t frame_key) const;
+  /// The read-out noise sigma of each pixel of `electrons`, electrons (CV_32FC1): shot and read noise.
+  cv::Mat NoiseSigma(const cv::Mat& electrons) const;
 
   const SensorConfig& config() const { return config_; }
 
@@ -44,7 +60,7 @@ class Sensor {
   cv::Mat vignetting_;
   std::vector<unsigned char> tone_lut_;  ///< 12-bit DN -> 8-bit grey
   std::vector<float> normal_table_;      ///< N(0, 1) samples; each row reads from a random offset
-  RandomStream row_rng_;
+  std::uint64_t noise_key_;              ///< the stream "camera.noise.rows": offsets by (frame, row)
 };
 
 /// When frames happen: nominal period 1 / fps with Gaussian jitter, and dropped frames that

@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <deque>
+#include <memory>
 #include <numbers>
 
 #include "core/base/config_check.hpp"
 #include "core/detection/marker_detector.hpp"
 #include "sim/base/random.hpp"
+#include "sim/camera/frame_render_queue.hpp"
 #include "sim/robot/drivers.hpp"
 
 namespace navcal::sim {
@@ -89,6 +91,21 @@ PointObservation Observe(const Scenario& s, SimulatedCamera& camera, core::Marke
   return o;
 }
 
+// The pose at `t` between the samples around it (linear; the heading along the shorter arc).
+core::Pose2 InterpolatePose(const std::vector<std::pair<double, core::Pose2>>& samples, double t) {
+  if (t <= samples.front().first) return samples.front().second;
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    if (samples[i].first >= t) {
+      const auto& [t0, a] = samples[i - 1];
+      const auto& [t1, b] = samples[i];
+      const double w = (t - t0) / std::max(t1 - t0, 1e-12);
+      return core::Pose2{a.x_m + w * (b.x_m - a.x_m), a.y_m + w * (b.y_m - a.y_m),
+                         core::WrapAngle(a.theta_rad + w * core::WrapAngle(b.theta_rad - a.theta_rad))};
+    }
+  }
+  return samples.back().second;
+}
+
 }  // namespace
 
 CalibrationSession RunCalibrationSession(const Scenario& s, SimulatedCamera& camera) {
@@ -129,7 +146,7 @@ CalibrationSession RunCalibrationSession(const Scenario& s, SimulatedCamera& cam
   return session;
 }
 
-DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const DriveSink& sink) {
+DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const DriveSink& sink, int render_threads) {
   const DriveConfig& d = core::Validated(s.drive);
   const core::Pose2 start{d.start_mm[0] / 1000.0, d.start_mm[1] / 1000.0,
                           d.start_heading_deg * std::numbers::pi / 180.0};
@@ -155,19 +172,24 @@ DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const D
   robot.SetDriver(std::move(sequence));
 
   // Poses of the last few hundred milliseconds for motion blur at sub-frame times.
+  using PoseSamples = std::vector<std::pair<double, core::Pose2>>;
   std::deque<std::pair<double, core::Pose2>> history{{robot.time_s(), robot.TruePose()}};
-  const PoseAt pose_at = [&history](int, double t) {
-    if (t <= history.front().first) return history.front().second;
-    for (std::size_t i = 1; i < history.size(); ++i) {
-      if (history[i].first >= t) {
-        const auto& [t0, a] = history[i - 1];
-        const auto& [t1, b] = history[i];
-        const double w = (t - t0) / std::max(t1 - t0, 1e-12);
-        return core::Pose2{a.x_m + w * (b.x_m - a.x_m), a.y_m + w * (b.y_m - a.y_m),
-                           core::WrapAngle(a.theta_rad + w * core::WrapAngle(b.theta_rad - a.theta_rad))};
-      }
-    }
-    return history.back().second;
+
+  // The frames are rendered on worker threads; the physics runs ahead of them by up to
+  // `lookahead` frames, and the sink gets each frame, then the lines that arrived after it.
+  FrameRenderQueue renders(camera, render_threads);
+  struct Pending {
+    DriveFrame frame;
+    std::vector<core::ReceivedLine> lines;
+  };
+  std::deque<Pending> pending;
+  const std::size_t lookahead = 2 * static_cast<std::size_t>(render_threads) + 2;
+  const auto deliver = [&] {
+    Pending p = std::move(pending.front());
+    pending.pop_front();
+    p.frame.image = renders.Take();
+    if (sink.frame) sink.frame(p.frame);
+    if (sink.lines && !p.lines.empty()) sink.lines(p.lines);
   };
 
   DriveSession session;
@@ -181,20 +203,24 @@ DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const D
       history.emplace_back(robot.time_s(), robot.TruePose());
       while (history.size() > 2 && history[1].first < tick.t_s - 0.05) history.pop_front();
     }
-    DriveFrame frame;
-    frame.index = session.frames++;
-    frame.exposure_s = tick.exposure_s;
+    // What this exposure needs of the history, by value: the worker reads it later.
+    auto poses = std::make_shared<const PoseSamples>(history.begin(), history.end());
+    const PoseAt pose_at = [poses](int, double t) { return InterpolatePose(*poses, t); };
+    Pending p;
+    p.frame.index = session.frames++;
+    p.frame.exposure_s = tick.exposure_s;
     // Microsecond stamps, as frames.csv stores them: in-process and read-back analyses agree exactly.
-    frame.t_s = std::round((tick.t_s + 0.5 * tick.exposure_s) * 1e6) / 1e6;
-    frame.image = camera.Render(tick.t_s, pose_at);
-    frame.true_pose = pose_at(0, frame.t_s);
-    frame.led_pixel = camera.LedPixel(frame.true_pose);
-    if (sink.frame) sink.frame(frame);
-    auto lines = robot.TakeArrivedLines();
-    if (sink.lines && !lines.empty()) sink.lines(lines);
+    p.frame.t_s = std::round((tick.t_s + 0.5 * tick.exposure_s) * 1e6) / 1e6;
+    p.frame.true_pose = pose_at(0, p.frame.t_s);
+    p.frame.led_pixel = camera.LedPixel(p.frame.true_pose);
+    renders.Submit(p.frame.index, tick.t_s, pose_at);
+    p.lines = robot.TakeArrivedLines();
+    pending.push_back(std::move(p));
+    if (pending.size() > lookahead) deliver();
     if (robot.DriverDone() && !done_s) done_s = robot.time_s();
     if (done_s && robot.time_s() >= *done_s + d.tail_s) break;
   }
+  while (!pending.empty()) deliver();
   session.route_end_s = plan->ends_s().empty() ? robot.time_s() : plan->ends_s().front();
   session.simulated_s = robot.time_s();
   session.path_length_m = robot.path_length_m();

@@ -75,7 +75,10 @@ struct DriveSession {
 };
 
 /// Drives the scenario's route and then its operator drive in one odometry run, rendering
-/// every camera frame and handing frames and received telemetry lines to `sink`.
-DriveSession RunDriveSession(const Scenario& scenario, SimulatedCamera& camera, const DriveSink& sink);
+/// every camera frame and handing frames and received telemetry lines to `sink`, in order, on
+/// the calling thread. The frames are rendered on `render_threads` worker threads while the
+/// physics runs ahead (FrameRenderQueue); the result is the same for any number of threads.
+DriveSession RunDriveSession(const Scenario& scenario, SimulatedCamera& camera, const DriveSink& sink,
+                             int render_threads = 1);
 
 }  // namespace navcal::sim

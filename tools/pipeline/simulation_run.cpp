@@ -16,6 +16,7 @@
 #include "core/base/atomic_file.hpp"
 #include "core/io/recording.hpp"
 #include "sim/base/random.hpp"
+#include "sim/camera/frame_render_queue.hpp"
 #include "tools/io/calibration_file.hpp"
 #include "tools/pipeline/recording_evaluation.hpp"
 #include "tools/report/calibration_report.hpp"
@@ -228,7 +229,7 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
     writer.Push(f, std::move(pending));
     pending.clear();
   };
-  sim::DriveSession session = sim::RunDriveSession(s, camera, sink);
+  sim::DriveSession session = sim::RunDriveSession(s, camera, sink, sim::FrameRenderQueue::DefaultThreads());
   if (!pending.empty()) writer.Push(sim::DriveFrame{}, std::move(pending));
   writer.Close();
   return session;
