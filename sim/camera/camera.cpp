@@ -312,6 +312,8 @@ ElectronPatch SimulatedCamera::CompositeGroup(const std::vector<RobotSamples>& r
   cv::Mat patch = static_radiance_(compute).clone();
   int ns = 4;
   for (const RobotSamples& r : robots) ns = std::max(ns, static_cast<int>(r.at.size()));
+  std::vector<cv::Point2d> offsets;
+  for (int s = 0; s < ns; ++s) offsets.push_back(R2Offset(s));
   for (const RobotSamples& r : robots) {
     const cv::Rect f = r.footprint & compute;
     const int nt = static_cast<int>(r.at.size());
@@ -322,7 +324,7 @@ ElectronPatch SimulatedCamera::CompositeGroup(const std::vector<RobotSamples>& r
         double sum = 0.0;
         int hits = 0;
         for (int s = 0; s < ns; ++s) {
-          const cv::Point2d o = R2Offset(s);
+          const cv::Point2d& o = offsets[static_cast<std::size_t>(s)];
           const cv::Vec3d ray = RayAt(u + o.x, v + o.y);
           float radiance = 0.0f;
           if (robot_.ShadeBody(ray, r.at[static_cast<std::size_t>(s * nt / ns)], radiance)) {

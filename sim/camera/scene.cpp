@@ -168,6 +168,10 @@ RobotPlacement RobotAppearance::Place(const core::Pose2& pose) const {
   const double lx = scene_.led_offset_x_m, ly = scene_.led_offset_y_m;
   at.led_m = {pose.x_m + at.cos_theta * lx - at.sin_theta * ly, pose.y_m + at.sin_theta * lx + at.cos_theta * ly,
               scene_.led_height_m};
+  const double ox = eye_m_[0] - at.box_x_m, oy = eye_m_[1] - at.box_y_m;
+  at.eye_in_box_m[0] = at.cos_theta * ox + at.sin_theta * oy;
+  at.eye_in_box_m[1] = -at.sin_theta * ox + at.cos_theta * oy;
+  at.eye_in_box_m[2] = eye_m_[2];
   return at;
 }
 
@@ -183,8 +187,7 @@ void RobotAppearance::Corners(const RobotPlacement& at, cv::Vec3d corners[8]) co
 
 // Slab test in the box frame (x forward, y left, z up, centred on the box footprint).
 bool RobotAppearance::ShadeBody(const cv::Vec3d& dir, const RobotPlacement& at, float& radiance) const {
-  const double ox = eye_m_[0] - at.box_x_m, oy = eye_m_[1] - at.box_y_m;
-  const double o[3] = {at.cos_theta * ox + at.sin_theta * oy, -at.sin_theta * ox + at.cos_theta * oy, eye_m_[2]};
+  const double* o = at.eye_in_box_m;
   const double d[3] = {at.cos_theta * dir[0] + at.sin_theta * dir[1], -at.sin_theta * dir[0] + at.cos_theta * dir[1],
                        dir[2]};
   const double lo[3] = {-half_length_m_, -half_width_m_, 0.0}, hi[3] = {half_length_m_, half_width_m_, height_m_};
@@ -196,7 +199,8 @@ bool RobotAppearance::ShadeBody(const cv::Vec3d& dir, const RobotPlacement& at, 
       if (o[a] < lo[a] || o[a] > hi[a]) return false;
       continue;
     }
-    double t0 = (lo[a] - o[a]) / d[a], t1 = (hi[a] - o[a]) / d[a];
+    const double inverse = 1.0 / d[a];
+    double t0 = (lo[a] - o[a]) * inverse, t1 = (hi[a] - o[a]) * inverse;
     double s = -1.0;
     if (t0 > t1) {
       std::swap(t0, t1);

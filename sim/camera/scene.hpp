@@ -36,7 +36,8 @@ struct RobotPlacement {
   double box_y_m = 0.0;
   double cos_theta = 1.0;  ///< heading
   double sin_theta = 0.0;
-  cv::Vec3d led_m;  ///< LED centre, floor frame
+  cv::Vec3d led_m;                           ///< LED centre, floor frame
+  double eye_in_box_m[3] = {0.0, 0.0, 0.0};  ///< the camera centre in the box frame (x forward, y left, z up)
 };
 
 /// The robot's body and LED as seen along rays from the camera centre: ray casting against the

@@ -132,8 +132,12 @@ void Sensor::ReadOut(const cv::Mat& base, const cv::Mat& base_sigma, const std::
       RowSigma(e, sigma.data() + x, w, shot, read_variance);
       RowToDn(e, sigma.data() + x, normal + x, dn.data() + x, w, full_well, dn_per_e);
     }
-    unsigned char* out = frame.ptr<unsigned char>(v);
-    for (int u = 0; u < cols; ++u) out[u] = tone_lut_[static_cast<std::size_t>(dn[u])];
+    // Plain pointers: a char store may alias anything, so the vector's pointers would be reloaded
+    // after every pixel.
+    unsigned char* __restrict out = frame.ptr<unsigned char>(v);
+    const unsigned char* __restrict lut = tone_lut_.data();
+    const int* __restrict row_dn = dn.data();
+    for (int u = 0; u < cols; ++u) out[u] = lut[row_dn[u]];
   }
   if (config_.jpeg_quality > 0) {
     std::vector<unsigned char> bytes;
