@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
 # Builds navcal and runs the whole test suite: `scripts/run-tests.sh [BUILD_DIR] [extra cmake args]`.
-# With NAVCAL_SANITIZE=1 it builds with ASan + UBSan instead (default folder build-asan).
+# With NAVCAL_SANITIZE=1 it builds with ASan + UBSan instead (default folder build-asan), at -O1
+# with line tables only: half the compile time of -O2 -g, and the reports still name file and line.
+# A new build folder uses Ninja when it is installed (scripts/install-deps.sh installs it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${NAVCAL_SANITIZE:-0}" = 1 ]; then
   dir=${1:-build-asan}
-  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNAVCAL_SANITIZE=ON "${@:2}"
+  flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DNAVCAL_SANITIZE=ON -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG")
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp}
 else
   dir=${1:-build}
-  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "${@:2}"
+  flags=(-DCMAKE_BUILD_TYPE=Release)
 fi
+if command -v ninja > /dev/null && [ ! -f "$dir/CMakeCache.txt" ]; then flags+=(-G Ninja); fi
+cmake -S . -B "$dir" "${flags[@]}" "${@:2}"
 cmake --build "$dir" -j"$(nproc)"
 ctest --test-dir "$dir" --output-on-failure -j"$(nproc)"

@@ -81,6 +81,13 @@ std::pair<double, double> BootstrapSlopeInterval(const std::vector<double>& s, c
   return {quantile(0.025), quantile(0.975)};
 }
 
+void WidenRateInterval(DriftResult& drift, double std) {
+  if (!drift.rate || !drift.rate_ci_lo || !drift.rate_ci_hi || !(std > 0.0)) return;
+  const double z = 1.959964 * std;
+  drift.rate_ci_lo = *drift.rate - std::hypot(*drift.rate - *drift.rate_ci_lo, z);
+  drift.rate_ci_hi = *drift.rate + std::hypot(*drift.rate_ci_hi - *drift.rate, z);
+}
+
 std::vector<double> ChordPathLengths(const std::vector<Pose2>& path, double step_m) {
   std::vector<double> s(path.size(), 0.0);
   std::size_t anchor = 0;
@@ -172,8 +179,8 @@ DriftResult EvaluateDrift(const std::vector<double>& t_s, const std::vector<Pose
     out.rate = SlopeThroughOrigin(s, e);
     const auto [lo, hi] =
         BootstrapSlopeInterval(s, e, config.bootstrap_replicates, config.bootstrap_blocks, config.bootstrap_seed);
-    out.rate_ci_lo = lo;
-    out.rate_ci_hi = hi;
+    out.rate_ci_lo = out.rate_bootstrap_ci_lo = lo;
+    out.rate_ci_hi = out.rate_bootstrap_ci_hi = hi;
     if (has_heading) out.heading_rate_rad_per_m = SlopeThroughOrigin(s, h);
   }
 

@@ -76,12 +76,16 @@ struct DriftResult {
   double distance_m = 0.0;           ///< total reference path length, metres
   double duration_s = 0.0;           ///< seconds
   std::optional<double> rate;        ///< drift slope k = sum s e / sum s^2, metres per metre
-  std::optional<double> rate_ci_lo;  ///< 95% block-bootstrap interval, metres per metre
-  std::optional<double> rate_ci_hi;
-  std::string rate_note;       ///< why the rate is missing, if it is
-  double max_error_m = 0.0;    ///< metres
-  double final_error_m = 0.0;  ///< metres
-  double rms_error_m = 0.0;    ///< metres
+  std::optional<double> rate_ci_lo;  ///< 95% interval, metres per metre: the block bootstrap widened by
+  std::optional<double> rate_ci_hi;  ///< the alignment's and the time offset's standard errors (WidenRateInterval)
+  std::optional<double> rate_bootstrap_ci_lo;  ///< the block-bootstrap interval alone, metres per metre
+  std::optional<double> rate_bootstrap_ci_hi;
+  std::optional<double> rate_alignment_std;  ///< standard error of the rate from the alignment fit (jackknife)
+  std::optional<double> rate_offset_std;     ///< standard error of the rate from the time offset's
+  std::string rate_note;                     ///< why the rate is missing, if it is
+  double max_error_m = 0.0;                  ///< metres
+  double final_error_m = 0.0;                ///< metres
+  double rms_error_m = 0.0;                  ///< metres
   bool has_heading = false;
   std::optional<double> heading_rate_rad_per_m;  ///< signed slope of the heading error vs s
   double max_heading_error_rad = 0.0;
@@ -90,6 +94,10 @@ struct DriftResult {
   SegmentsSummary segments_summary;
   std::vector<Reanchor> reanchor;
 };
+
+/// Widens the rate interval by an independent standard error `std` of the rate: each half-width
+/// h becomes sqrt(h^2 + (1.96 std)^2). No-op without a rate or interval.
+void WidenRateInterval(DriftResult& drift, double std);
 
 /// Slope through the origin of e against s: k = sum s e / sum s^2 (0 when sum s^2 = 0).
 double SlopeThroughOrigin(const std::vector<double>& s, const std::vector<double>& e);

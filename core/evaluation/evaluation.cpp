@@ -107,25 +107,41 @@ std::optional<double> BlockLagStd(const Signals& s, const LatencyConfig& config)
   return std::sqrt(var / static_cast<double>(lags.size()));
 }
 
-/// Applies the estimated lag unless it is within `latency_significance` standard errors of 0.
-void ApplyIfSignificant(const Signals& signals, const EvaluationConfig& config, SyncResult& sync) {
-  sync.latency_std_s = BlockLagStd(signals, config.latency);
-  const double lag = sync.latency->lag_s;
-  if (sync.latency_std_s && std::abs(lag) <= config.latency_significance * *sync.latency_std_s) {
-    sync.latency_note = "latency " + std::to_string(lag) + " s +- " + std::to_string(*sync.latency_std_s) +
-                        " s is within " + std::to_string(config.latency_significance) +
-                        " standard errors of 0: not applied";
+/// One signal's lag with its standard error (nullopt: fewer than 2 blocks).
+struct LagCandidate {
+  std::string signal;
+  LatencyEstimate estimate;
+  std::optional<double> std_s;
+};
+
+/// Applies the candidate's lag unless it is within `latency_significance` standard errors of 0.
+void Apply(const LagCandidate& c, const EvaluationConfig& config, SyncResult& sync) {
+  sync.latency = c.estimate;
+  sync.latency_signal = c.signal;
+  sync.latency_std_s = c.std_s;
+  const double lag = c.estimate.lag_s;
+  if (c.std_s && std::abs(lag) <= config.latency_significance * *c.std_s) {
+    sync.latency_note = "latency " + std::to_string(lag) + " s +- " + std::to_string(*c.std_s) + " s is within " +
+                        std::to_string(config.latency_significance) + " standard errors of 0: not applied";
     return;
   }
   sync.time_offset_s = -lag;
   sync.latency_applied = true;
-  if (!sync.latency_std_s)
+  if (!c.std_s)
     sync.latency_note = "latency uncertainty unknown (fewer than 2 blocks of " +
                         std::to_string(config.latency.min_overlap_s) + " s): applied";
 }
 
-/// Lag of the estimate behind the reference; tries heading rates first, then speed.
-void EstimateLatency(const Trajectory& reference, bool reference_heading, const Series& est,
+/// Lag of the estimate behind the reference, from the speed profiles and from the heading rates
+/// (gyro or odometry heading against the reference heading). Of two candidates the one with the
+/// smaller standard error (independent blocks) is applied; without standard errors, the heading
+/// rate (sharper in time) unless the two disagree by more than kLatencyAgreementS and speed
+/// correlates better. A heading derived from the motion of one LED (`heading_measured` false) is
+/// biased where the LED sits off the axle: its course turns by atan(offset * rate / speed) at
+/// once as a turn begins and ends, ahead of the body (on quick.yaml's corners by ~12 ms). So when
+/// such a heading-rate lag and the speed lag disagree by more than kLatencyConsistency combined
+/// standard errors, the speed lag is applied.
+void EstimateLatency(const Trajectory& reference, bool heading_measured, const Series& est,
                      const EvaluationConfig& config, SyncResult& sync) {
   if (config.latency_mode == LatencyMode::kFixed) {
     sync.time_offset_s = 0.0 - config.latency_s;  // +0 for 0, not -0
@@ -141,35 +157,40 @@ void EstimateLatency(const Trajectory& reference, bool reference_heading, const 
   Components(est.pose, ex, ey, eh);
   const double w = config.rate_half_window_s;
   std::string why_heading;
-  Signals heading;
-  if (reference_heading && (!est.gyro.empty() || est.has_heading)) {
-    const bool gyro =
-        !est.gyro.empty() && std::any_of(est.gyro.begin(), est.gyro.end(), [](double g) { return g != 0.0; });
-    heading = {rt, Rates(rt, Unwrap(rh), w), est.t, gyro ? est.gyro : Rates(est.t, Unwrap(eh), w)};
-    if (gyro || est.has_heading) {
-      sync.latency = EstimateLag(heading.ta, heading.a, heading.tb, heading.b, config.latency, &why_heading);
-      if (sync.latency) sync.latency_signal = gyro ? "gyro_rate" : "heading_rate";
-    }
+  std::optional<LagCandidate> by_heading;
+  const bool gyro =
+      !est.gyro.empty() && std::any_of(est.gyro.begin(), est.gyro.end(), [](double g) { return g != 0.0; });
+  if (reference.has_heading() && (gyro || est.has_heading)) {
+    const Signals heading{rt, Rates(rt, Unwrap(rh), w), est.t, gyro ? est.gyro : Rates(est.t, Unwrap(eh), w)};
+    if (const auto lag = EstimateLag(heading.ta, heading.a, heading.tb, heading.b, config.latency, &why_heading))
+      by_heading = LagCandidate{gyro ? "gyro_rate" : "heading_rate", *lag, BlockLagStd(heading, config.latency)};
   }
-  // Speed as a check: a heading derived from the motion of a single LED is noise while the robot
-  // turns on the spot or stands, speed is not. The heading rate (sharper in time) is kept unless
-  // the two disagree by more than kLatencyAgreementS and speed correlates better.
   constexpr double kLatencyAgreementS = 0.02;
   std::string why_speed;
   const Signals speed{rt, Speeds(rt, rx, ry, w), est.t, Speeds(est.t, ex, ey, w)};
-  const auto by_speed = EstimateLag(speed.ta, speed.a, speed.tb, speed.b, config.latency, &why_speed);
-  if (sync.latency && (!by_speed || std::abs(sync.latency->lag_s - by_speed->lag_s) <= kLatencyAgreementS ||
-                       sync.latency->peak_correlation >= by_speed->peak_correlation)) {
-    ApplyIfSignificant(heading, config, sync);
-    return;
+  std::optional<LagCandidate> by_speed;
+  if (const auto lag = EstimateLag(speed.ta, speed.a, speed.tb, speed.b, config.latency, &why_speed))
+    by_speed = LagCandidate{"speed", *lag, BlockLagStd(speed, config.latency)};
+  constexpr double kLatencyConsistency = 3.0;
+  if (by_heading && by_speed && !heading_measured && by_heading->std_s && by_speed->std_s &&
+      std::abs(by_heading->estimate.lag_s - by_speed->estimate.lag_s) >
+          kLatencyConsistency * std::hypot(*by_heading->std_s, *by_speed->std_s)) {
+    Apply(*by_speed, config, sync);
+    sync.latency_note += std::string(sync.latency_note.empty() ? "" : "; ") + "heading-rate lag " +
+                         std::to_string(by_heading->estimate.lag_s) +
+                         " s disagrees with the speed lag (heading from the motion of one marker): speed applied";
+  } else if (by_heading && by_speed) {
+    const bool heading_better =
+        by_heading->std_s && by_speed->std_s
+            ? *by_heading->std_s <= *by_speed->std_s
+            : std::abs(by_heading->estimate.lag_s - by_speed->estimate.lag_s) <= kLatencyAgreementS ||
+                  by_heading->estimate.peak_correlation >= by_speed->estimate.peak_correlation;
+    Apply(heading_better ? *by_heading : *by_speed, config, sync);
+  } else if (by_heading || by_speed) {
+    Apply(by_heading ? *by_heading : *by_speed, config, sync);
+  } else {
+    sync.latency_note = (why_heading.empty() ? "" : why_heading + "; ") + why_speed + "; no latency applied";
   }
-  sync.latency = by_speed;
-  if (sync.latency) {
-    sync.latency_signal = "speed";
-    ApplyIfSignificant(speed, config, sync);
-    return;
-  }
-  sync.latency_note = (why_heading.empty() ? "" : why_heading + "; ") + why_speed + "; no latency applied";
 }
 
 /// Paired samples of one estimate against the reference.
@@ -203,6 +224,46 @@ struct Measured {
   std::vector<Pose2> aligned;
 };
 
+/// Standard error of the drift slope that comes from the initial-segment alignment: a delete-a-
+/// block jackknife over kJackknifeBlocks contiguous blocks of the fitted pairs (contiguous, so
+/// that errors correlated along the path, like a smooth floor-model error, count). The fit's
+/// heading error grows into the errors of the whole run, so on a drive of a few metres this is
+/// the largest term of the interval. nullopt for other alignments or too few pairs.
+std::optional<double> AlignmentRateStd(const Pairing& pairing, const std::vector<Pose2>& est, const Alignment& fitted,
+                                       const DriftResult& drift, const AlignmentConfig& config) {
+  constexpr std::size_t kJackknifeBlocks = 5;
+  const std::size_t n = fitted.points;
+  if (fitted.method != AlignmentMethod::kInitialSegment || n < 4 * kJackknifeBlocks || !drift.rate) {
+    return std::nullopt;
+  }
+  std::vector<double> s;
+  for (const auto& e : drift.errors) s.push_back(e.s_m);
+  std::vector<double> rates;
+  for (std::size_t k = 0; k < kJackknifeBlocks; ++k) {
+    const std::size_t lo = k * n / kJackknifeBlocks, hi = (k + 1) * n / kJackknifeBlocks;
+    std::vector<Eigen::Vector2d> a, b;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i >= lo && i < hi) continue;
+      a.emplace_back(est[i].x_m, est[i].y_m);
+      b.push_back(pairing.reference_position[i]);
+    }
+    const auto fit = FitRigid2D(a, b, config.min_extent_m);
+    if (!fit) return std::nullopt;
+    std::vector<double> e;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const Pose2 p = *fit * est[i];
+      e.push_back(std::hypot(p.x_m - pairing.reference[i].x_m, p.y_m - pairing.reference[i].y_m));
+    }
+    rates.push_back(SlopeThroughOrigin(s, e));
+  }
+  double mean = 0.0, var = 0.0;
+  for (const double r : rates) mean += r;
+  mean /= static_cast<double>(rates.size());
+  for (const double r : rates) var += (r - mean) * (r - mean);
+  const double k = static_cast<double>(rates.size());
+  return std::sqrt((k - 1.0) / k * var);
+}
+
 /// Aligns estimate poses (paired) and measures the drift. Headings count only if both carry one.
 Measured AlignAndMeasure(const Pairing& pairing, const std::vector<Pose2>& est, bool headings,
                          const EvaluationConfig& config) {
@@ -218,7 +279,36 @@ Measured AlignAndMeasure(const Pairing& pairing, const std::vector<Pose2>& est, 
   }
   for (const auto& p : est) m.aligned.push_back(m.alignment->floor_from_odom * p);
   m.drift = EvaluateDrift(pairing.t, pairing.reference, m.aligned, headings, config.drift);
+  m.drift.rate_alignment_std = AlignmentRateStd(pairing, est, *m.alignment, m.drift, config.alignment);
+  if (m.drift.rate_alignment_std) WidenRateInterval(m.drift, *m.drift.rate_alignment_std);
   return m;
+}
+
+/// Standard error of the drift slope that comes from the time offset: half the difference of the
+/// slopes with the offset moved by -std and +std (`est` carries the applied offset). nullopt
+/// when either cannot be measured.
+std::optional<double> OffsetRateStd(const Trajectory& ref, const Series& est, double std_s, bool headings,
+                                    const EvaluationConfig& config) {
+  double rates[2];
+  for (int side = 0; side < 2; ++side) {
+    Series shifted = est;
+    for (auto& t : shifted.t) t += side == 0 ? -std_s : std_s;
+    const Pairing pairing = Pair(ref, shifted, config.max_gap_s);
+    std::vector<Pose2> poses;
+    for (const auto i : pairing.index) poses.push_back(shifted.pose[i]);
+    const auto rate = AlignAndMeasure(pairing, poses, headings, config).drift.rate;
+    if (!rate) return std::nullopt;
+    rates[side] = *rate;
+  }
+  return std::abs(rates[1] - rates[0]) / 2.0;
+}
+
+/// Adds the offset's share to the drift interval of `out` (after Fill).
+void AddOffsetUncertainty(EvaluationResult& out, const Trajectory& ref, const Series& est, bool headings,
+                          const EvaluationConfig& config) {
+  if (!out.sync.latency_applied || !out.sync.latency_std_s || !out.drift.rate) return;
+  out.drift.rate_offset_std = OffsetRateStd(ref, est, *out.sync.latency_std_s, headings, config);
+  if (out.drift.rate_offset_std) WidenRateInterval(out.drift, *out.drift.rate_offset_std);
 }
 
 void Fill(EvaluationResult& out, const Pairing& pairing, Measured&& m) {
@@ -344,7 +434,7 @@ EvaluationResult EvaluatePlanar(const Trajectory& reference, const Trajectory& e
   out.reference_samples = reference.size();
   out.estimate_samples = estimate.size();
   out.sync.clock_note = "no robot clock: trajectories are compared on their own time stamps";
-  EstimateLatency(ref, ref.has_heading(), est, config, out.sync);
+  EstimateLatency(ref, out.heading_source == "reference", est, config, out.sync);
   for (auto& t : est.t) t += out.sync.time_offset_s;
   const Pairing pairing = Pair(ref, est, config.max_gap_s);
   if (pairing.t.size() < 2)
@@ -353,6 +443,7 @@ EvaluationResult EvaluatePlanar(const Trajectory& reference, const Trajectory& e
   std::vector<Pose2> poses;
   for (const auto i : pairing.index) poses.push_back(est.pose[i]);
   Fill(out, pairing, AlignAndMeasure(pairing, poses, true_heading && est.has_heading, config));
+  AddOffsetUncertainty(out, ref, est, true_heading && est.has_heading, config);
   if (config.drift.segment_definition == SegmentDefinition::kKitti) {
     if (!reference3.has_orientation || !estimate3.has_orientation)
       throw InputError("--segments kitti needs orientations in both trajectories (" +
@@ -520,7 +611,7 @@ EvaluationResult EvaluateRecording(const Trajectory& reference, const std::vecto
     // Host receive times may repeat or run backwards: keep the strictly increasing ones.
     for (std::size_t i = 1; i < est.t.size(); ++i) est.t[i] = std::max(est.t[i], est.t[i - 1] + 1e-9);
   }
-  EstimateLatency(ref, ref.has_heading(), est, config, out.sync);
+  EstimateLatency(ref, out.heading_source == "reference", est, config, out.sync);
   for (std::size_t i = 0; i < est.t.size(); ++i) {
     est.t[i] += out.sync.time_offset_s;
     enc[i].t_s = est.t[i];
@@ -534,6 +625,7 @@ EvaluationResult EvaluateRecording(const Trajectory& reference, const std::vecto
   std::vector<EncoderSample> paired_enc;
   for (const auto i : pairing.index) odom.push_back(est.pose[i]), paired_enc.push_back(enc[i]);
   Fill(out, pairing, AlignAndMeasure(pairing, odom, true_heading, config));
+  AddOffsetUncertainty(out, ref, est, true_heading, config);
 
   // Odometry calibration: the linear two-step fit when the reference measures a heading; with
   // one marker the position-only fit (a heading derived from motion is noise in a spin).

@@ -164,7 +164,7 @@ std::vector<TruthSample> RobotSimulation::TakeTruth() {
 }
 
 std::optional<core::DriftResult> ExactDrift(const std::vector<TruthSample>& truth, const core::DriftConfig& config,
-                                            std::string* why) {
+                                            const core::AlignmentConfig& alignment_config, std::string* why) {
   if (truth.size() < 2) {
     if (why) *why = "fewer than 2 truth samples";
     return std::nullopt;
@@ -179,9 +179,7 @@ std::optional<core::DriftResult> ExactDrift(const std::vector<TruthSample>& trut
     exact_xy.emplace_back(s.true_pose.x_m, s.true_pose.y_m);
     heading.push_back(s.true_pose.theta_rad);
   }
-  core::AlignmentConfig known_start;
-  known_start.method = core::AlignmentMethod::kKnownStart;
-  const auto alignment = core::AlignOdometry(t_s, odometry, exact_xy, heading, known_start, why);
+  const auto alignment = core::AlignOdometry(t_s, odometry, exact_xy, heading, alignment_config, why);
   if (!alignment) return std::nullopt;
   std::vector<core::Pose2> aligned;
   for (const auto& p : odometry) aligned.push_back(alignment->floor_from_odom * p);

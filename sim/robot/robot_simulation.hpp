@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/base/pose2.hpp"
+#include "core/evaluation/alignment.hpp"
 #include "core/evaluation/drift.hpp"
 #include "core/telemetry/telemetry_protocol.hpp"
 #include "core/telemetry/telemetry_source.hpp"
@@ -121,11 +122,13 @@ class RobotSimulation {
 };
 
 /// The exact drift of odometry, by the one definition the camera-measured drift uses: the
-/// odometry placed on the floor by core's known-start alignment (the exact start pose), then
+/// odometry placed on the floor by core::AlignOdometry with `alignment` (the evaluation's: by
+/// default the fit over the initial segment, which absorbs the drift of the first metres exactly
+/// as it does for the camera; kKnownStart places it at the exact start pose), then
 /// core::EvaluateDrift against the exact poses at the telemetry stamps (the same path chords,
 /// slope through the origin, interval, error and heading figures). nullopt, with `why`, when
-/// the samples cannot be aligned (fewer than 2).
+/// the samples cannot be aligned.
 std::optional<core::DriftResult> ExactDrift(const std::vector<TruthSample>& truth, const core::DriftConfig& config = {},
-                                            std::string* why = nullptr);
+                                            const core::AlignmentConfig& alignment = {}, std::string* why = nullptr);
 
 }  // namespace navcal::sim

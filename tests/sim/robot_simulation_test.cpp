@@ -13,6 +13,13 @@
 namespace navcal::sim {
 namespace {
 
+// The robot's own drift from its exact start pose (what the paper's figures describe).
+core::AlignmentConfig KnownStart() {
+  core::AlignmentConfig c;
+  c.method = core::AlignmentMethod::kKnownStart;
+  return c;
+}
+
 // The robot without random or systematic errors: equal true wheels, no micro-slip.
 RobotConfig IdealRobot() {
   RobotConfig c;
@@ -234,7 +241,7 @@ TEST(RobotSimulation, PurePursuitFollowsARouteAndOdometryStaysWithin20mmOver10m)
   EXPECT_NEAR(sim.TruePose().y_m, 0.472, 0.02);
   EXPECT_GT(sim.path_length_m(), 10.0);
   // The paper: a 10 m route stays within 20 mm (over seeds this route gives 14..28 mm).
-  const double max_error = ExactDrift(sim.truth())->max_error_m;
+  const double max_error = ExactDrift(sim.truth(), {}, KnownStart())->max_error_m;
   std::printf("10 m route: %.2f m, max odometry error %.1f mm\n", sim.path_length_m(), 1000.0 * max_error);
   EXPECT_LT(max_error, 0.020);
 }
@@ -249,7 +256,7 @@ TEST(RobotSimulation, OperatorDriveDriftsLikeThePaperRobot) {
     sim.Run(400.0, true);
     ASSERT_TRUE(sim.DriverDone());
     EXPECT_GT(sim.path_length_m(), 39.9);
-    const auto exact = ExactDrift(sim.truth());
+    const auto exact = ExactDrift(sim.truth(), {}, KnownStart());
     ASSERT_TRUE(exact && exact->rate);
     const double rate = 1000.0 * *exact->rate;
     std::printf("operator drive %d: %.1f m, drift %.2f mm/m, max error %.1f mm, lines lost %" PRIu64 "\n",

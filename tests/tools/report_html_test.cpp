@@ -150,7 +150,9 @@ RunReport SimulatedRunReport(const sim::PaperFigures& paper) {
   calibration.chosen.control = ControlPointFigures(c.fit.chosen, c.control);
   AddPaperFigures(paper, calibration);
   report.calibration = calibration;
-  const auto exact = sim::ExactDrift(drive.truth);
+  core::AlignmentConfig known_start;  // noise-free inputs: the exact start is the drift put in
+  known_start.method = core::AlignmentMethod::kKnownStart;
+  const auto exact = sim::ExactDrift(drive.truth, {}, known_start);
   const DriftReport e = MakeDriftReport(*exact, 0.0);
   report.truth = TruthReport{
       e.rate_mm_per_m, e.max_error_mm, e.final_error_mm, e.heading_rate_deg_per_m, exact->distance_m, 0.0, 0.0};

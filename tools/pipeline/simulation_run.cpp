@@ -300,13 +300,17 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
   // The exact figures by the same definition as the measured ones (core's drift evaluation, the
   // same configuration), of the odometry placed at the exact start pose against the exact poses.
   TruthReport truth;
-  if (const auto exact = sim::ExactDrift(drive.truth, evaluation_config.drift)) {
+  if (const auto exact = sim::ExactDrift(drive.truth, evaluation_config.drift, evaluation_config.alignment)) {
     const DriftReport figures = MakeDriftReport(*exact, 0.0);
     truth.drift_rate_mm_per_m = figures.rate_mm_per_m;
     truth.max_error_mm = figures.max_error_mm;
     truth.final_error_mm = figures.final_error_mm;
     truth.heading_rate_deg_per_m = figures.heading_rate_deg_per_m;
   }
+  core::AlignmentConfig known_start = evaluation_config.alignment;
+  known_start.method = core::AlignmentMethod::kKnownStart;
+  if (const auto exact = sim::ExactDrift(drive.truth, evaluation_config.drift, known_start))
+    truth.drift_rate_known_start_mm_per_m = MakeDriftReport(*exact, 0.0).rate_mm_per_m;
   truth.distance_m = drive.path_length_m;
   truth.time_offset_s = TrueTimeOffset(evaluation.result, drive.truth);
   truth.route_end_s = drive.route_end_s;

@@ -24,6 +24,10 @@ struct TruthReport {
   double distance_m = 0.0;                       ///< true path length of the drive, metres
   std::optional<double> time_offset_s;           ///< the offset the evaluation should find, seconds
   double route_end_s = 0.0;                      ///< host time at which the route ended, seconds
+  /// The same drift slope with the odometry placed at the exact start pose instead of by the
+  /// evaluation's alignment: the robot's own drift, which the initial-segment fit under-reads by
+  /// the drift of the fitted first metres (on short drives by tens of per cent), mm per metre.
+  std::optional<double> drift_rate_known_start_mm_per_m;
 };
 
 /// `timing`: what a run cost.
@@ -98,7 +102,8 @@ std::string FormatFigure(const std::optional<double>& value, const char* format)
 void to_json(nlohmann::json& j, const RunReport& r);
 void from_json(const nlohmann::json& j, RunReport& r);
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TruthReport, drift_rate_mm_per_m, max_error_mm, final_error_mm,
-                                                heading_rate_deg_per_m, distance_m, time_offset_s, route_end_s)
+                                                heading_rate_deg_per_m, distance_m, time_offset_s, route_end_s,
+                                                drift_rate_known_start_mm_per_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TimingReport, simulated_s, wall_s, frames)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RadioReport, sent, lost, overflowed, corrupted, delivered)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FieldReport, width_mm, height_mm)
