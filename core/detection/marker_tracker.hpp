@@ -87,6 +87,14 @@ struct TrackingResult {
   bool full_frame_search = false;      ///< true when the whole frame was searched
 };
 
+/// The tracker's output for one frame, with the frame: what a recording's detections.csv and
+/// track_events.csv keep, so that the camera track can be made again without re-detecting.
+struct TrackedFrame {
+  std::int64_t frame = 0;  ///< frame index, as in frames.csv
+  double t_s = 0.0;        ///< frame time, seconds
+  TrackingResult tracked;  ///< markers in the tracker's order, locks and losses
+};
+
 /// Tracks up to N markers: once locked, each is searched in a window around its constant-velocity
 /// prediction (from frame times); a window that finds nothing sends the same frame to a full-frame
 /// search. Detections go to tracks by nearest prediction within the gate (greedy over all pairs,

@@ -39,6 +39,24 @@ struct CameraTrack {
   std::int64_t extrapolated = 0;    ///< detections outside the calibrated hull
 };
 
+/// The robot's floor track from the tracker's output, frame by frame: the robot is the first track
+/// the tracker locks (id 1 in a run that starts with it), its pixel is mapped to the floor. What
+/// CameraTracker does after detecting, and all that a recording's stored detections need.
+class CameraTrackAssembler {
+ public:
+  CameraTrackAssembler(const FloorModel& model, std::vector<Eigen::Vector2d> hull_px);
+  /// Takes the tracker's output for one frame; returns the robot's point when it was seen.
+  std::optional<TrackPoint> Add(std::int64_t frame, double t_s, const TrackingResult& tracked);
+  /// Everything so far as a track (times must increase; repeated times are dropped).
+  CameraTrack Finish();
+
+ private:
+  FloorModel model_;
+  std::vector<Eigen::Vector2d> hull_px_;
+  CameraTrack result_;
+  std::optional<int> robot_id_;
+};
+
 /// Reads every frame of `source`, tracks the marker (track id 1: the first one locked) and maps
 /// its pixel to the floor. The same code serves a recording, a video and a live camera.
 class CameraTracker {
@@ -46,16 +64,22 @@ class CameraTracker {
   CameraTracker(const FloorModel& model, std::vector<Eigen::Vector2d> hull_px, const CameraTrackConfig& config);
   /// Processes one frame; returns the robot's point when it was seen.
   std::optional<TrackPoint> Process(const Frame& frame);
+  /// The tracker's output for the last frame processed (what a recording's detections keep).
+  const TrackingResult& last() const { return last_; }
   /// Everything so far as a track (times must increase; repeated times are dropped).
   CameraTrack Finish();
 
  private:
-  FloorModel model_;
-  std::vector<Eigen::Vector2d> hull_px_;
   MarkerTracker tracker_;
-  CameraTrack result_;
-  std::optional<int> robot_id_;
+  TrackingResult last_;
+  CameraTrackAssembler assembler_;
 };
+
+/// The camera track of stored tracker output (a recording's detections), frame by frame through a
+/// CameraTrackAssembler: the same track, to the last bit, as the CameraTracker that produced it,
+/// when the model and hull are the same.
+CameraTrack ReplayCameraTrack(const std::vector<TrackedFrame>& frames, const FloorModel& model,
+                              const std::vector<Eigen::Vector2d>& hull_px);
 
 /// Runs a CameraTracker over a whole source.
 CameraTrack MeasureCameraTrack(FrameSource& source, const FloorModel& model,

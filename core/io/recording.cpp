@@ -1,14 +1,17 @@
 #include "core/io/recording.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <opencv2/imgproc.hpp>
 
@@ -16,6 +19,7 @@
 #include "core/base/csv.hpp"
 #include "core/base/error.hpp"
 #include "core/base/input_limits.hpp"
+#include "core/io/track_csv.hpp"
 
 namespace navcal::core {
 namespace {
@@ -130,15 +134,102 @@ std::vector<FrameTiming> FramesOf(const CsvTable& t) {
   return frames;
 }
 
+// Where each frame of frames.csv is, by its index (the writer numbers them 0, 1, 2, ...).
+class FramePositions {
+ public:
+  explicit FramePositions(const std::vector<FrameTiming>& frames) {
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      if (frames[i].frame != static_cast<std::int64_t>(i)) consecutive_ = false;
+      last_ = std::max(last_, frames[i].frame);
+    }
+    if (!consecutive_)
+      for (std::size_t i = 0; i < frames.size(); ++i) positions_.emplace(frames[i].frame, i);
+  }
+  std::optional<std::size_t> Find(std::int64_t frame) const {
+    if (consecutive_) return frame >= 0 && frame <= last_ ? std::optional<std::size_t>(frame) : std::nullopt;
+    const auto it = positions_.find(frame);
+    return it == positions_.end() ? std::nullopt : std::optional<std::size_t>(it->second);
+  }
+  std::int64_t last() const { return last_; }
+
+ private:
+  bool consecutive_ = true;
+  std::int64_t last_ = -1;
+  std::unordered_map<std::int64_t, std::size_t> positions_;
+};
+
+// frames.csv keeps 6 decimals of a time (half a microsecond off at most); detections.csv all its
+// digits. More than a microsecond apart, the two files are not of the same frames.
+constexpr double kFrameTimeToleranceS = 1e-6;
+
+// The frame of a detections.csv or track_events.csv row, checked against frames.csv; nullopt for
+// a row past frames.csv's end (dropped: a killed run flushes its files at different times).
+std::optional<std::size_t> FrameOfRow(const CsvTable& t, std::size_t i, std::int64_t frame, double t_s,
+                                      std::int64_t& previous, const FramePositions& positions,
+                                      const std::vector<FrameTiming>& frames) {
+  const std::string where = t.source() + ":" + std::to_string(t.LineOf(i)) + ": ";
+  if (frame < previous)
+    throw InputError(where + "frame " + std::to_string(frame) + " after frame " + std::to_string(previous) +
+                     ": rows must be in frame order");
+  previous = frame;
+  if (frame > positions.last()) return std::nullopt;
+  const auto position = positions.Find(frame);
+  if (!position) throw InputError(where + "frame " + std::to_string(frame) + " is not in frames.csv");
+  if (std::abs(t_s - frames[*position].t_s) > kFrameTimeToleranceS) {
+    char expected[48];
+    std::snprintf(expected, sizeof(expected), "%.6f", frames[*position].t_s);
+    throw InputError(where + "column 't_s': " + t.Field(i, t.RequireColumn("t_s")) + " is not frame " +
+                     std::to_string(frame) + "'s time in frames.csv (" + expected + ")");
+  }
+  return position;
+}
+
 }  // namespace
 
+std::vector<TrackedFrame> ParseRecordingDetections(const std::vector<FrameTiming>& frames,
+                                                   const std::string& detections_text,
+                                                   const std::string& detections_source, const std::string& events_text,
+                                                   const std::string& events_source) {
+  std::vector<TrackedFrame> tracked(frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    tracked[i].frame = frames[i].frame;
+    tracked[i].t_s = frames[i].t_s;
+  }
+  const FramePositions positions(frames);
+  const CsvTable detections = CsvTable::Parse(detections_text, detections_source, CsvTail::kDropUnended);
+  const std::vector<TrackRow> rows = TrackRowsOf(detections);
+  std::int64_t previous = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto at = FrameOfRow(detections, i, rows[i].frame, rows[i].t_s, previous, positions, frames);
+    if (!at) break;
+    tracked[*at].t_s = rows[i].t_s;  // to the last bit, as the tracker had it
+    tracked[*at].tracked.markers.push_back(MarkerOfRow(rows[i]));
+  }
+  const CsvTable events_table = CsvTable::Parse(events_text, events_source, CsvTail::kDropUnended);
+  const std::vector<TrackEvent> events = TrackEventsOf(events_table);
+  previous = 0;
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const auto at = FrameOfRow(events_table, i, events[i].frame, events[i].t_s, previous, positions, frames);
+    if (!at) break;
+    tracked[*at].tracked.events.push_back(events[i]);
+  }
+  return tracked;
+}
+
 RecordingWriter::RecordingWriter(const std::string& dir, const RecordingMeta& meta) : dir_(dir), meta_(meta) {
+  if (!meta.video && !meta.detections)
+    throw std::logic_error("RecordingWriter: a recording needs its video, its detections or both");
   std::filesystem::create_directories(dir);
   // Both codecs are lossless and keep GRAY8, so frames read back exactly.
-  video_ = std::make_unique<LosslessVideoWriter>(dir + "/video.mkv", meta.width_px, meta.height_px, meta.fps,
-                                                 meta.video_codec);
+  if (meta.video)
+    video_ = std::make_unique<LosslessVideoWriter>(dir + "/video.mkv", meta.width_px, meta.height_px, meta.fps,
+                                                   meta.video_codec);
   frames_csv_ = OpenText(dir + "/frames.csv", "frame,t_s,exposure_s,pixels_crc32\n");
   if (meta.simulated) truth_csv_ = OpenText(dir + "/truth.csv", "frame,t_s,robot,x_mm,y_mm,theta_rad,led_px,led_py\n");
+  if (meta.detections) {
+    detections_csv_ = OpenText(dir + "/detections.csv", (std::string(kTrackCsvHeader) + "\n").c_str());
+    events_csv_ = OpenText(dir + "/track_events.csv", (std::string(kTrackEventsCsvHeader) + "\n").c_str());
+  }
   TelemetryLogWriterConfig log_config;
   log_config.flush_interval_s = kFlushIntervalS;
   telemetry_ = std::make_unique<TelemetryLogWriter>(dir + "/telemetry.log", log_config);
@@ -164,8 +255,12 @@ void RecordingWriter::WriteMeta(bool finished) const {
   out << "width_px: " << meta_.width_px << "\n";
   out << "height_px: " << meta_.height_px << "\n";
   out << "fps: " << meta_.fps << "\n";
-  out << "video: \"video.mkv\"  # lossless, 8-bit grey\n";
-  out << "video_codec: " << Quote(VideoCodecName(meta_.video_codec)) << "\n";
+  if (meta_.video) {
+    out << "video: \"video.mkv\"  # lossless, 8-bit grey\n";
+    out << "video_codec: " << Quote(VideoCodecName(meta_.video_codec)) << "\n";
+  }
+  if (meta_.detections)
+    out << "detections: \"detections.csv\"  # the tracker's markers per frame; track_events.csv: its locks, losses\n";
   for (const auto& [key, value] : meta_.extra) out << key << ": " << Quote(value) << "\n";
   out << "finished: " << (finished ? "true" : "false") << "\n";
   if (failed_) out << "failed: true  # the run that wrote it ended with an error\n";
@@ -175,8 +270,13 @@ void RecordingWriter::WriteMeta(bool finished) const {
 
 std::int64_t RecordingWriter::AddFrame(const cv::Mat& image, double t_s, double exposure_s) {
   if (closed_) throw std::logic_error("RecordingWriter: frame after Close()");
-  if (image.cols != meta_.width_px || image.rows != meta_.height_px) {
+  if ((video_ || !image.empty()) && (image.cols != meta_.width_px || image.rows != meta_.height_px)) {
     throw std::runtime_error("RecordingWriter: frame size differs from the recording's");
+  }
+  if (!video_) {  // the time alone: what detections.csv's rows are checked against
+    std::fprintf(frames_csv_, "%lld,%.6f,%.6f,\n", static_cast<long long>(frames_), t_s, exposure_s);
+    FlushIfDue();
+    return frames_++;
   }
   cv::Mat grey = image;
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
@@ -186,6 +286,16 @@ std::int64_t RecordingWriter::AddFrame(const cv::Mat& image, double t_s, double 
                static_cast<unsigned>(PixelChecksum(grey)));
   FlushIfDue();
   return frames_++;
+}
+
+void RecordingWriter::AddTracking(std::int64_t frame, double t_s, const TrackingResult& tracked) {
+  if (detections_csv_ == nullptr) throw std::logic_error("RecordingWriter: tracking needs a recording with detections");
+  for (const auto& m : tracked.markers) {
+    const std::string line = FormatTrackRow(MakeTrackRow(frame, t_s, m), TrackCsvPrecision::kExact);
+    std::fputs(line.c_str(), detections_csv_);
+  }
+  for (const auto& e : tracked.events) std::fputs(FormatTrackEvent(e).c_str(), events_csv_);
+  FlushIfDue();
 }
 
 void RecordingWriter::AddTelemetry(const ReceivedLine& line) {
@@ -212,7 +322,8 @@ void RecordingWriter::FlushIfDue() {
 void RecordingWriter::Flush() {
   if (video_) video_->Flush();
   // A full disk shows here first: say so with the reason rather than record on into nothing.
-  for (std::FILE* file : {frames_csv_, truth_csv_}) {
+  // Detections go before frames.csv, so that a kill rarely leaves a frame without its rows.
+  for (std::FILE* file : {detections_csv_, events_csv_, truth_csv_, frames_csv_}) {
     if (file != nullptr && (std::fflush(file) != 0 || std::ferror(file) != 0))
       throw std::runtime_error(dir_ + ": error writing the recording: " + std::strerror(errno));
   }
@@ -227,10 +338,13 @@ void RecordingWriter::Close() {
   // owner's: the files are closed whole, and meta.yaml says the run failed, so that nothing takes
   // them for a complete recording.
   failed_ = std::uncaught_exceptions() > uncaught_at_start_;
-  video_->Close();
+  if (video_) video_->Close();
   Flush();
-  const bool ok = std::fclose(frames_csv_) == 0 && (truth_csv_ == nullptr || std::fclose(truth_csv_) == 0);
-  frames_csv_ = truth_csv_ = nullptr;
+  bool ok = true;
+  for (std::FILE** file : {&frames_csv_, &truth_csv_, &detections_csv_, &events_csv_}) {
+    if (*file != nullptr && std::fclose(*file) != 0) ok = false;
+    *file = nullptr;
+  }
   telemetry_.reset();
   WriteMeta(true);
   if (!ok) throw std::runtime_error(dir_ + ": error writing the recording: " + std::strerror(errno));
@@ -239,7 +353,10 @@ void RecordingWriter::Close() {
 RecordingReader::RecordingReader(const std::string& dir) : dir_(dir) {
   const std::string frames_path = dir + "/frames.csv";
   if (!std::filesystem::is_regular_file(frames_path)) throw InputError(dir + ": not a recording (no frames.csv)");
-  if (!std::filesystem::is_regular_file(dir + "/video.mkv")) throw InputError(dir + ": not a recording (no video.mkv)");
+  has_video_ = std::filesystem::is_regular_file(dir + "/video.mkv");
+  has_detections_ = std::filesystem::is_regular_file(dir + "/detections.csv");
+  if (!has_video_ && !has_detections_)
+    throw InputError(dir + ": not a recording (neither video.mkv nor detections.csv)");
   frames_ = FramesOf(CsvTable::Read(frames_path, CsvTail::kDropUnended));
   const std::string truth_path = dir + "/truth.csv";
   if (std::filesystem::is_regular_file(truth_path)) truth_ = TruthOf(CsvTable::Read(truth_path, CsvTail::kDropUnended));
@@ -262,7 +379,15 @@ std::vector<FrameTiming> ParseFramesCsv(const std::string& text, const std::stri
 }
 
 std::unique_ptr<FrameSource> RecordingReader::OpenFrames() const {
+  if (!has_video_) throw InputError(dir_ + ": no video.mkv (this recording keeps the detections only)");
   return std::make_unique<RecordingFrames>(dir_ + "/video.mkv", frames_);
+}
+
+std::vector<TrackedFrame> RecordingReader::ReadTracking() const {
+  const std::string detections = dir_ + "/detections.csv", events = dir_ + "/track_events.csv";
+  if (!has_detections_) throw InputError(dir_ + ": no detections.csv (this recording keeps the video only)");
+  if (!std::filesystem::is_regular_file(events)) throw InputError(dir_ + ": no track_events.csv beside detections.csv");
+  return ParseRecordingDetections(frames_, ReadTextFile(detections), detections, ReadTextFile(events), events);
 }
 
 }  // namespace navcal::core

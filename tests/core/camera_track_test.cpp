@@ -4,6 +4,7 @@
 #include "core/evaluation/camera_track.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/calibration/floor_calibration.hpp"
+#include "core/io/recording.hpp"
 
 namespace navcal::core {
 namespace {
@@ -87,6 +89,65 @@ TEST(CameraTrack, PointsOutsideTheReferenceHullAreFlaggedAndRepeatedTimesDropped
   }
   EXPECT_EQ(track.extrapolated, outside);
   EXPECT_EQ(track.track.size(), track.points.size() - 1);  // the repeated time is not a second sample
+}
+
+TEST(CameraTrack, TheRecordedTrackerOutputReplaysToTheSameTrackToTheLastBit) {
+  // What `navcal run` measures as the frames are made, against what `navcal evaluate` makes of the
+  // recording's detections.csv without the video: the same points, floor positions, events and
+  // counts, compared with ==. The LED leaves the hull (extrapolated points from frame 33 on),
+  // vanishes for 1.3 s (an occlusion: a loss, then a lock of a new track, which is not the
+  // robot's) and its times are not decimal.
+  std::mt19937 rng(8);
+  const std::vector<Eigen::Vector2d> hull = {{20, 20}, {250, 20}, {250, 460}, {20, 460}};
+  CameraTracker tracker(AffineModel(), hull, CameraTrackConfig{});
+  const std::string dir = (std::filesystem::temp_directory_path() / "navcal_camera_track_replay").string();
+  std::filesystem::remove_all(dir);
+  RecordingMeta meta;
+  meta.video = false;
+  meta.detections = true;
+  {
+    RecordingWriter writer(dir, meta);
+    const cv::Mat dark(480, 640, CV_8UC1, cv::Scalar(40));
+    for (int k = 0; k < 120; ++k) {
+      const double t_s = k / 29.97 + 1.0 / 3.0;
+      const Eigen::Vector2d centre(150.0 + 3.1 * k, 200.0 + 0.9 * k);
+      const bool hidden = k >= 50 && k < 90;
+      const Frame frame{hidden ? dark : LedFrame(centre, rng), t_s, k};
+      tracker.Process(frame);
+      const std::int64_t index = writer.AddFrame(cv::Mat(), t_s, 0.01);
+      writer.AddTracking(index, t_s, tracker.last());
+    }
+  }
+  const CameraTrack live = tracker.Finish();
+  const CameraTrack replayed = ReplayCameraTrack(RecordingReader(dir).ReadTracking(), AffineModel(), hull);
+  std::filesystem::remove_all(dir);
+  // The scene must exercise what it is for, or the comparison proves little.
+  ASSERT_GT(live.extrapolated, 10);
+  ASSERT_GE(live.events.size(), 3u);  // lock, loss, lock
+  ASSERT_GT(live.points.size(), 40u);
+  EXPECT_EQ(replayed.frames, live.frames);
+  EXPECT_EQ(replayed.extrapolated, live.extrapolated);
+  ASSERT_EQ(replayed.events.size(), live.events.size());
+  for (std::size_t i = 0; i < live.events.size(); ++i) {
+    EXPECT_EQ(replayed.events[i].kind, live.events[i].kind) << i;
+    EXPECT_EQ(replayed.events[i].frame, live.events[i].frame) << i;
+  }
+  ASSERT_EQ(replayed.points.size(), live.points.size());
+  for (std::size_t i = 0; i < live.points.size(); ++i) {
+    const TrackPoint &a = replayed.points[i], &b = live.points[i];
+    EXPECT_EQ(a.frame, b.frame) << i;
+    EXPECT_EQ(a.t_s, b.t_s) << i;
+    EXPECT_EQ(a.marker.px, b.marker.px) << i;
+    EXPECT_EQ(a.marker.py, b.marker.py) << i;
+    EXPECT_EQ(a.point_in_floor_m, b.point_in_floor_m) << i;
+    EXPECT_EQ(a.extrapolated, b.extrapolated) << i;
+  }
+  ASSERT_EQ(replayed.track.size(), live.track.size());
+  for (std::size_t i = 0; i < live.track.size(); ++i) {
+    EXPECT_EQ(replayed.track.poses()[i].t_s, live.track.poses()[i].t_s) << i;
+    EXPECT_EQ(replayed.track.poses()[i].x_m, live.track.poses()[i].x_m) << i;
+    EXPECT_EQ(replayed.track.poses()[i].y_m, live.track.poses()[i].y_m) << i;
+  }
 }
 
 }  // namespace
