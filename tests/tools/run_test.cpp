@@ -1,5 +1,7 @@
 // End to end: `navcal run scenarios/quick.yaml` writes the report docs/design.md promises, and
-// `navcal evaluate` on its recording gives the same figures, twice in a row.
+// `navcal evaluate` on its recording gives the same figures, twice in a row: from the detections
+// a default run keeps, to the last bit; from the video `--keep-video` keeps, to rounding.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -42,6 +44,7 @@ class QuickRun : public ::testing::Test {
   static void SetUpTestSuite() {
     const std::string scenario = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml";
     ASSERT_EQ(Navcal("run " + scenario + " --out " + (Root() / "run").string(), "run.log"), 0);
+    ASSERT_EQ(Navcal("run " + scenario + " --out " + (Root() / "kept").string() + " --keep-video", "kept.log"), 0);
   }
   static void TearDownTestSuite() { fs::remove_all(Root()); }
 };
@@ -65,10 +68,16 @@ TEST_F(QuickRun, ReportHasTheDesignKeys) {
   // The chosen model against exact control positions: the paper's best was 6.958 mm.
   EXPECT_LT(j["calibration"]["chosen"]["control_rms_truth_mm"].get<double>(), 3.0);
   EXPECT_GT(j["timing"]["frames"].get<int>(), 100);
-  for (const char* f : {"report.html", "calib.yaml", "recording/video.mkv", "recording/telemetry.log",
-                        "recording/truth.csv", "trajectory_camera.tum", "trajectory_odometry.tum"}) {
+  for (const char* f : {"report.html", "calib.yaml", "recording/detections.csv", "recording/track_events.csv",
+                        "recording/frames.csv", "recording/telemetry.log", "recording/truth.csv", "recording/meta.yaml",
+                        "trajectory_camera.tum", "trajectory_odometry.tum"}) {
     EXPECT_TRUE(fs::exists(Root() / "run" / f)) << f;
+    EXPECT_TRUE(fs::exists(Root() / "kept" / f)) << f;
   }
+  // The video only when asked for (~150 KB a frame).
+  EXPECT_FALSE(fs::exists(Root() / "run/recording/video.mkv"));
+  EXPECT_TRUE(fs::exists(Root() / "kept/recording/video.mkv"));
+  EXPECT_EQ(j["camera"]["source"], "live");
 }
 
 // The README's headline figures for scenarios/quick.yaml: the chosen calibration against the
@@ -107,41 +116,82 @@ TEST_F(QuickRun, HeadlineFiguresAgreeWithTheExactOnes) {
   EXPECT_EQ(j.dump().find("paper_control_rms_mm"), std::string::npos);
 }
 
-TEST_F(QuickRun, EvaluatingTheRecordingReproducesTheRunTwice) {
-  const std::string args = "evaluate --recording " + (Root() / "run/recording").string() + " --calib " +
-                           (Root() / "run/calib.yaml").string() + " --out ";
-  ASSERT_EQ(Navcal(args + (Root() / "e1").string(), "e1.log"), 0);
-  ASSERT_EQ(Navcal(args + (Root() / "e2").string(), "e2.log"), 0);
-  const auto run = Json(Root() / "run/report.json")["drift"];
-  const auto e1 = Json(Root() / "e1/report.json");
-  const auto e2 = Json(Root() / "e2/report.json");
-  EXPECT_EQ(e1["drift"], e2["drift"]) << "the same recording evaluated twice";
-  // The run measures the track in-process on the same lossless pixels: equal to rounding.
-  EXPECT_NEAR(e1["drift"]["rate_mm_per_m"].get<double>(), run["rate_mm_per_m"].get<double>(), 1e-6);
-  EXPECT_NEAR(e1["drift"]["max_error_mm"].get<double>(), run["max_error_mm"].get<double>(), 1e-6);
-}
-
 std::string Text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// A copy of the run's recording to damage.
-fs::path CopyOfRecording(const std::string& name) {
+std::string EvaluateArgs(const fs::path& recording, const std::string& out, const std::string& run = "run") {
+  return "evaluate --recording " + recording.string() + " --calib " + (Root() / run / "calib.yaml").string() +
+         " --out " + (Root() / out).string();
+}
+
+// report.json without what only `run` writes (calibration, truth, timing, ...) or only `evaluate`
+// (inputs), and without camera.source, which says where each took the markers from.
+nlohmann::json Comparable(nlohmann::json j) {
+  for (const char* key : {"calibration", "truth", "timing", "radio", "field", "scenario_name", "seed", "inputs"})
+    j.erase(key);
+  j["camera"].erase("source");
+  return j;
+}
+
+TEST_F(QuickRun, EvaluatingTheRecordingReproducesTheRunTwice) {
+  // A default run keeps no video: evaluate maps the markers its tracker recorded, which hold every
+  // bit of the run's own, so every figure of report.json and every written file is the run's.
+  ASSERT_EQ(Navcal(EvaluateArgs(Root() / "run/recording", "e1"), "e1.log"), 0) << Text(Root() / "e1.log");
+  ASSERT_EQ(Navcal(EvaluateArgs(Root() / "run/recording", "e2"), "e2.log"), 0);
+  EXPECT_NE(Text(Root() / "e1.log").find("camera: the recorded detections"), std::string::npos)
+      << Text(Root() / "e1.log");
+  const auto run = Json(Root() / "run/report.json");
+  const auto e1 = Json(Root() / "e1/report.json");
+  const auto e2 = Json(Root() / "e2/report.json");
+  EXPECT_EQ(e1["camera"]["source"], "detections");
+  EXPECT_EQ(e1, e2) << "the same recording evaluated twice";
+  ASSERT_TRUE(run["drift"]["rate_mm_per_m"].is_number());
+  const auto ran = Comparable(run), again = Comparable(e1);
+  for (const char* key : {"drift", "sync", "alignment", "segments", "samples", "camera", "telemetry"})
+    EXPECT_EQ(again[key], ran[key]) << key;  // named first, so that a failure says which
+  EXPECT_EQ(again, ran);
+  ASSERT_GT(Text(Root() / "run/errors.csv").size(), 1000u);  // equal files of nothing prove nothing
+  for (const char* file : {"errors.csv", "trajectory_camera.csv", "trajectory_camera.tum", "trajectory_odometry.csv",
+                           "trajectory_odometry.tum"})
+    EXPECT_EQ(Text(Root() / "e1" / file), Text(Root() / "run" / file)) << file;
+}
+
+TEST_F(QuickRun, AKeptVideoIsWhatEvaluateUsesAndBothSourcesGiveTheRunsFigures) {
+  const fs::path recording = Root() / "kept/recording";
+  const auto run = Json(Root() / "kept/report.json");
+  ASSERT_EQ(Navcal(EvaluateArgs(recording, "kv", "kept"), "kv.log"), 0);
+  EXPECT_NE(Text(Root() / "kv.log").find("camera: markers detected anew in the recording's video"), std::string::npos)
+      << Text(Root() / "kv.log");
+  const auto video = Json(Root() / "kv/report.json");
+  EXPECT_EQ(video["camera"]["source"], "video");
+  // The video is lossless and quick.yaml's detector is the default one: the same markers, but
+  // frames.csv's 6-decimal times (the run has the exact ones) move figures by rounding.
+  EXPECT_NEAR(video["drift"]["rate_mm_per_m"].get<double>(), run["drift"]["rate_mm_per_m"].get<double>(), 1e-6);
+  EXPECT_NEAR(video["drift"]["max_error_mm"].get<double>(), run["drift"]["max_error_mm"].get<double>(), 1e-6);
+  ASSERT_EQ(Navcal(EvaluateArgs(recording, "kd", "kept") + " --camera-source detections", "kd.log"), 0);
+  const auto detections = Json(Root() / "kd/report.json");
+  EXPECT_EQ(detections["camera"]["source"], "detections");
+  EXPECT_EQ(Comparable(detections), Comparable(run));
+  // Asked for a video the recording does not have: one line, exit 2, no report.
+  EXPECT_EQ(Navcal(EvaluateArgs(Root() / "run/recording", "nv") + " --camera-source video", "nv.log"), 2);
+  EXPECT_NE(Text(Root() / "nv.log").find("no video.mkv"), std::string::npos) << Text(Root() / "nv.log");
+  EXPECT_FALSE(fs::exists(Root() / "nv/report.json"));
+}
+
+// A copy of a run's recording ("run": detections only, "kept": with its video) to damage.
+fs::path CopyOfRecording(const std::string& name, const std::string& run = "run") {
   const fs::path copy = Root() / name;
   fs::remove_all(copy);
-  fs::copy(Root() / "run/recording", copy, fs::copy_options::recursive);
+  fs::copy(Root() / run / "recording", copy, fs::copy_options::recursive);
   return copy;
 }
 
-std::string EvaluateArgs(const fs::path& recording, const std::string& out) {
-  return "evaluate --recording " + recording.string() + " --calib " + (Root() / "run/calib.yaml").string() + " --out " +
-         (Root() / out).string();
-}
-
 TEST_F(QuickRun, ARecordingCutToOneAndAHalfSecondsIsTooShortToAlign) {
-  // What a capture killed early leaves: frames.csv of the first 1.5 s (the video goes on). It
-  // used to crash (SIGSEGV writing the trajectory of an alignment that was not there).
+  // What a capture killed early leaves: frames.csv of the first 1.5 s (the detections go on and
+  // are dropped past its end). It used to crash (SIGSEGV writing the trajectory of an alignment
+  // that was not there).
   const fs::path cut = CopyOfRecording("cut");
   std::istringstream in(Text(cut / "frames.csv"));
   std::string line, kept;
@@ -163,7 +213,7 @@ TEST_F(QuickRun, ARecordingCutToOneAndAHalfSecondsIsTooShortToAlign) {
 TEST_F(QuickRun, FlippedVideoBytesAreCountedNotMeasured) {
   // 200 bytes flipped in the middle of the video: the frames they damage fail frames.csv's pixel
   // checksums and count as corrupt; before, they passed as data (detection rate 22 %).
-  const fs::path damaged = CopyOfRecording("damaged");
+  const fs::path damaged = CopyOfRecording("damaged", "kept");
   std::string bytes = Text(damaged / "video.mkv");
   for (int k = 0; k < 200; ++k)
     bytes[bytes.size() / 3 + static_cast<std::size_t>(k) * 997 % (bytes.size() / 3)] ^= 0xFF;
@@ -174,6 +224,39 @@ TEST_F(QuickRun, FlippedVideoBytesAreCountedNotMeasured) {
     const auto camera = Json(Root() / "damaged_eval/report.json")["camera"];
     EXPECT_GT(camera["corrupt_frames"].get<int>(), 0) << camera;
   }
+}
+
+// `lines` of `text`, 1-based line `line` replaced by `by`.
+std::string WithLine(const std::string& text, std::size_t line, const std::string& by) {
+  std::istringstream in(text);
+  std::string out, l;
+  for (std::size_t n = 1; std::getline(in, l); ++n) out += (n == line ? by : l) + "\n";
+  return out;
+}
+
+TEST_F(QuickRun, ADamagedDetectionsFileIsOneLineNamingFileAndLineAndExit2) {
+  const fs::path damaged = CopyOfRecording("damaged_detections");
+  const std::string text = Text(damaged / "detections.csv");
+  std::ofstream(damaged / "detections.csv", std::ios::trunc) << WithLine(text, 10, "9,0.35,1,32O.5,240,5,5,21,255,");
+  EXPECT_EQ(Navcal(EvaluateArgs(damaged, "damaged_detections_eval"), "damaged_detections.log"), 2);
+  const std::string log = Text(Root() / "damaged_detections.log");
+  EXPECT_NE(log.find((damaged / "detections.csv").string() + ":10: column 'px': '32O.5' is not a finite number"),
+            std::string::npos)
+      << log;
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_FALSE(fs::exists(Root() / "damaged_detections_eval/report.json"));
+  // Cut inside its last line (a kill): that line is dropped, the rest evaluates.
+  std::ofstream(damaged / "detections.csv", std::ios::trunc) << text.substr(0, text.size() - 7);
+  EXPECT_EQ(Navcal(EvaluateArgs(damaged, "cut_detections_eval"), "cut_detections.log"), 0)
+      << Text(Root() / "cut_detections.log");
+  const auto cut = Json(Root() / "cut_detections_eval/report.json");
+  EXPECT_EQ(cut["camera"]["detections"].get<int>(),
+            Json(Root() / "run/report.json")["camera"]["detections"].get<int>() - 1);
+  // Neither video nor detections: not a recording.
+  fs::remove(damaged / "detections.csv");
+  EXPECT_EQ(Navcal(EvaluateArgs(damaged, "neither_eval"), "neither.log"), 2);
+  EXPECT_NE(Text(Root() / "neither.log").find("neither video.mkv nor detections.csv"), std::string::npos)
+      << Text(Root() / "neither.log");
 }
 
 TEST(Faults, ARouteCornerOnTheFieldsEdgeEndsWithExit2) {

@@ -146,7 +146,7 @@ const QuickRun& Quick() {
           const fs::path log = TestRoot() / "run.log";
           const bool ok =
               Shell(Quote(kNavcal) + " run " + Quote(std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml") +
-                    " --out " + Quote(dir) + " > " + Quote(log) + " 2>&1") == 0;
+                    " --keep-video" + " --out " + Quote(dir) + " > " + Quote(log) + " 2>&1") == 0;
           if (!ok) ADD_FAILURE() << "navcal run failed:\n" << Tail(log);
           return ok;
         },
@@ -220,12 +220,27 @@ TEST_F(TrackVideoTest, ItsRecordingEvaluatesToTheSameReport) {
   ASSERT_EQ(Shell(Quote(kNavcal) + " evaluate --recording " + Quote(out_ / "recording") + " --calib " +
                   Quote(Quick().calib) + " --out " + Quote(out) + " > /dev/null 2>&1"),
             0);
-  const auto a = ReadJson(out_ / "report.json");
-  const auto e = ReadJson(out / "report.json");
+  auto a = ReadJson(out_ / "report.json");
+  auto e = ReadJson(out / "report.json");
   // The same frames (lossless FFV1), times (microseconds) and lines: identical figures.
+  EXPECT_EQ(a["camera"]["source"], "live");
+  EXPECT_EQ(e["camera"]["source"], "video");
+  a["camera"].erase("source");
+  e["camera"].erase("source");
   EXPECT_EQ(a["drift"], e["drift"]);
   EXPECT_EQ(a["telemetry"], e["telemetry"]);
   EXPECT_EQ(a["camera"], e["camera"]);
+  // A capture keeps its tracker's output beside the video: the same figures without re-detecting.
+  const fs::path from_detections = TestRoot() / "track_eval_detections";
+  ASSERT_EQ(
+      Shell(Quote(kNavcal) + " evaluate --recording " + Quote(out_ / "recording") + " --calib " + Quote(Quick().calib) +
+            " --camera-source detections --out " + Quote(from_detections) + " > /dev/null 2>&1"),
+      0);
+  auto d = ReadJson(from_detections / "report.json");
+  EXPECT_EQ(d["camera"]["source"], "detections");
+  d["camera"].erase("source");
+  EXPECT_EQ(a["drift"], d["drift"]);
+  EXPECT_EQ(a["camera"], d["camera"]);
 }
 
 bool IsColour(const cv::Vec3b& p, int b, int g, int r) {

@@ -1,8 +1,9 @@
-// navcal evaluate --recording DIR --calib CALIB.yaml --out DIR2
+// navcal evaluate --recording DIR --calib CALIB.yaml --out DIR2 [--camera-source auto|video|detections]
 // navcal evaluate --truth TRUTH --estimate EST --out DIR2 [--format F] [--truth-times F] [--estimate-times F]
 //                 [--truth-topic T] [--estimate-topic T] [--frame F --child-frame C] [--segments L1,..|kitti]
 //                 [--latency-s auto|X] [--allow-3d] [--align-scale]
-// The first analyses a recording (real or simulated, the same code as `navcal run`). The second
+// The first analyses a recording (real or simulated, the same code as `navcal run`), from its video
+// or, without one (or with --camera-source detections), from the markers its tracker recorded. The second
 // compares two trajectory files of any format navcal reads (TUM, KITTI, CSV, MCAP bags), told by
 // content; the estimate's times are matched to the truth's by interpolation.
 #include <iostream>
@@ -27,6 +28,7 @@ struct EvaluateOptions {
   std::string align = "initial";
   std::string segments;
   std::string latency = "default";
+  std::string camera_source = "auto";
   bool allow_3d = false, align_scale = false;
   double smooth_s = 0.0;
   double max_gap_s = 0.25;
@@ -72,9 +74,15 @@ core::EvaluationConfig MakeConfig(const EvaluateOptions& o) {
 int RunEvaluateRecording(const EvaluateOptions& o) {
   const CalibrationFile calibration = ReadCalibrationFile(o.calib);
   const core::EvaluationConfig config = MakeConfig(o);
+  const CameraSource source = ParseCameraSource(o.camera_source);
   const RecordingEvaluation evaluation =
-      EvaluateRecordingDir(o.recording, calibration, core::CameraTrackConfig{}, config);
+      EvaluateRecordingDir(o.recording, calibration, core::CameraTrackConfig{}, config, source);
   RunReport report = evaluation.report;
+  const CameraReport& camera = *report.camera;
+  std::cout << (camera.source == std::string("detections")
+                    ? "camera: the recorded detections (detections.csv, track_events.csv)"
+                    : "camera: markers detected anew in the recording's video (video.mkv)")
+            << ", " << camera.detections << " in " << camera.frames << " frames\n";
   report.inputs = {{"recording", o.recording}, {"calib", o.calib}};
   WriteEvaluationDir(o.out, evaluation, report);
   WriteReportHtml(o.out, report);
@@ -145,6 +153,9 @@ void AddEvaluateCommand(CLI::App& app, CommandRun* run) {
   cmd->add_option("--latency-s", options->latency,
                   "estimate-minus-truth latency: auto (estimated, applied when significant) or seconds; default 0 "
                   "when both inputs share their time stamps, else auto");
+  cmd->add_option("--camera-source", options->camera_source,
+                  "recording: where the marker pixels come from: auto (the video when there is one, else the "
+                  "detections; default), video (detect anew), detections (as recorded: detections.csv)");
   cmd->add_option("--max-gap-s", options->max_gap_s, "no interpolation across truth gaps longer than this, seconds");
   cmd->callback([options, run] {
     if (options->recording.empty() && options->truth.empty()) {

@@ -194,12 +194,14 @@ void LiveRun::HandleFrame(core::Frame& frame) {
     if (auto* video = dynamic_cast<core::VideoFileSource*>(frames_.get())) meta.fps = video->fps();
     meta.extra = OdometryKeys(meta_text_);
     meta.extra.emplace_back("telemetry", config_.telemetry_uri);
+    meta.detections = true;  // the tracker's output beside the video: `evaluate --camera-source detections`
     writer_ = std::make_unique<core::RecordingWriter>(config_.out_dir + "/recording", meta);
     for (const auto& line : early_lines_) writer_->AddTelemetry(line);
     early_lines_.clear();
   }
-  writer_->AddFrame(frame.image, frame.t_s, 0.0);
+  const std::int64_t index = writer_->AddFrame(frame.image, frame.t_s, 0.0);
   const std::optional<core::TrackPoint> point = tracker_.Process(frame);
+  writer_->AddTracking(index, frame.t_s, tracker_.last());
   if (point) comparison_.AddCamera(point->t_s, point->point_in_floor_m);
   ++frames_seen_;
   last_frame_t_s_ = frame.t_s;
@@ -384,6 +386,7 @@ LiveTrackingResult LiveRun::Run() {
   } catch (const core::InputError& e) {
     throw core::InputError(recording + ": " + e.what());
   }
+  evaluation.report.camera->source = "live";
   nlohmann::json report = evaluation.report;
   report["inputs"] = {{"recording", recording}, {"calib", config_.calib_path}, {"telemetry", config_.telemetry_uri}};
   if (video_) {

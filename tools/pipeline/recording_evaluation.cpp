@@ -69,14 +69,35 @@ RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::Te
   return e;
 }
 
+CameraSource ParseCameraSource(const std::string& text) {
+  if (text == "auto") return CameraSource::kAuto;
+  if (text == "video") return CameraSource::kVideo;
+  if (text == "detections") return CameraSource::kDetections;
+  throw core::InputError("--camera-source: '" + text + "' is not auto, video or detections");
+}
+
+const char* CameraSourceName(CameraSource source) {
+  return source == CameraSource::kDetections ? "detections" : "video";
+}
+
 RecordingEvaluation EvaluateRecordingDir(const std::string& dir, const CalibrationFile& calibration,
-                                         const core::CameraTrackConfig& track_config, core::EvaluationConfig config) {
+                                         const core::CameraTrackConfig& track_config, core::EvaluationConfig config,
+                                         CameraSource source) {
   const core::RecordingReader recording(dir);
   config.nominal_odometry = OdometryFromMeta(recording.meta_text());
-  auto frames = recording.OpenFrames();
-  core::CameraTrack camera = core::MeasureCameraTrack(*frames, calibration.model, calibration.hull_px, track_config);
+  if (source == CameraSource::kAuto) source = recording.has_video() ? CameraSource::kVideo : CameraSource::kDetections;
+  core::CameraTrack camera;
+  if (source == CameraSource::kVideo) {
+    auto frames = recording.OpenFrames();
+    camera = core::MeasureCameraTrack(*frames, calibration.model, calibration.hull_px, track_config);
+  } else {
+    // The markers as the capture's tracker found them; only the mapping to the floor is new.
+    camera = core::ReplayCameraTrack(recording.ReadTracking(), calibration.model, calibration.hull_px);
+  }
   try {
-    return EvaluateTrackAndTelemetry(std::move(camera), recording.ReadTelemetry(), config);
+    RecordingEvaluation evaluation = EvaluateTrackAndTelemetry(std::move(camera), recording.ReadTelemetry(), config);
+    evaluation.report.camera->source = CameraSourceName(source);
+    return evaluation;
   } catch (const core::InputError& e) {
     throw core::InputError(dir + ": " + e.what());
   }

@@ -25,12 +25,28 @@ struct RecordingEvaluation {
 /// up to 10 m, track up to 100 m, counts up to 1e9 a turn) is an InputError naming meta.yaml.
 core::OdometryParameters OdometryFromMeta(const std::string& meta_text);
 
-/// Reads a recording (real or simulated: the same code), tracks the marker in its video, maps it
-/// to the floor with `calibration`, reads and checks its telemetry, and evaluates the odometry
-/// against the camera track. Throws InputError for a recording that cannot be evaluated.
+/// Where the evaluation of a recording takes the marker's pixels from.
+enum class CameraSource {
+  kAuto,        ///< the video when the recording has one, else its detections
+  kVideo,       ///< the markers detected anew in video.mkv, with the given tracker settings
+  kDetections,  ///< the tracker's output as recorded (detections.csv, track_events.csv): no re-detection
+};
+
+/// Parses `--camera-source`: auto, video or detections; InputError naming the flag otherwise.
+CameraSource ParseCameraSource(const std::string& text);
+
+/// "video" or "detections": report.json's `camera.source` (kAuto is never a source used).
+const char* CameraSourceName(CameraSource source);
+
+/// Reads a recording (real or simulated: the same code), takes the marker's pixels from its video
+/// (tracked anew with `track_config`) or its detections as `source` says, maps them to the floor
+/// with `calibration`, reads and checks its telemetry, and evaluates the odometry against the
+/// camera track; `report.camera.source` says which was used. Throws InputError for a recording
+/// that cannot be evaluated or lacks the source asked for.
 RecordingEvaluation EvaluateRecordingDir(const std::string& recording_dir, const CalibrationFile& calibration,
                                          const core::CameraTrackConfig& track_config,
-                                         core::EvaluationConfig evaluation_config);
+                                         core::EvaluationConfig evaluation_config,
+                                         CameraSource source = CameraSource::kAuto);
 
 /// The same analysis of an already measured camera track and telemetry (the live path).
 RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::TelemetryLog telemetry,

@@ -122,13 +122,13 @@ class AsyncRecordingWriter {
       // Close() already reported through the normal path when it was called explicitly.
     }
   }
-  void Push(sim::DriveFrame frame, std::vector<core::ReceivedLine> lines) {
-    std::unique_lock lock(mutex_);
-    space_.wait(lock, [this] { return queue_.size() < kCapacity || failed_; });
-    if (failed_) throw std::runtime_error("recording: " + error_);
-    queue_.push_back({std::move(frame), std::move(lines)});
-    ready_.notify_one();
+  /// A frame (with the tracker's output for it, when the recording keeps detections) and the
+  /// telemetry lines that arrived before it.
+  void Push(sim::DriveFrame frame, std::optional<core::TrackingResult> tracked, std::vector<core::ReceivedLine> lines) {
+    Enqueue({std::move(frame), true, std::move(tracked), std::move(lines)});
   }
+  /// Lines that arrived after the last frame.
+  void PushLines(std::vector<core::ReceivedLine> lines) { Enqueue({{}, false, std::nullopt, std::move(lines)}); }
   void Close() {
     {
       std::lock_guard lock(mutex_);
@@ -145,8 +145,17 @@ class AsyncRecordingWriter {
   static constexpr std::size_t kCapacity = 16;
   struct Item {
     sim::DriveFrame frame;
+    bool has_frame = false;
+    std::optional<core::TrackingResult> tracked;
     std::vector<core::ReceivedLine> lines;
   };
+  void Enqueue(Item item) {
+    std::unique_lock lock(mutex_);
+    space_.wait(lock, [this] { return queue_.size() < kCapacity || failed_; });
+    if (failed_) throw std::runtime_error("recording: " + error_);
+    queue_.push_back(std::move(item));
+    ready_.notify_one();
+  }
   void Work() {
     while (true) {
       Item item;
@@ -171,8 +180,9 @@ class AsyncRecordingWriter {
   }
   void Write(const Item& item) {
     const sim::DriveFrame& f = item.frame;
-    if (!f.image.empty()) {
-      const std::int64_t index = writer_.AddFrame(f.image, f.t_s, f.exposure_s);
+    if (item.has_frame) {
+      const std::int64_t index = writer_.AddFrame(f.image, f.t_s, f.exposure_s);  // no image without a video
+      if (item.tracked) writer_.AddTracking(index, f.t_s, *item.tracked);
       core::TruthRow row;
       row.frame = index;
       row.t_s = f.t_s;
@@ -199,7 +209,10 @@ class AsyncRecordingWriter {
 };
 
 sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera& camera, const std::string& dir,
-                                    const std::function<void(const sim::DriveFrame&)>& on_frame) {
+                                    const std::function<void(const sim::DriveFrame&)>& on_frame,
+                                    const SimulatedRecordingOptions& options) {
+  if (!options.video && options.tracker == nullptr)
+    throw std::logic_error("SimulateRecording: a recording without its video needs a tracker for its detections");
   core::RecordingMeta meta;
   meta.camera = fmt::format("simulated {}x{}", s.camera.width_px, s.camera.height_px);
   meta.scenario = s.name;
@@ -207,6 +220,8 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
   meta.height_px = s.camera.height_px;
   meta.fps = s.sensor.fps;
   meta.simulated = true;
+  meta.video = options.video;
+  meta.detections = options.tracker != nullptr;
   // Lossless either way; FFVHUFF encodes ~10x faster than FFV1, which alone held a simulated run
   // to ~8x real time (the files are ~20% larger).
   meta.video_codec = core::VideoCodec::kFfvhuff;
@@ -225,16 +240,23 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
   };
   sink.frame = [&](const sim::DriveFrame& f) {
     if (on_frame) on_frame(f);
-    writer.Push(f, std::move(pending));
+    std::optional<core::TrackingResult> tracked;
+    if (options.tracker != nullptr) {
+      options.tracker->Process(core::Frame{f.image, f.t_s, f.index});
+      tracked = options.tracker->last();
+    }
+    sim::DriveFrame recorded = f;
+    if (!options.video) recorded.image = cv::Mat();  // only its time, truth and detections are written
+    writer.Push(std::move(recorded), std::move(tracked), std::move(pending));
     pending.clear();
   };
   sim::DriveSession session = sim::RunDriveSession(s, camera, sink);
-  if (!pending.empty()) writer.Push(sim::DriveFrame{}, std::move(pending));
+  if (!pending.empty()) writer.PushLines(std::move(pending));
   writer.Close();
   return session;
 }
 
-RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool progress_enabled) {
+RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool progress_enabled, bool keep_video) {
   const auto wall_start = Clock::now();
   const Progress progress(progress_enabled);
   std::filesystem::create_directories(out);
@@ -271,7 +293,8 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
   // 4. The drives, recorded as a real capture would be.
   progress.Say("drive: route and operator drive");
   // The camera track is measured as the frames are made, with the calibration as written: the
-  // same code and the same (losslessly recorded) pixels as `navcal evaluate` on the recording.
+  // same code and the same pixels as `navcal evaluate` on the recording's video (--keep-video),
+  // and the very markers its detections.csv keeps, which `navcal evaluate` maps again.
   const CalibrationFile calib = ReadCalibrationFile(out + "/calib.yaml");
   core::CameraTrackConfig track;
   track.detector = s.detector;
@@ -279,9 +302,7 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
   // The same camera in the same room (one static render), with its own sensor noise.
   sim::SimulatedCamera drive_camera(calibration_camera, DriveCameraSeed(s));
   const std::string recording = out + "/recording";
-  const sim::DriveSession drive = SimulateRecording(s, drive_camera, recording, [&tracker](const sim::DriveFrame& f) {
-    tracker.Process(core::Frame{f.image, f.t_s, f.index});
-  });
+  const sim::DriveSession drive = SimulateRecording(s, drive_camera, recording, {}, {keep_video, &tracker});
 
   // 5. The same analysis `navcal evaluate` does; telemetry and odometry parameters as written.
   progress.Say("evaluation");
@@ -292,6 +313,7 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
       EvaluateTrackAndTelemetry(tracker.Finish(), written.ReadTelemetry(), evaluation_config);
 
   RunReport report = evaluation.report;
+  report.camera->source = "live";
   report.scenario_name = s.name;
   report.seed = s.seed;
   report.calibration = calibration;

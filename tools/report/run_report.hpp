@@ -67,6 +67,10 @@ struct CameraReport {
   std::int64_t locks = 0;
   std::int64_t losses = 0;
   std::optional<std::string> note;  ///< above 1 % damaged frames: how many could not be trusted
+  /// Where the markers came from: "video" (detected anew in a recording's video), "detections" (a
+  /// recording's detections.csv, as detected when it was recorded) or "live" (detected in the
+  /// frames as they came: `run`, `track`).
+  std::optional<std::string> source;
 };
 
 /// report.json of `navcal run`, `navcal evaluate` and `navcal track`: the evaluation's keys at the
@@ -104,6 +108,6 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RadioReport, sent, lost, overflo
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FieldReport, width_mm, height_mm)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TelemetryReport, lines, samples, bad_lines, duplicates, bad_by_kind)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CameraReport, frames, detections, detection_rate, corrupt_frames,
-                                                extrapolated, locks, losses, note)
+                                                extrapolated, locks, losses, note, source)
 
 }  // namespace navcal::tools
