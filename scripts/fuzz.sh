@@ -14,7 +14,7 @@ seconds=${FUZZ_SECONDS:-20}
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(telemetry_line reference_table calibration_file scenario trajectory mcap frames_csv meta_yaml track_csv
-           sweep_file)
+           sweep_file recording_detections)
 fi
 launcher=()
 if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
