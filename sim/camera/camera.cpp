@@ -304,6 +304,33 @@ cv::Mat SimulatedCamera::Render(std::int64_t frame_key, double t_start_s, const 
   return out;
 }
 
+// How far the box and the pixel's sample rays may stray from the box at `mid` and the pixel's
+// centre ray, on the floor plane, metres: the largest corner motion from `mid` over the
+// exposure plus 0.96 pixel (0.71 for the sample offsets, the rest for the ray table's bilinear
+// interpolation and rounding), measured at the floor where a pixel covers most.
+double SimulatedCamera::BodyMarginM(const RobotSamples& r, const RobotPlacement& mid) const {
+  cv::Vec3d mid_corners[8];
+  robot_.Corners(mid, mid_corners);
+  double motion = 0.0;
+  for (const RobotPlacement& at : r.at) {
+    cv::Vec3d corners[8];
+    robot_.Corners(at, corners);
+    for (int k = 0; k < 8; ++k)
+      motion = std::max(motion, std::hypot(corners[k][0] - mid_corners[k][0], corners[k][1] - mid_corners[k][1]));
+  }
+  // Floor metres per pixel at the footprint's centre.
+  const double uc = r.footprint.x + 0.5 * r.footprint.width, vc = r.footprint.y + 0.5 * r.footprint.height;
+  const cv::Vec3d eye = model_.centre_in_floor();
+  const auto on_floor = [&eye](const cv::Vec3d& ray) {
+    const double t = -eye[2] / std::min(ray[2], -1e-9);
+    return cv::Vec2d(eye[0] + t * ray[0], eye[1] + t * ray[1]);
+  };
+  const cv::Vec2d c = on_floor(RayAt(uc, vc));
+  const double pixel_m =
+      std::max(cv::norm(on_floor(RayAt(uc + 1.0, vc)) - c), cv::norm(on_floor(RayAt(uc, vc + 1.0)) - c));
+  return motion + 0.96 * pixel_m + 1e-4;
+}
+
 // The moving part of one frame in one region: the box by ray casting at ns samples per pixel,
 // each at its own sub-pixel offset and sub-frame time (antialiasing and motion blur at once),
 // then the LED at every sub-frame time (its centre matters to 0.01 px).
@@ -317,10 +344,28 @@ ElectronPatch SimulatedCamera::CompositeGroup(const std::vector<RobotSamples>& r
   for (const RobotSamples& r : robots) {
     const cv::Rect f = r.footprint & compute;
     const int nt = static_cast<int>(r.at.size());
+    // Pixels well inside the top face or well clear of the box over the whole exposure are
+    // decided from their centre ray (RobotAppearance::Classify): the top's radiance there, or
+    // the background. The margin covers the sub-pixel sample offsets (0.71 px, at the floor,
+    // where a pixel is widest, plus a quarter for the bilinear ray table) and the box's motion
+    // from its mid-exposure placement. Only the pixels near its edges are sampled ns times. The
+    // top's radiance varies over a pixel by a fraction of a per cent (glossy highlights are
+    // tens of pixels wide), so the average of the ns samples equals the centre value to ~1e-4.
+    const RobotPlacement& mid = r.at[r.at.size() / 2];
+    const double margin_m = fast_body_ ? BodyMarginM(r, mid) : -1.0;
     for (int v = f.y; v < f.y + f.height; ++v) {
       float* row = patch.ptr<float>(v - compute.y);
       for (int u = f.x; u < f.x + f.width; ++u) {
         const float background = row[u - compute.x];
+        if (margin_m >= 0.0) {
+          float top = 0.0f;
+          const auto cover = robot_.Classify(RayAt(u, v), mid, margin_m, top);
+          if (cover == RobotAppearance::RayCover::kMiss) continue;
+          if (cover == RobotAppearance::RayCover::kTop) {
+            row[u - compute.x] = top;
+            continue;
+          }
+        }
         double sum = 0.0;
         int hits = 0;
         for (int s = 0; s < ns; ++s) {

@@ -82,6 +82,10 @@ class SimulatedCamera {
   std::optional<cv::Point2d> LedPixel(const core::Pose2& pose_in_floor) const;
 
   const CameraModel& model() const { return model_; }
+  /// Tests: with false, every pixel of a robot's footprint is sampled ns times (the reference
+  /// the fast path, which decides pixels well inside or clear of the box from one ray, is
+  /// compared with).
+  void SetFastBody(bool fast) { fast_body_ = fast; }
   /// The static scene radiance in the distorted image (before optics and sensor), CV_32FC1.
   const cv::Mat& static_radiance() const { return static_radiance_; }
   const std::string& renderer_name() const { return renderer_name_; }
@@ -91,6 +95,7 @@ class SimulatedCamera {
  private:
   struct RobotSamples;
   cv::Vec3d RayAt(double u, double v) const;
+  double BodyMarginM(const RobotSamples& r, const RobotPlacement& mid) const;
   ElectronPatch CompositeGroup(const std::vector<RobotSamples>& robots, cv::Rect compute, cv::Rect write) const;
 
   CameraModel model_;
@@ -105,6 +110,7 @@ class SimulatedCamera {
   cv::Mat static_electrons_;   ///< CV_32FC1, after optics and exposure
   cv::Mat static_sigma_;       ///< CV_32FC1, the read-out noise sigma of static_electrons_
   RenderBuffers buffers_;      ///< for Render(t_start_s, pose_at)
+  bool fast_body_ = true;      ///< SetFastBody
   std::int64_t rendered_ = 0;  ///< frames made by Render(t_start_s, pose_at): the next one's key
 };
 

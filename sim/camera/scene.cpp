@@ -227,6 +227,44 @@ bool RobotAppearance::ShadeBody(const cv::Vec3d& dir, const RobotPlacement& at, 
   return true;
 }
 
+RobotAppearance::RayCover RobotAppearance::Classify(const cv::Vec3d& dir, const RobotPlacement& at, double margin_m,
+                                                    float& radiance) const {
+  if (dir[2] >= -1e-9 || eye_m_[2] <= height_m_) return RayCover::kEdge;
+  // Where the ray crosses the top plane (P) and the floor (Q), in the box frame.
+  const auto in_box = [&at](double x, double y, double out[2]) {
+    const double dx = x - at.box_x_m, dy = y - at.box_y_m;
+    out[0] = at.cos_theta * dx + at.sin_theta * dy;
+    out[1] = -at.sin_theta * dx + at.cos_theta * dy;
+  };
+  const double t_top = (height_m_ - eye_m_[2]) / dir[2], t_floor = -eye_m_[2] / dir[2];
+  const double px = eye_m_[0] + t_top * dir[0], py = eye_m_[1] + t_top * dir[1];
+  double p[2], q[2];
+  in_box(px, py, p);
+  in_box(eye_m_[0] + t_floor * dir[0], eye_m_[1] + t_floor * dir[1], q);
+  if (std::abs(p[0]) <= half_length_m_ - margin_m && std::abs(p[1]) <= half_width_m_ - margin_m) {
+    radiance = static_cast<float>(TopRadiance(px, py));
+    return RayCover::kTop;
+  }
+  // The box is the prism over its footprint: the ray meets it iff the segment PQ meets the
+  // footprint (Liang-Barsky clipping against the footprint grown by the margin).
+  const double lo[2] = {-half_length_m_ - margin_m, -half_width_m_ - margin_m};
+  const double hi[2] = {half_length_m_ + margin_m, half_width_m_ + margin_m};
+  double t0 = 0.0, t1 = 1.0;
+  for (int a = 0; a < 2; ++a) {
+    const double d = q[a] - p[a];
+    if (std::abs(d) < 1e-15) {
+      if (p[a] < lo[a] || p[a] > hi[a]) return RayCover::kMiss;
+      continue;
+    }
+    double ta = (lo[a] - p[a]) / d, tb = (hi[a] - p[a]) / d;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return RayCover::kMiss;
+  }
+  return RayCover::kEdge;
+}
+
 double RobotAppearance::LedExtraRadiance(const RobotPlacement& at) const {
   const cv::Vec3d view = eye_m_ - at.led_m;
   const double cos_view = view[2] / cv::norm(view);

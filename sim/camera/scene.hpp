@@ -54,6 +54,12 @@ class RobotAppearance {
   /// cos^m of the angle off the LED axis (m = 1 for 120 degrees: Lambertian), so the radiance
   /// goes as cos^(m-1); the disc's projected area supplies the rest of the falloff.
   double LedExtraRadiance(const RobotPlacement& at) const;
+  /// How the rays of one pixel meet the box over an exposure, decided from the pixel-centre ray
+  /// `dir` and the box at `at`: kTop when every ray within `margin_m` of it (on the top and floor
+  /// planes) hits the top face of every box within `margin_m` of `at` (then `radiance` is the top's
+  /// radiance where `dir` lands), kMiss when none hits the box, kEdge otherwise.
+  enum class RayCover { kTop, kMiss, kEdge };
+  RayCover Classify(const cv::Vec3d& dir, const RobotPlacement& at, double margin_m, float& radiance) const;
   /// The eight corners of the box (for the region it covers in the image).
   void Corners(const RobotPlacement& at, cv::Vec3d corners[8]) const;
   double led_radius_m() const { return led_radius_m_; }

@@ -79,6 +79,25 @@ TEST(FrameRenderQueue, PassesARenderingErrorToTake) {
   EXPECT_THROW(queue.Take(), std::runtime_error);
 }
 
+TEST(SimulatedCamera, FastBodyPixelsMatchEverySampleRendering) {
+  // Pixels decided from their centre ray (well inside the top face, or clear of the box) against
+  // the same frames with every footprint pixel sampled: the same noise key, so only the body's
+  // radiance can differ. A grey level of difference is rounding of a radiance off by ~1e-4.
+  SimulatedCamera fast(CameraConfig{}, SceneConfig{}, SensorConfig{}, 11);
+  SimulatedCamera exact(fast, 11);
+  exact.SetFastBody(false);
+  RenderBuffers a, b;
+  for (int k = 0; k < 6; ++k) {
+    const double t = 0.7 * k;
+    const PoseAt pose_at = [](int, double time) { return Driving(time); };
+    const cv::Mat f = fast.Render(k, t, pose_at, a), e = exact.Render(k, t, pose_at, b);
+    cv::Mat diff;
+    cv::absdiff(f, e, diff);
+    EXPECT_LE(cv::norm(diff, cv::NORM_INF), 1.0) << "frame " << k;
+    EXPECT_LE(cv::countNonZero(diff), 20) << "frame " << k;
+  }
+}
+
 struct DriveRecord {
   std::vector<std::uint32_t> frames;
   std::vector<double> times;
