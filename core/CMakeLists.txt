@@ -11,6 +11,7 @@ target_sources(navcal_core PRIVATE
 target_sources(navcal_core PRIVATE
   # calibration: pixel -> floor
   calibration/floor_calibration.cpp
+  calibration/floor_model_draws.cpp
   calibration/floor_polynomial.cpp
   calibration/floor_to_pixel.cpp
   calibration/radial_floor_model.cpp
@@ -27,6 +28,7 @@ if(NAVCAL_SCALAR_SCAN)
 endif()
 target_sources(navcal_core PRIVATE
   # evaluation: camera track, sync, alignment, drift, odometry calibration
+  evaluation/calibration_share.cpp
   evaluation/camera_track.cpp
   evaluation/alignment.cpp
   evaluation/allan.cpp

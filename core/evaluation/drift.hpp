@@ -80,12 +80,13 @@ struct DriftResult {
   std::optional<double> rate_ci_hi;  ///< the alignment's and the time offset's standard errors (WidenRateInterval)
   std::optional<double> rate_bootstrap_ci_lo;  ///< the block-bootstrap interval alone, metres per metre
   std::optional<double> rate_bootstrap_ci_hi;
-  std::optional<double> rate_alignment_std;  ///< standard error of the rate from the alignment fit (jackknife)
-  std::optional<double> rate_offset_std;     ///< standard error of the rate from the time offset's
-  std::string rate_note;                     ///< why the rate is missing, if it is
-  double max_error_m = 0.0;                  ///< metres
-  double final_error_m = 0.0;                ///< metres
-  double rms_error_m = 0.0;                  ///< metres
+  std::optional<double> rate_alignment_std;    ///< standard error of the rate from the alignment fit (jackknife)
+  std::optional<double> rate_offset_std;       ///< standard error of the rate from the time offset's
+  std::optional<double> rate_calibration_std;  ///< standard error of the rate from the floor model's
+  std::string rate_note;                       ///< why the rate is missing, if it is
+  double max_error_m = 0.0;                    ///< metres
+  double final_error_m = 0.0;                  ///< metres
+  double rms_error_m = 0.0;                    ///< metres
   bool has_heading = false;
   std::optional<double> heading_rate_rad_per_m;  ///< signed slope of the heading error vs s
   double max_heading_error_rad = 0.0;

@@ -656,4 +656,26 @@ EvaluationResult EvaluateRecording(const Trajectory& reference, const std::vecto
   return out;
 }
 
+std::optional<double> RemeasureDriftRate(const EvaluationResult& base, const Trajectory& reference,
+                                         const EvaluationConfig& config) {
+  if (reference.size() < 2 || base.paired_t_s.empty()) return std::nullopt;
+  std::string source;
+  const Trajectory ref = PrepareReference(reference, config, source);
+  Series est;
+  est.t = base.paired_t_s;
+  est.pose = base.paired_estimate;
+  const Pairing pairing = Pair(ref, est, config.max_gap_s);
+  if (pairing.t.size() < 2) return std::nullopt;
+  std::vector<Pose2> poses;
+  for (const auto i : pairing.index) poses.push_back(est.pose[i]);
+  EvaluationConfig quick = config;
+  quick.drift.bootstrap_replicates = 0;
+  return AlignAndMeasure(pairing, poses, false, quick).drift.rate;
+}
+
+void AddCalibrationUncertainty(EvaluationResult& result, double rate_std) {
+  result.drift.rate_calibration_std = rate_std;
+  WidenRateInterval(result.drift, rate_std);
+}
+
 }  // namespace navcal::core

@@ -117,6 +117,17 @@ struct EvaluationResult {
 EvaluationResult EvaluateRecording(const Trajectory& reference, const std::vector<TelemetryRecord>& telemetry,
                                    const EvaluationConfig& config = {});
 
+/// The drift slope of `base`'s estimate (its aligned paired poses) against another reference
+/// track, with base's time sync kept and the alignment and slope redone as in the evaluation (no
+/// bootstrap): how the figure moves when the reference's error changes (a draw of the floor
+/// model's error). nullopt when it cannot be measured.
+std::optional<double> RemeasureDriftRate(const EvaluationResult& base, const Trajectory& reference,
+                                         const EvaluationConfig& config);
+
+/// Adds an independent standard error of the drift rate from the reference's calibration to
+/// `result` (drift.rate_calibration_std) and widens the drift interval by it.
+void AddCalibrationUncertainty(EvaluationResult& result, double rate_std);
+
 /// A planar ground truth against a planar estimate: latency, interpolation, alignment, drift.
 /// The estimate's times are on the truth's clock up to the latency.
 EvaluationResult EvaluateTrajectories(const Trajectory& reference, const Trajectory& estimate,

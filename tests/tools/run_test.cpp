@@ -2,6 +2,7 @@
 // `navcal evaluate` on its recording gives the same figures, twice in a row: from the detections
 // a default run keeps, to the last bit; from the video `--keep-video` keeps, to rounding.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -93,9 +94,10 @@ TEST_F(QuickRun, HeadlineFiguresAgreeWithTheExactOnes) {
   const double control_mm = j["calibration"]["chosen"]["control_rms_truth_mm"].get<double>();
   EXPECT_LT(control_mm, 1.05);
 
-  // Drift. Both figures come from core::EvaluateDrift; they differ by where the odometry frame is
-  // put and by the camera's position error. The exact figure uses the exact start pose (quick.yaml:
-  // (500, 500) mm, heading 0); the measured one the initial-segment fit `alignment.floor_from_odom`.
+  // Drift. Both figures come from core::EvaluateDrift with the same initial-segment alignment; they
+  // differ by the camera's position error (the exact figure fits the odometry to the exact poses,
+  // the measured one to the camera's: `alignment.floor_from_odom`). Bounded loosely by the fit's
+  // departure from the exact start pose (quick.yaml: (500, 500) mm, heading 0):
   // A rotation error d_theta moves a point at straight-line distance r <= s from the start by
   // d_theta * r, so it changes the slope through the origin by at most d_theta (rad = m/m); a
   // constant position error d (the fit's translation error plus the camera's, the control RMS)
@@ -114,6 +116,27 @@ TEST_F(QuickRun, HeadlineFiguresAgreeWithTheExactOnes) {
   EXPECT_LT(exact, 4.0);
   // The paper's Table 3 is not quick.yaml's: no paper figures in its report.
   EXPECT_EQ(j.dump().find("paper_control_rms_mm"), std::string::npos);
+}
+
+TEST(QuickSeeds, EveryDriftIntervalCoversTheExactDrift) {
+  // Issue 16: on a 3 m drive the 95 % interval must hold the exact figure (same definition, exact
+  // poses) on seeds 1-5. Its terms: block bootstrap, alignment jackknife, time offset, and the
+  // floor model's error, the largest here (~0.1 mm/m). Five seeds of a 95 % interval all cover
+  // with probability 0.77: this fails on a wrong interval far more often than by chance.
+  const std::string scenario = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml";
+  for (int seed = 1; seed <= 5; ++seed) {
+    const std::string out = "seed" + std::to_string(seed);
+    ASSERT_EQ(Navcal("run " + scenario + " --seed " + std::to_string(seed) + " --out " + (Root() / out).string(),
+                     out + ".log"),
+              0);
+    const auto j = Json(Root() / out / "report.json");
+    const auto ci = j["drift"]["rate_ci95_mm_per_m"].get<std::array<double, 2>>();
+    const double exact = j["truth"]["drift_rate_mm_per_m"].get<double>();
+    EXPECT_LE(ci[0], exact) << "seed " << seed;
+    EXPECT_GE(ci[1], exact) << "seed " << seed;
+    EXPECT_TRUE(j["drift"]["rate_calibration_std_mm_per_m"].is_number()) << "seed " << seed;
+    fs::remove_all(Root() / out);
+  }
 }
 
 std::string Text(const fs::path& path) {

@@ -382,7 +382,7 @@ LiveTrackingResult LiveRun::Run() {
   const std::string recording = config_.out_dir + "/recording";
   RecordingEvaluation evaluation;
   try {
-    evaluation = EvaluateTrackAndTelemetry(std::move(camera), std::move(log_), evaluation_config);
+    evaluation = EvaluateTrackAndTelemetry(std::move(camera), std::move(log_), calibration_.model, evaluation_config);
   } catch (const core::InputError& e) {
     throw core::InputError(recording + ": " + e.what());
   }

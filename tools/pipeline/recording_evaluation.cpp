@@ -1,11 +1,14 @@
 #include "tools/pipeline/recording_evaluation.hpp"
 
+#include "core/evaluation/calibration_share.hpp"
+
 #include <filesystem>
 
 #include <yaml-cpp/yaml.h>
 
 #include "core/base/atomic_file.hpp"
 #include "core/base/error.hpp"
+#include "core/evaluation/calibration_share.hpp"
 #include "core/io/recording.hpp"
 #include "core/trajectory/csv_format.hpp"
 #include "core/trajectory/tum_format.hpp"
@@ -53,7 +56,7 @@ core::OdometryParameters OdometryFromMeta(const std::string& meta_text) {
 }
 
 RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::TelemetryLog telemetry,
-                                              const core::EvaluationConfig& config) {
+                                              const core::FloorModel& model, const core::EvaluationConfig& config) {
   RecordingEvaluation e;
   e.camera = std::move(camera);
   e.telemetry = std::move(telemetry);
@@ -63,6 +66,8 @@ RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::Te
   e.result = core::EvaluateRecording(e.camera.track, e.telemetry.samples, config);
   // No alignment, no drift: refuse rather than write figures and trajectories of nothing.
   if (!e.result.alignment) throw core::InputError(e.result.alignment_note);
+  if (const auto share = core::CalibrationRateStd(e.camera, model, e.result, config))
+    core::AddCalibrationUncertainty(e.result, *share);
   e.report = MakeRunReport(e.result, config);
   e.report.telemetry = MakeTelemetryReport(e.telemetry.stats);
   e.report.camera = MakeCameraReport(e.camera);
@@ -95,7 +100,8 @@ RecordingEvaluation EvaluateRecordingDir(const std::string& dir, const Calibrati
     camera = core::ReplayCameraTrack(recording.ReadTracking(), calibration.model, calibration.hull_px);
   }
   try {
-    RecordingEvaluation evaluation = EvaluateTrackAndTelemetry(std::move(camera), recording.ReadTelemetry(), config);
+    RecordingEvaluation evaluation =
+        EvaluateTrackAndTelemetry(std::move(camera), recording.ReadTelemetry(), calibration.model, config);
     evaluation.report.camera->source = CameraSourceName(source);
     return evaluation;
   } catch (const core::InputError& e) {

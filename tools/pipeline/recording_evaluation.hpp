@@ -49,7 +49,10 @@ RecordingEvaluation EvaluateRecordingDir(const std::string& recording_dir, const
                                          CameraSource source = CameraSource::kAuto);
 
 /// The same analysis of an already measured camera track and telemetry (the live path).
+/// `model` is the floor model the track was mapped with: its error's share of the drift
+/// interval is added (core::CalibrationRateStd).
 RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::TelemetryLog telemetry,
+                                              const core::FloorModel& model,
                                               const core::EvaluationConfig& evaluation_config);
 
 /// Writes DIR/report.json, DIR/errors.csv, the camera and odometry trajectories as CSV

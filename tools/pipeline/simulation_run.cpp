@@ -311,7 +311,7 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
   core::EvaluationConfig evaluation_config;
   evaluation_config.nominal_odometry = OdometryFromMeta(written.meta_text());
   const RecordingEvaluation evaluation =
-      EvaluateTrackAndTelemetry(tracker.Finish(), written.ReadTelemetry(), evaluation_config);
+      EvaluateTrackAndTelemetry(tracker.Finish(), written.ReadTelemetry(), calib.model, evaluation_config);
 
   RunReport report = evaluation.report;
   report.camera->source = "live";

@@ -113,6 +113,7 @@ DriftReport MakeDriftReport(const core::DriftResult& d, double time_offset_s) {
     r.rate_ci95_bootstrap_mm_per_m = std::array{*d.rate_bootstrap_ci_lo * 1000.0, *d.rate_bootstrap_ci_hi * 1000.0};
   r.rate_alignment_std_mm_per_m = Finite(d.rate_alignment_std, 1000.0);
   r.rate_offset_std_mm_per_m = Finite(d.rate_offset_std, 1000.0);
+  r.rate_calibration_std_mm_per_m = Finite(d.rate_calibration_std, 1000.0);
   if (!d.errors.empty()) {
     r.max_error_mm = Finite(d.max_error_m, 1000.0);
     r.final_error_mm = Finite(d.final_error_m, 1000.0);

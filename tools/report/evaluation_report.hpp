@@ -21,8 +21,9 @@ struct DriftReport {
   std::optional<double> rate_mm_per_m;                      ///< slope through the origin of error vs distance
   std::optional<std::array<double, 2>> rate_ci95_mm_per_m;  ///< 95% interval [lo, hi]: bootstrap, alignment, offset
   std::optional<std::array<double, 2>> rate_ci95_bootstrap_mm_per_m;  ///< the block-bootstrap interval alone
-  std::optional<double> rate_alignment_std_mm_per_m;  ///< the rate's standard error from the alignment fit
-  std::optional<double> rate_offset_std_mm_per_m;     ///< the rate's standard error from the time offset
+  std::optional<double> rate_alignment_std_mm_per_m;    ///< the rate's standard error from the alignment fit
+  std::optional<double> rate_offset_std_mm_per_m;       ///< the rate's standard error from the time offset
+  std::optional<double> rate_calibration_std_mm_per_m;  ///< the rate's standard error from the floor model
   std::optional<double> max_error_mm;
   std::optional<double> final_error_mm;
   std::optional<double> rms_error_mm;
@@ -211,7 +212,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DriftReport, distance_m, duratio
                                                 rate_ci95_mm_per_m, max_error_mm, final_error_mm, rms_error_mm,
                                                 heading_rate_deg_per_m, max_heading_error_deg, final_heading_error_deg,
                                                 time_offset_s, note, rate_ci95_bootstrap_mm_per_m,
-                                                rate_alignment_std_mm_per_m, rate_offset_std_mm_per_m)
+                                                rate_alignment_std_mm_per_m, rate_offset_std_mm_per_m,
+                                                rate_calibration_std_mm_per_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SampleCounts, reference, estimate, paired, duplicates_dropped)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClockReport, offset_s, skew_ppm, median_delay_ms, max_delay_ms, pairs,
                                                 hull_points)

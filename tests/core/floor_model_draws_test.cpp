@@ -1,0 +1,96 @@
+// The draws of a floor model's error against what refitting with fresh tape noise really does:
+// many calibrations of one rig whose pixel -> floor map is an exact order-2 polynomial, so that
+// the least-squares theory behind sigma^2 C holds; the error of each refit at fixed pixels is the
+// truth the draws of one fit must reproduce (spread at each pixel, correlation between pixels).
+#include "core/calibration/floor_model_draws.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace navcal::core {
+namespace {
+
+Eigen::Vector2d TrueFloor(const Eigen::Vector2d& px) {
+  const double u = px.x() / 640.0, v = px.y() / 480.0;
+  return {0.1 + 2.0 * u + 0.05 * u * u - 0.03 * u * v, 0.2 + 1.4 * v + 0.04 * v * v + 0.02 * u * u};
+}
+
+FloorModel Calibrate(std::mt19937_64& rng, double tape_sigma_m) {
+  std::normal_distribution<double> n(0.0, tape_sigma_m);
+  std::vector<ReferencePoint> points;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 6; ++c) {
+      const Eigen::Vector2d px(60.0 + 104.0 * c, 80.0 + 160.0 * r);
+      points.push_back({std::to_string(points.size() + 1), px, TrueFloor(px) + Eigen::Vector2d(n(rng), n(rng))});
+    }
+  FloorCalibrationConfig config;
+  const ModelFit fit = FitPolynomialOrder(points, 2, config);
+  EXPECT_TRUE(fit.supported) << fit.note;
+  return fit.model;
+}
+
+TEST(FloorModelErrorDraws, SpreadAndCorrelationAreThoseOfRefittingWithFreshNoise) {
+  constexpr double kTape = 0.001;
+  const std::vector<Eigen::Vector2d> pixels = {{320, 240}, {330, 245}, {600, 60}, {40, 450}};
+  std::mt19937_64 rng(5);
+  // The truth: 2000 calibrations, the error of each at the pixels.
+  constexpr int kFits = 2000;
+  std::vector<std::vector<Eigen::Vector2d>> refit(pixels.size());
+  double sigma_sum = 0.0;
+  for (int k = 0; k < kFits; ++k) {
+    const FloorModel m = Calibrate(rng, kTape);
+    sigma_sum += m.sigma_m;
+    for (std::size_t i = 0; i < pixels.size(); ++i) refit[i].push_back(m.Map(pixels[i]) - TrueFloor(pixels[i]));
+  }
+  // The draws of one calibration.
+  const FloorModel one = Calibrate(rng, kTape);
+  const FloorModelErrorDraws draws(one, pixels);
+  ASSERT_TRUE(draws.Valid());
+  std::vector<std::vector<Eigen::Vector2d>> drawn(pixels.size());
+  std::mt19937_64 draw_rng(9);
+  for (int k = 0; k < kFits; ++k) {
+    const auto d = draws.Draw(draw_rng);
+    for (std::size_t i = 0; i < pixels.size(); ++i) drawn[i].push_back(d[i]);
+  }
+  const auto sd_x = [](const std::vector<Eigen::Vector2d>& e) {
+    double mean = 0.0, var = 0.0;
+    for (const auto& v : e) mean += v.x();
+    mean /= static_cast<double>(e.size());
+    for (const auto& v : e) var += (v.x() - mean) * (v.x() - mean);
+    return std::sqrt(var / static_cast<double>(e.size() - 1));
+  };
+  const auto correlation_x = [](const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
+    double sab = 0.0, saa = 0.0, sbb = 0.0;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      sab += a[k].x() * b[k].x(), saa += a[k].x() * a[k].x(), sbb += b[k].x() * b[k].x();
+    return sab / std::sqrt(saa * sbb);
+  };
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    SCOPED_TRACE("pixel " + std::to_string(i));
+    // One fit's sigma comes from 18 points and 6 coefficients per axis (24 degrees of freedom
+    // pooled): it is within ~15 % of kTape; 2000 samples add ~3 % to each spread.
+    // The draws scale with this one fit's sigma (an estimate from 24 degrees of freedom, within
+    // ~30 % of the tape's); divided by it, they must match the refits to the sampling error of
+    // 2000 samples each (~3 %, both sides).
+    EXPECT_NEAR(sd_x(drawn[i]) / sd_x(refit[i]) * kTape / one.sigma_m, 1.0, 0.08);
+  }
+  // sigma itself: on average the tape's noise (its estimate is unbiased in variance; the mean
+  // of the root is ~1 % low at 24 degrees of freedom).
+  EXPECT_NEAR(sigma_sum / kFits / kTape, 1.0, 0.04);
+  // Neighbouring pixels share nearly all their error, distant ones much less; the draws too.
+  EXPECT_GT(correlation_x(refit[0], refit[1]), 0.95);
+  EXPECT_NEAR(correlation_x(drawn[0], drawn[1]), correlation_x(refit[0], refit[1]), 0.05);
+  EXPECT_NEAR(correlation_x(drawn[2], drawn[3]), correlation_x(refit[2], refit[3]), 0.1);
+}
+
+TEST(FloorModelErrorDraws, AModelWithoutCovarianceGivesNoDraws) {
+  FloorModel m;
+  EXPECT_FALSE(FloorModelErrorDraws(m, {{1.0, 2.0}}).Valid());
+}
+
+}  // namespace
+}  // namespace navcal::core
