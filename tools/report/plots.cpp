@@ -9,7 +9,9 @@
 #include <stdexcept>
 
 #include <fcntl.h>
+#include <poll.h>
 #include <spawn.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -48,47 +50,89 @@ PlotData Block(const std::string& name, const std::vector<PlotPoint>& points) {
   return d;
 }
 
-// Runs `executable script` in `dir` with stdin from /dev/null; returns (exit status, output).
-// posix_spawn with addchdir keeps the caller's working directory untouched (threads may share it).
-std::pair<int, std::string> Spawn(const std::string& executable, const std::string& dir, const std::string& script) {
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("gnuplot: pipe: ") + std::strerror(errno));
+// What a gnuplot run gave: its exit status, what it wrote on stdout (the SVG) and on stderr.
+struct SpawnResult {
+  int status = 0;
+  std::string out;
+  std::string messages;
+};
+
+// Runs `executable` in `dir` with `script` on its stdin; stdout and stderr are read apart.
+// posix_spawn with addchdir keeps the caller's working directory untouched (threads may share it);
+// the script sits in an anonymous memory file, so that running it needs no disk.
+SpawnResult Spawn(const std::string& executable, const std::string& dir, const std::string& script) {
+  const int input = ::memfd_create("navcal-plot.gp", MFD_CLOEXEC);
+  if (input < 0) throw std::runtime_error(std::string("gnuplot: memfd_create: ") + std::strerror(errno));
+  for (std::size_t done = 0; done < script.size();) {
+    const ssize_t n = ::write(input, script.data() + done, script.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int error = errno;
+      ::close(input);
+      throw std::runtime_error(std::string("gnuplot: script: ") + std::strerror(error));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  ::lseek(input, 0, SEEK_SET);
+  int out_fds[2], err_fds[2];
+  if (::pipe2(out_fds, O_CLOEXEC) != 0) {
+    ::close(input);
+    throw std::runtime_error(std::string("gnuplot: pipe: ") + std::strerror(errno));
+  }
+  if (::pipe2(err_fds, O_CLOEXEC) != 0) {
+    const int error = errno;
+    for (const int fd : {input, out_fds[0], out_fds[1]}) ::close(fd);
+    throw std::runtime_error(std::string("gnuplot: pipe: ") + std::strerror(error));
+  }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
-  std::vector<std::string> args = {executable, script};
+  posix_spawn_file_actions_adddup2(&actions, input, 0);
+  posix_spawn_file_actions_adddup2(&actions, out_fds[1], 1);
+  posix_spawn_file_actions_adddup2(&actions, err_fds[1], 2);
+  std::vector<std::string> args = {executable};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = 0;
   const int rc = ::posix_spawnp(&pid, executable.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  ::close(fds[1]);
+  for (const int fd : {input, out_fds[1], err_fds[1]}) ::close(fd);
   if (rc != 0) {
-    ::close(fds[0]);
+    ::close(out_fds[0]);
+    ::close(err_fds[0]);
     if (rc == ENOENT)
       throw std::runtime_error("gnuplot not found: '" + executable +
                                "' is not on PATH (install Debian's gnuplot-nox) — needed for the report's plots");
     throw std::runtime_error("cannot run '" + executable + "': " + std::strerror(rc));
   }
-  std::string output;
-  char buf[4096];
-  for (;;) {
-    const ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n > 0) {
-      if (output.size() < 16384) output.append(buf, static_cast<std::size_t>(n));
-    } else if (n == 0 || errno != EINTR) {
+  // Both pipes at once: a child blocked on a full stderr pipe would never finish its stdout.
+  SpawnResult result;
+  pollfd fds[2] = {{out_fds[0], POLLIN, 0}, {err_fds[0], POLLIN, 0}};
+  std::string* sinks[2] = {&result.out, &result.messages};
+  char buf[65536];
+  for (int open = 2; open > 0;) {
+    if (::poll(fds, 2, -1) < 0) {
+      if (errno == EINTR) continue;
       break;
     }
+    for (int i = 0; i < 2; ++i) {
+      if (fds[i].fd < 0 || fds[i].revents == 0) continue;
+      const ssize_t n = ::read(fds[i].fd, buf, sizeof buf);
+      if (n > 0) {
+        if (i == 0 || sinks[i]->size() < 16384) sinks[i]->append(buf, static_cast<std::size_t>(n));
+      } else if (n == 0 || errno != EINTR) {
+        ::close(fds[i].fd);
+        fds[i].fd = -1;
+        --open;
+      }
+    }
   }
-  ::close(fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  for (const auto& f : fds)
+    if (f.fd >= 0) ::close(f.fd);
+  while (::waitpid(pid, &result.status, 0) < 0 && errno == EINTR) {
   }
-  return {status, output};
+  return result;
 }
 
 std::string Trim(std::string s) {
@@ -139,22 +183,21 @@ std::string RunGnuplot(const std::string& dir, const std::string& name, const st
   core::WriteFileAtomic(script_path.string(), script);
   std::error_code ec;
   fs::remove(svg_path, ec);
-  const auto [status, output] = Spawn(config.executable, dir, script_name);
-  const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-  if (!ok) {
-    fs::remove(svg_path, ec);
-    const std::string how = WIFEXITED(status) ? fmt::format("exited with status {}", WEXITSTATUS(status))
-                                              : std::string("was killed by a signal");
-    throw std::runtime_error("gnuplot " + how + " on " + script_path.string() + ": " + Trim(output));
+  // gnuplot is run on the same script with its output on stdout, and navcal writes the SVG
+  // atomically: gnuplot ignores write errors (a full disk left a cut SVG and exit status 0).
+  const std::string to_file = "set output " + GnuplotQuote(svg_name) + "\n";
+  std::string to_stdout = script;
+  to_stdout.replace(to_stdout.find(to_file), to_file.size(), "set output\n");
+  const SpawnResult run = Spawn(config.executable, dir, to_stdout);
+  if (!WIFEXITED(run.status) || WEXITSTATUS(run.status) != 0) {
+    const std::string how = WIFEXITED(run.status) ? fmt::format("exited with status {}", WEXITSTATUS(run.status))
+                                                  : std::string("was killed by a signal");
+    throw std::runtime_error("gnuplot " + how + " on " + script_path.string() + ": " + Trim(run.messages));
   }
-  std::ifstream in(svg_path, std::ios::binary);
-  std::string head(512, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
-  if (head.find("<svg") == std::string::npos) {
-    fs::remove(svg_path, ec);
-    throw std::runtime_error("gnuplot wrote no SVG for " + script_path.string() + ": " + Trim(output));
+  if (run.out.find("<svg") == std::string::npos || !Trim(run.out).ends_with("</svg>")) {
+    throw std::runtime_error("gnuplot wrote no complete SVG for " + script_path.string() + ": " + Trim(run.messages));
   }
+  core::WriteFileAtomic(svg_path.string(), run.out);
   return svg_path.string();
 }
 

@@ -18,10 +18,12 @@ struct PlotData {
   std::vector<std::vector<double>> rows;  ///< non-finite values are written as NaN (gnuplot skips them)
 };
 
-/// Writes DIR/NAME.gp (svg terminal 800 × 600, output NAME.svg, the datablocks, then `commands`) and
-/// runs gnuplot on it with DIR as its working directory (never the caller's), which writes
-/// DIR/NAME.svg. Returns the svg path. Throws std::runtime_error naming the script when gnuplot is
-/// missing, exits non-zero (its messages included) or leaves no SVG; a failed plot leaves no svg.
+/// Writes DIR/NAME.gp (svg terminal 800 × 600, output NAME.svg, the datablocks, then `commands`),
+/// runs gnuplot on the same script with its output on stdout and DIR as its working directory
+/// (never the caller's), and writes DIR/NAME.svg atomically. Returns the svg path. Throws
+/// std::runtime_error naming the script when gnuplot is missing, exits non-zero (its messages
+/// included) or gives no complete SVG, or naming the file with the reason when a write fails; a
+/// failed plot leaves no svg.
 std::string RunGnuplot(const std::string& dir, const std::string& name, const std::vector<PlotData>& data,
                        const std::string& commands, const GnuplotConfig& config = {});
 
