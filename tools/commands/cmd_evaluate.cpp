@@ -14,7 +14,6 @@
 #include "tools/commands/command.hpp"
 #include "tools/pipeline/recording_evaluation.hpp"
 #include "tools/report/evaluation_outputs.hpp"
-#include "tools/report/report_html.hpp"
 
 namespace navcal::tools {
 namespace {
@@ -77,7 +76,6 @@ int RunEvaluateRecording(const EvaluateOptions& o) {
   RunReport report = evaluation.report;
   report.inputs = {{"recording", o.recording}, {"calib", o.calib}};
   WriteEvaluationDir(o.out, evaluation, report);
-  WriteReportHtml(o.out, report);
   return 0;
 }
 

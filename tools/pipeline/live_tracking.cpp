@@ -34,7 +34,6 @@
 #include "tools/pipeline/live_telemetry_feed.hpp"
 #include "tools/pipeline/live_view.hpp"
 #include "tools/pipeline/recording_evaluation.hpp"
-#include "tools/report/report_html.hpp"
 
 namespace navcal::tools {
 
@@ -400,7 +399,6 @@ LiveTrackingResult LiveRun::Run() {
                     {"telemetry_lines", result.telemetry_lines},
                     {"wall_s", result.wall_s}};
   WriteEvaluationDir(config_.out_dir, evaluation, report);
-  WriteReportHtml(config_.out_dir, report);
   result.report = std::move(report);
   return result;
 }

@@ -10,6 +10,7 @@
 #include "core/trajectory/csv_format.hpp"
 #include "core/trajectory/tum_format.hpp"
 #include "tools/report/evaluation_outputs.hpp"
+#include "tools/report/report_html.hpp"
 
 namespace navcal::tools {
 namespace {
@@ -83,7 +84,13 @@ RecordingEvaluation EvaluateRecordingDir(const std::string& dir, const Calibrati
 }
 
 void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& e, const RunReport& report) {
-  std::filesystem::create_directories(dir);
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  // report.json comes last and only after everything else was written: a run that fails on the way
+  // (a full disk, a plot that failed) or is killed leaves none, nor the one of an earlier run.
+  const fs::path json = fs::path(dir) / "report.json";
+  std::error_code ignored;
+  fs::remove(json, ignored);
   WriteTrajectoryFiles(dir + "/trajectory_camera", core::ToPoseTrack(e.camera.track));
   core::PoseTrack odometry;
   odometry.has_orientation = true;
@@ -92,7 +99,14 @@ void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& e, co
     odometry.poses.push_back(core::PlanarPose(e.result.paired_t_s[i], p.x_m, p.y_m, p.theta_rad));
   }
   WriteTrajectoryFiles(dir + "/trajectory_odometry", odometry);
-  WriteEvaluationOutputs(dir, report, e.result);
+  core::WriteFileAtomic(dir + "/errors.csv", FormatErrorCsv(e.result));
+  WriteReportHtml(dir, report);  // its plots read errors.csv
+  try {
+    WriteReportJson(dir, report);
+  } catch (const std::exception&) {
+    fs::remove(fs::path(dir) / "report.html", ignored);  // no page of a report that is not there
+    throw;
+  }
 }
 
 void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& e, const nlohmann::json& report) {

@@ -36,9 +36,10 @@ RecordingEvaluation EvaluateRecordingDir(const std::string& recording_dir, const
 RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::TelemetryLog telemetry,
                                               const core::EvaluationConfig& evaluation_config);
 
-/// Writes DIR/report.json, DIR/errors.csv, the camera and odometry trajectories as CSV
-/// (t_s,x_mm,y_mm[,theta_rad]) and TUM (trajectory_camera.*, trajectory_odometry.*), and
-/// DIR/report.html with its plots.
+/// Writes the camera and odometry trajectories as CSV (t_s,x_mm,y_mm[,theta_rad]) and TUM
+/// (trajectory_camera.*, trajectory_odometry.*), DIR/errors.csv, DIR/report.html with its plots and,
+/// last, DIR/report.json: a failure on the way leaves no report.json (an earlier one is removed
+/// first), and a report.json that cannot be written takes report.html with it.
 void WriteEvaluationDir(const std::string& dir, const RecordingEvaluation& evaluation, const RunReport& report);
 
 /// The same for a report already turned into JSON (the live loop, until it builds a RunReport):

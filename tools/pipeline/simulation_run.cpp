@@ -20,7 +20,6 @@
 #include "tools/io/calibration_file.hpp"
 #include "tools/pipeline/recording_evaluation.hpp"
 #include "tools/report/calibration_report.hpp"
-#include "tools/report/report_html.hpp"
 
 namespace navcal::tools {
 namespace {
@@ -316,7 +315,6 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   report.timing = TimingReport{session.simulated_s + drive.simulated_s, wall_s, session.frames + drive.frames};
   WriteEvaluationDir(out, evaluation, report);
-  WriteReportHtml(out, report);
   return report;
 }
 

@@ -39,9 +39,12 @@ std::string FormatErrorCsv(const core::EvaluationResult& r) {
 }
 
 void WriteEvaluationOutputs(const std::string& dir, const RunReport& report, const core::EvaluationResult& result) {
-  const std::filesystem::path d(dir);
-  core::WriteFileAtomic((d / "errors.csv").string(), FormatErrorCsv(result));
-  core::WriteFileAtomic((d / "report.json").string(), nlohmann::json(report).dump(2) + "\n");
+  core::WriteFileAtomic((std::filesystem::path(dir) / "errors.csv").string(), FormatErrorCsv(result));
+  WriteReportJson(dir, report);
+}
+
+void WriteReportJson(const std::string& dir, const RunReport& report) {
+  core::WriteFileAtomic((std::filesystem::path(dir) / "report.json").string(), nlohmann::json(report).dump(2) + "\n");
 }
 
 }  // namespace navcal::tools
