@@ -30,6 +30,7 @@
 #include "core/io/frame_sources.hpp"
 #include "core/io/recording.hpp"
 #include "core/telemetry/telemetry_log.hpp"
+#include "core/telemetry/telemetry_protocol.hpp"
 #include "tools/io/telemetry_sources.hpp"
 #include "tools/pipeline/live_telemetry_feed.hpp"
 #include "tools/pipeline/live_view.hpp"
@@ -156,6 +157,7 @@ void LiveRun::OpenSources() {
 }
 
 void LiveRun::HandleLines(std::vector<core::ReceivedLine>& lines) {
+  std::int64_t accepted = 0;  // the status line's rate is of samples: a flood of bad lines is not telemetry
   for (auto& line : lines) {
     ++lines_seen_;
     if (writer_) {
@@ -164,6 +166,7 @@ void LiveRun::HandleLines(std::vector<core::ReceivedLine>& lines) {
       early_lines_.push_back(line);
     }
     if (auto sample = checker_.Accept(line)) {
+      ++accepted;
       if (!robot_id_) robot_id_ = sample->sample.robot_id;
       if (sample->sample.robot_id == *robot_id_) {
         const auto& s = sample->sample;
@@ -174,7 +177,7 @@ void LiveRun::HandleLines(std::vector<core::ReceivedLine>& lines) {
       log_.samples.push_back(std::move(*sample));
     }
   }
-  line_rate_.Tick(SteadyClockSeconds(), static_cast<std::int64_t>(lines.size()));
+  line_rate_.Tick(SteadyClockSeconds(), accepted);
   lines.clear();
 }
 
@@ -268,18 +271,23 @@ LiveTrackingResult LiveRun::Run() {
   LiveTrackingResult result;
   std::vector<core::ReceivedLine> lines;
 
-  // A video replayed against a live link starts with the link's first line, as the robot and
-  // the camera started together when it was recorded.
+  // A video replayed against a live link starts with the link's first valid line, as the robot
+  // and the camera started together when it was recorded; a stray or garbage datagram does not
+  // start it (the lines before are kept and counted all the same).
   if (video_ && config_.realtime && telemetry_->live()) {
     // Said once the link is open, so that whoever feeds it knows nothing sent from now is lost.
     std::cerr << "navcal track: waiting for telemetry on " << config_.telemetry_uri << std::endl;
     const double deadline = SteadyClockSeconds() + config_.first_line_wait_s;
-    while (lines.empty() && !StopRequested() && SteadyClockSeconds() < deadline) {
+    bool started = false;
+    std::size_t checked = 0;
+    while (!started && !StopRequested() && SteadyClockSeconds() < deadline) {
       telemetry_->Poll(0.0, lines);
-      if (lines.empty()) SleepS(0.005);
+      for (; checked < lines.size() && !started; ++checked)
+        started = core::ParseTelemetryLine(lines[checked].text).sample.has_value();
+      if (!started) SleepS(0.005);
     }
-    if (lines.empty() && !StopRequested()) {
-      std::cerr << "navcal track: no telemetry after " << config_.first_line_wait_s
+    if (!started && !StopRequested()) {
+      std::cerr << "navcal track: no valid telemetry line after " << config_.first_line_wait_s
                 << " s; starting the video anyway\n";
     }
   }
