@@ -169,6 +169,10 @@ UdpTelemetrySource::UdpTelemetrySource(const TelemetryUri& uri, const TelemetryS
   const asio::ip::udp::endpoint endpoint(ParseAddress(uri.text, uri.host), uri.port);
   std::error_code ec;
   impl_->socket.open(endpoint.protocol(), ec);
+  // A large receive queue (the kernel caps it at net.core.rmem_max): a burst or a flood on the port
+  // waits in it while the reader thread has no CPU, instead of pushing out the robot's lines.
+  std::error_code ignored;
+  if (!ec) impl_->socket.set_option(asio::socket_base::receive_buffer_size(4 << 20), ignored);
   if (!ec) impl_->socket.bind(endpoint, ec);
   if (ec) throw InputError("telemetry URI '" + uri.text + "': cannot bind UDP socket: " + ec.message());
 }
