@@ -1,15 +1,20 @@
 include(GoogleTest)
 
-# navcal_add_test(NAME SOURCES... LIBS ...): one GoogleTest executable, each test registered with CTest.
+# navcal_add_test(NAME SOURCES... LIBS ... [LABELS ...]): one GoogleTest executable, each test
+# registered with CTest (with the labels, e.g. `long`: `ctest -LE long` leaves those out).
 function(navcal_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   navcal_include_root(${name} tests)  # tests/*/ helpers
   target_compile_definitions(${name} PRIVATE NAVCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              NAVCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   navcal_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(properties TIMEOUT 600)
+  if(ARG_LABELS)
+    list(APPEND properties LABELS ${ARG_LABELS})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 navcal_add_test(core_foundation_test
@@ -131,3 +136,16 @@ navcal_add_test(tools_launcher_test
   SOURCES tools/launcher_test.cpp
   LIBS)
 add_dependencies(tools_launcher_test navcal)
+
+# Fault tests (docs/reliability.md): kill -9 at seeded moments, a full disk (a tmpfs mounted in a
+# private mount namespace: root; skipped where mounting is not permitted), a UDP flood.
+navcal_add_test(tools_fault_test
+  SOURCES tools/fault_test.cpp
+  LIBS navcal_io navcal_core fmt::fmt nlohmann_json::nlohmann_json)
+add_dependencies(tools_fault_test navcal)
+# The drift under radio loss, frame drops, latency and jitter: whole simulated runs, about a minute.
+navcal_add_test(tools_fault_drift_test
+  SOURCES tools/fault_drift_test.cpp
+  LIBS fmt::fmt nlohmann_json::nlohmann_json
+  LABELS long)
+add_dependencies(tools_fault_drift_test navcal)
