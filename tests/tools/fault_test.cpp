@@ -667,7 +667,9 @@ TEST(UdpFlood, HostileDatagramsAreCountedNeverTakenAndMemoryStaysBounded) {
   EXPECT_EQ(samples + bad + drops, n_valid + kHostile + 1);
   EXPECT_GE(samples, n_valid - drops);
   EXPECT_LE(samples, n_valid);
-  EXPECT_LE(drops, (kHostile + 1) / 100) << "more than 1 % of the datagrams dropped";
+  // 1 %: a few hundred datagrams while the reader waits for a loaded machine's CPU; a sanitizer
+  // build's reader is several times slower, so 10 % there.
+  EXPECT_LE(drops, (kHostile + 1) / (kSanitized ? 10 : 100)) << "too many datagrams dropped";
   const long checksum = t["bad_by_kind"]["checksum"].get<long>(), length = t["bad_by_kind"]["length"].get<long>();
   EXPECT_LE(checksum, bad_checksum);
   EXPECT_GE(checksum, bad_checksum - drops);
