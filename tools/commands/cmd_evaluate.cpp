@@ -15,7 +15,6 @@
 #include "tools/commands/command.hpp"
 #include "tools/pipeline/recording_evaluation.hpp"
 #include "tools/report/evaluation_outputs.hpp"
-#include "tools/report/report_html.hpp"
 
 namespace navcal::tools {
 namespace {
@@ -85,7 +84,6 @@ int RunEvaluateRecording(const EvaluateOptions& o) {
             << ", " << camera.detections << " in " << camera.frames << " frames\n";
   report.inputs = {{"recording", o.recording}, {"calib", o.calib}};
   WriteEvaluationDir(o.out, evaluation, report);
-  WriteReportHtml(o.out, report);
   return 0;
 }
 
