@@ -91,11 +91,12 @@ const QuickRun& Quick() {
   static const QuickRun run = [] {
     QuickRun r;
     r.ok = test::CachedOutput(
-        "quick_run",
+        "quick_run_with_video",
         [](const fs::path& dir) {
           const fs::path log = Root() / "quick_run.log";
           const double start = SteadyNow();
-          const ChildResult c = test::RunNavcal({"run", kQuickScenario, "--out", dir.string()}, log);
+          // --keep-video: the track tests replay its video.
+          const ChildResult c = test::RunNavcal({"run", kQuickScenario, "--out", dir.string(), "--keep-video"}, log);
           if (c.status != 0) ADD_FAILURE() << "navcal run failed:\n" << Tail(log);
           std::ofstream(dir / "wall_s.txt") << SteadyNow() - start << "\n";
           return c.status == 0;
