@@ -5,12 +5,17 @@
 # A new build folder uses Ninja when it is installed (scripts/install-deps.sh installs it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+ctest_args=()
 if [ "${NAVCAL_SANITIZE:-0}" = 1 ]; then
   dir=${1:-build-asan}
   flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DNAVCAL_SANITIZE=ON -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG")
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp}
+  # Tests labelled `long` measure figures over whole simulated runs (drift under faults): the code
+  # they run is the code the other tests run, so under the sanitizers they would add minutes and
+  # no coverage.
+  ctest_args=(-LE long)
 else
   dir=${1:-build}
   flags=(-DCMAKE_BUILD_TYPE=Release)
@@ -18,4 +23,4 @@ fi
 if command -v ninja > /dev/null && [ ! -f "$dir/CMakeCache.txt" ]; then flags+=(-G Ninja); fi
 cmake -S . -B "$dir" "${flags[@]}" "${@:2}"
 cmake --build "$dir" -j"$(nproc)"
-ctest --test-dir "$dir" --output-on-failure -j"$(nproc)"
+ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" "${ctest_args[@]}"
