@@ -2,6 +2,7 @@
 # grid, fewer frames per point, a 3 m loop instead of the 10 m route and no operator drive.
 name: quick
 seed: 7
+keep_video: true   # hardware-path rehearsals replay its video (`track --video`): ~50 MB; --no-keep-video drops it
 robot:
   radio:
     corrupt_probability: 0   # a clean link, so that tests can count the bad lines they inject

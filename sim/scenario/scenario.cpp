@@ -26,6 +26,7 @@ Scenario LoadScenario(const YAML::Node& yaml, const std::string& file) {
   ConfigNode root(yaml, file, "");
   root.String("name", scenario.name);
   root.Unsigned("seed", scenario.seed);
+  root.Bool("keep_video", scenario.keep_video);
   ReadSection(root, "robot", scenario.robot, &ReadRobotConfig);
   ReadSection(root, "camera", scenario.camera, &ReadCameraConfig);
   ReadSection(root, "scene", scenario.scene, &ReadSceneConfig);

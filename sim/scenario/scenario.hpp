@@ -33,6 +33,9 @@ struct Scenario {
   CalibrationProcedureConfig calibration;
   DriveConfig drive;
   PaperFigures paper;  ///< only a scenario that reproduces a publication declares these
+  /// `navcal run` keeps the recording's lossless video (as --keep-video; --no-keep-video overrides):
+  /// for a short scenario whose video a hardware-path rehearsal replays (quick.yaml).
+  bool keep_video = false;
 };
 
 /// Loads and checks a scenario file. Unknown keys, bad values and syntax errors are

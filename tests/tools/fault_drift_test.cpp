@@ -109,7 +109,7 @@ void RunJobs(std::vector<Job>& jobs, std::chrono::seconds limit) {
     const fs::path file = Root() / (tag + ".yaml");
     std::ofstream(file) << WithFaults(ReadText(fs::path(NAVCAL_SOURCE_DIR) / "scenarios" / (job.scenario + ".yaml")),
                                       job.faults);
-    std::vector<std::string> args = {"run", file.string(), "--out", (Root() / tag).string()};
+    std::vector<std::string> args = {"run", file.string(), "--out", (Root() / tag).string(), "--no-keep-video"};
     if (job.seed) args.insert(args.end(), {"--seed", std::to_string(*job.seed)});
     running.emplace_back(test::SpawnNavcal(args, Root() / (tag + ".log")), i);
   };

@@ -44,7 +44,8 @@ class QuickRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const std::string scenario = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml";
-    ASSERT_EQ(Navcal("run " + scenario + " --out " + (Root() / "run").string(), "run.log"), 0);
+    // quick.yaml keeps its video (keep_video: true): --no-keep-video makes the default kind of run.
+    ASSERT_EQ(Navcal("run " + scenario + " --out " + (Root() / "run").string() + " --no-keep-video", "run.log"), 0);
     ASSERT_EQ(Navcal("run " + scenario + " --out " + (Root() / "kept").string() + " --keep-video", "kept.log"), 0);
   }
   static void TearDownTestSuite() { fs::remove_all(Root()); }

@@ -1,4 +1,4 @@
-// navcal run SCENARIO.yaml --out DIR [--seed N] [--keep-video]: the whole experiment in simulation.
+// navcal run SCENARIO.yaml --out DIR [--seed N] [--keep-video|--no-keep-video]: the whole experiment in simulation.
 #include <iostream>
 
 #include <fmt/format.h>
@@ -14,15 +14,17 @@ namespace {
 struct RunOptions {
   std::string scenario, out;
   std::optional<std::uint64_t> seed;
-  bool keep_video = false;
+  bool keep_video = false;     ///< --keep-video
+  bool no_keep_video = false;  ///< --no-keep-video (neither: the scenario's keep_video)
 };
 
 int RunRun(const RunOptions& o) {
   sim::Scenario scenario = sim::LoadScenario(o.scenario);
   if (o.seed) scenario.seed = *o.seed;
   // RunExperiment fills calibration, truth and timing.
-  const RunReport report =
-      WithRouteNamed(o.scenario, [&] { return RunExperiment(scenario, o.out, true, o.keep_video); });
+  const RunReport report = WithRouteNamed(o.scenario, [&] {
+    return RunExperiment(scenario, o.out, true, o.keep_video || (scenario.keep_video && !o.no_keep_video));
+  });
   const ModelFitReport& chosen = report.calibration->chosen;
   const DriftReport& drift = report.evaluation.drift;
   const TimingReport& timing = *report.timing;
@@ -47,9 +49,12 @@ void AddRunCommand(CLI::App& app, CommandRun* run) {
   cmd->add_option("scenario", options->scenario, "scenario file (YAML)")->required();
   cmd->add_option("--out", options->out, "output folder")->required();
   cmd->add_option("--seed", options->seed, "override the scenario's seed");
-  cmd->add_flag("--keep-video", options->keep_video,
-                "also keep the recording's lossless video (~150 KB a frame; without it the recording keeps the "
-                "detections, which `evaluate --recording` reads)");
+  auto* keep = cmd->add_flag("--keep-video", options->keep_video,
+                             "also keep the recording's lossless video (~150 KB a frame; without it the recording "
+                             "keeps the detections, which `evaluate --recording` reads); default: the scenario's "
+                             "keep_video (false unless it says true)");
+  cmd->add_flag("--no-keep-video", options->no_keep_video, "keep no video even if the scenario says keep_video: true")
+      ->excludes(keep);
   cmd->callback([options, run] { *run = [options] { return RunRun(*options); }; });
 }
 
