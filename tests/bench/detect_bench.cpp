@@ -1,7 +1,10 @@
-// Google Benchmark: marker detection speed on synthetic frames (a dark floor with noise, one LED,
-// dim glare and specks), against the plain OpenCV pipeline on the same frames, one thread.
+// Google Benchmark: marker detection speed on the synthetic frames of `navcal bench detect` (a dark
+// floor with noise, 1 to 20 LEDs, dim glare and specks), against the plain OpenCV pipeline on the same
+// frames, one thread.
 // Run: build/tests/detect_bench (Release). `navcal bench detect` prints the same comparison.
-#include <cmath>
+#include <algorithm>
+#include <map>
+#include <tuple>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -10,36 +13,17 @@
 
 #include "core/detection/marker_detector.hpp"
 #include "core/detection/marker_tracker.hpp"
-#include "tools/synthetic/synthetic_led.hpp"
+#include "tools/synthetic/bench_frames.hpp"
 
 namespace {
 
 using namespace navcal;
 
-const std::vector<cv::Mat>& Frames(int width, int height) {
-  static std::vector<cv::Mat> vga, hd;
-  auto& frames = width == 640 ? vga : hd;
-  if (frames.empty()) {
-    const int count = 32;
-    for (int f = 0; f < count; ++f) {
-      testing::SyntheticScene scene;
-      scene.width = width;
-      scene.height = height;
-      scene.background = 22.0;
-      scene.gradient = 12.0;
-      scene.noise_sigma = 2.5;
-      scene.specks = 40 * width / 640;
-      scene.speck_max_px = 3;
-      scene.seed = 500 + static_cast<std::uint64_t>(f);
-      scene.glares.push_back({0.25 * width, 0.3 * height, 18.0, 9.0, 45.0});
-      scene.glares.push_back({0.7 * width, 0.75 * height, 10.0, 10.0, 60.0});
-      const double phase = 2.0 * M_PI * f / count;
-      const double r = 4.0 * count / (2.0 * M_PI);  // 4 px per frame
-      scene.leds.push_back({0.5 * width + r * std::cos(phase), 0.5 * height + r * std::sin(phase), 4.0, 300.0,
-                            testing::LedProfile::kGaussian});
-      frames.push_back(testing::RenderScene(scene));
-    }
-  }
+// The frames of `navcal bench detect`: 64 at 640 x 480, 32 at 1920 x 1080.
+const std::vector<cv::Mat>& Frames(int width, int height, int leds = 1) {
+  static std::map<std::tuple<int, int, int>, std::vector<cv::Mat>> cache;
+  auto& frames = cache[{width, height, leds}];
+  if (frames.empty()) frames = testing::BenchFrames(width, height, leds, width == 640 ? 64 : 32);
   return frames;
 }
 
@@ -50,10 +34,13 @@ core::MarkerDetectorConfig Fixed() {
   return c;
 }
 
+// Args: width, height, auto threshold (0/1), LEDs.
 void BM_NavcalFullFrame(benchmark::State& state) {
-  const auto& frames = Frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const auto& frames =
+      Frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), static_cast<int>(state.range(3)));
   auto config = Fixed();
   config.auto_threshold = state.range(2) != 0;
+  config.max_markers = std::max(config.max_markers, 2 * static_cast<int>(state.range(3)) + 4);
   core::MarkerDetector detector(config);
   std::size_t i = 0;
   for (auto _ : state) {
@@ -61,20 +48,45 @@ void BM_NavcalFullFrame(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_NavcalFullFrame)->Args({640, 480, 0})->Args({640, 480, 1})->Args({1920, 1080, 0});
+BENCHMARK(BM_NavcalFullFrame)
+    ->Args({640, 480, 0, 1})
+    ->Args({640, 480, 1, 1})
+    ->Args({1920, 1080, 0, 1})
+    ->Args({1920, 1080, 1, 1})
+    ->Args({640, 480, 0, 10})
+    ->Args({1920, 1080, 1, 20});
 
+// Args: width, height, auto threshold (0/1), LEDs (= tracks).
 void BM_NavcalTracking(benchmark::State& state) {
-  const auto& frames = Frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  core::MarkerTracker tracker(Fixed());
+  const int leds = static_cast<int>(state.range(3));
+  const auto& frames = Frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), leds);
+  auto config = Fixed();
+  config.auto_threshold = state.range(2) != 0;
+  config.max_markers = std::max(config.max_markers, 2 * leds + 4);  // spare candidates, as `navcal detect` sets it
+  core::MarkerTrackerConfig tracker_config;
+  tracker_config.max_markers = leds;
+  core::MarkerTracker tracker(config, tracker_config);
   std::int64_t i = 0;
+  std::int64_t full = 0;
+  std::int64_t markers = 0;
   for (auto _ : state) {
     const auto& f = frames[static_cast<std::size_t>(i) % frames.size()];
-    benchmark::DoNotOptimize(tracker.Process(f, i, static_cast<double>(i) / 25.0).markers.size());
+    const auto r = tracker.Process(f, i, static_cast<double>(i) / 25.0);
+    full += r.full_frame_search;
+    markers += static_cast<std::int64_t>(r.markers.size());
     ++i;
   }
   state.SetItemsProcessed(state.iterations());
+  // A check that tracking did its job: every marker every frame, the whole frame searched rarely.
+  state.counters["markers"] = benchmark::Counter(static_cast<double>(markers), benchmark::Counter::kAvgIterations);
+  state.counters["full_frame"] = benchmark::Counter(static_cast<double>(full), benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_NavcalTracking)->Args({640, 480})->Args({1920, 1080});
+BENCHMARK(BM_NavcalTracking)
+    ->Args({640, 480, 0, 1})
+    ->Args({1920, 1080, 0, 1})
+    ->Args({640, 480, 0, 10})
+    ->Args({640, 480, 1, 10})
+    ->Args({1920, 1080, 1, 20});
 
 void BM_OpenCvPipeline(benchmark::State& state) {
   cv::setNumThreads(1);

@@ -1,6 +1,7 @@
 // navcal bench detect [--json]: detection speed against the plain OpenCV pipeline (threshold +
 // connectedComponentsWithStats + the same size filter), one thread, the same synthetic frames,
 // measured in the same run; rates are frames per second of the thread's CPU time.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -16,51 +17,19 @@
 #include "core/detection/marker_detector.hpp"
 #include "core/detection/marker_tracker.hpp"
 #include "tools/commands/command.hpp"
-#include "tools/synthetic/synthetic_led.hpp"
+#include "tools/synthetic/bench_frames.hpp"
 
 namespace navcal::tools {
 namespace {
 
-constexpr int kThreshold = 128;  // the fixed level both pipelines use
-constexpr int kMinSizePx = 5;    // the paper's size rule, in both pipelines
+constexpr int kThreshold = 128;          // the fixed level both pipelines use
+constexpr int kMinSizePx = 5;            // the paper's size rule, in both pipelines
+constexpr double kScaleCameraHz = 60.0;  // the scale case: 20 robots under a 1080p camera at 60 Hz
 
 struct BenchOptions {
   bool json = false;
   double seconds = 0.4;  // per measurement
 };
-
-// Realistic frames: a dark floor with sensor noise and a lighting gradient, LEDs moving on circles
-// (so that tracking follows a smooth path and the frame sequence loops without a jump), a few dim
-// glare patches and bright dust specks below the size rule.
-std::vector<cv::Mat> MakeFrames(int width, int height, int leds, int count) {
-  std::vector<cv::Mat> frames;
-  const double scale = width / 640.0;
-  for (int f = 0; f < count; ++f) {
-    testing::SyntheticScene scene;
-    scene.width = width;
-    scene.height = height;
-    scene.background = 22.0;
-    scene.gradient = 12.0;
-    scene.noise_sigma = 2.5;
-    scene.specks = static_cast<int>(40 * scale * scale);
-    scene.speck_max_px = 3;
-    scene.seed = 1000 + static_cast<std::uint64_t>(f);
-    scene.glares.push_back({0.25 * width, 0.3 * height, 18.0 * scale, 9.0 * scale, 45.0});
-    scene.glares.push_back({0.7 * width, 0.75 * height, 10.0 * scale, 10.0 * scale, 60.0});
-    scene.glares.push_back({0.85 * width, 0.2 * height, 30.0 * scale, 14.0 * scale, 35.0});
-    for (int i = 0; i < leds; ++i) {
-      const double phase = 2.0 * M_PI * (static_cast<double>(f) / count + static_cast<double>(i) / leds);
-      const double cx = width * (0.2 + 0.6 * ((i % 5) + 0.5) / 5.0);
-      const double cy = height * (leds == 1 ? 0.5 : (i < 5 ? 0.3 : 0.7));
-      // About 4 px per frame for one LED, 2 px for ten (their circles must not touch).
-      const double r = (leds == 1 ? 4.0 : 2.0) * count / (2.0 * M_PI);
-      scene.leds.push_back(
-          {cx + r * std::cos(phase), cy + r * std::sin(phase), 4.0, 300.0, testing::LedProfile::kGaussian});
-    }
-    frames.push_back(testing::RenderScene(scene));
-  }
-  return frames;
-}
 
 struct Timing {
   double fps = 0.0;
@@ -94,22 +63,26 @@ Timing Measure(const std::vector<cv::Mat>& frames, double seconds, Body body) {
 
 struct Figures {
   Timing navcal, navcal_track, opencv, navcal_auto;
+  Timing navcal_track_auto;  // the tracker on the default detector (auto threshold): what `navcal detect` runs
   int frames = 0;
   int width = 0, height = 0, leds = 0;
+  double camera_hz = 25.0;  // frame times t = i / camera_hz
 };
 
-Figures Run(int width, int height, int leds, int count, double seconds) {
+Figures Run(int width, int height, int leds, int count, double seconds, double camera_hz = 25.0) {
   Figures fig;
   fig.frames = count;
   fig.width = width;
   fig.height = height;
   fig.leds = leds;
-  const auto frames = MakeFrames(width, height, leds, count);
+  fig.camera_hz = camera_hz;
+  const auto frames = testing::BenchFrames(width, height, leds, count);
 
   core::MarkerDetectorConfig config;
   config.auto_threshold = false;
   config.threshold = kThreshold;
   config.min_width_px = config.min_height_px = kMinSizePx;
+  config.max_markers = std::max(config.max_markers, 2 * leds + 4);  // spare candidates, as `navcal detect` sets it
   core::MarkerDetector detector(config);
   fig.navcal = Measure(frames, seconds, [&](const cv::Mat& f, std::int64_t) {
     return static_cast<std::int64_t>(detector.Detect(f).markers.size());
@@ -126,7 +99,12 @@ Figures Run(int width, int height, int leds, int count, double seconds) {
   tracker_config.max_markers = leds;
   auto tracker = std::make_unique<core::MarkerTracker>(config, tracker_config);
   fig.navcal_track = Measure(frames, seconds, [&](const cv::Mat& f, std::int64_t i) {
-    return static_cast<std::int64_t>(tracker->Process(f, i, static_cast<double>(i) / 25.0).markers.size());
+    return static_cast<std::int64_t>(tracker->Process(f, i, static_cast<double>(i) / camera_hz).markers.size());
+  });
+
+  auto auto_tracker = std::make_unique<core::MarkerTracker>(auto_config, tracker_config);
+  fig.navcal_track_auto = Measure(frames, seconds, [&](const cv::Mat& f, std::int64_t i) {
+    return static_cast<std::int64_t>(auto_tracker->Process(f, i, static_cast<double>(i) / camera_hz).markers.size());
   });
 
   cv::Mat binary, labels, stats, centroids;
@@ -148,8 +126,11 @@ nlohmann::json ToJson(const Figures& f) {
   return {{"navcal_fps", f.navcal.fps},
           {"navcal_track_fps", f.navcal_track.fps},
           {"navcal_auto_fps", f.navcal_auto.fps},
+          {"navcal_track_auto_fps", f.navcal_track_auto.fps},
           {"opencv_fps", f.opencv.fps},
           {"speedup", f.navcal.fps / f.opencv.fps},
+          {"auto_over_fixed", f.navcal_auto.fps / f.navcal.fps},
+          {"track_over_full", f.navcal_track.fps / f.navcal.fps},
           {"frames", f.frames},
           {"width", f.width},
           {"height", f.height},
@@ -158,13 +139,30 @@ nlohmann::json ToJson(const Figures& f) {
            {{"navcal", f.navcal.mean_markers},
             {"navcal_track", f.navcal_track.mean_markers},
             {"navcal_auto", f.navcal_auto.mean_markers},
+            {"navcal_track_auto", f.navcal_track_auto.mean_markers},
             {"opencv", f.opencv.mean_markers}}}};
 }
 
+// Whether one core keeps up with the camera: margin = frames per second of CPU / camera rate.
+nlohmann::json KeepsUp(const Figures& f) {
+  nlohmann::json j = ToJson(f);
+  j["camera_hz"] = f.camera_hz;
+  const auto margin = [&](const Timing& t) { return t.fps / f.camera_hz; };
+  j["margin"] = {{"track", margin(f.navcal_track)},
+                 {"track_auto", margin(f.navcal_track_auto)},
+                 {"full_auto", margin(f.navcal_auto)}};
+  j["keeps_up"] = {{"track", margin(f.navcal_track) >= 1.0},
+                   {"track_auto", margin(f.navcal_track_auto) >= 1.0},
+                   {"full_auto", margin(f.navcal_auto) >= 1.0}};
+  return j;
+}
+
 void PrintText(const std::string& name, const Figures& f) {
-  std::printf("%-22s %5dx%-5d %2d LED  navcal %9.0f fps  track %9.0f fps  auto %9.0f fps  OpenCV %8.0f fps  %5.1fx\n",
-              name.c_str(), f.width, f.height, f.leds, f.navcal.fps, f.navcal_track.fps, f.navcal_auto.fps,
-              f.opencv.fps, f.navcal.fps / f.opencv.fps);
+  std::printf(
+      "%-22s %5dx%-5d %2d LED  navcal %9.0f fps  track %9.0f fps  auto %9.0f fps (%3.0f %%)  track auto %9.0f fps  "
+      "OpenCV %8.0f fps  %5.1fx\n",
+      name.c_str(), f.width, f.height, f.leds, f.navcal.fps, f.navcal_track.fps, f.navcal_auto.fps,
+      100.0 * f.navcal_auto.fps / f.navcal.fps, f.navcal_track_auto.fps, f.opencv.fps, f.navcal.fps / f.opencv.fps);
 }
 
 int RunBench(const BenchOptions& o) {
@@ -173,12 +171,16 @@ int RunBench(const BenchOptions& o) {
   const Figures vga = Run(640, 480, 1, 64, s);
   const Figures hd = Run(1920, 1080, 1, 32, s);
   const Figures ten = Run(640, 480, 10, 64, s);
+  const Figures scale = Run(1920, 1080, 20, 32, s, kScaleCameraHz);
   if (o.json) {
     nlohmann::json j = ToJson(vga);
     j["threads"] = 1;
     j["threshold"] = kThreshold;
     j["hd_1920x1080"] = ToJson(hd);
     j["ten_markers"] = ToJson(ten);
+    j["auto_over_fixed_1080p"] = hd.navcal_auto.fps / hd.navcal.fps;
+    j["track10_over_full"] = ten.navcal_track.fps / ten.navcal.fps;
+    j["scale_20_1080p"] = KeepsUp(scale);
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("single thread, fixed threshold %d, size rule %d px, the same frames for every pipeline\n", kThreshold,
@@ -186,6 +188,12 @@ int RunBench(const BenchOptions& o) {
     PrintText("640x480, 1 LED", vga);
     PrintText("1920x1080, 1 LED", hd);
     PrintText("640x480, 10 LEDs", ten);
+    PrintText("1920x1080, 20 LEDs", scale);
+    std::printf(
+        "20 LEDs at 1920x1080, %.0f Hz camera, one core: margin (fps / camera rate) track %.0fx, track auto "
+        "%.0fx, full frame auto %.0fx\n",
+        kScaleCameraHz, scale.navcal_track.fps / kScaleCameraHz, scale.navcal_track_auto.fps / kScaleCameraHz,
+        scale.navcal_auto.fps / kScaleCameraHz);
   }
   return 0;
 }
