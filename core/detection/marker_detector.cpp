@@ -4,7 +4,9 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <sstream>
+#include <tuple>
 
 #if defined(__SSE2__) && !defined(NAVCAL_SCALAR_SCAN)
 #include <emmintrin.h>  // SSE2: always present on x86-64
@@ -19,6 +21,14 @@
 namespace navcal::core {
 
 namespace {
+
+// Set bits of a 16-bit mask (x86-64 without -mpopcnt has no popcount instruction).
+inline int PopCount16(unsigned v) {
+  v = v - ((v >> 1) & 0x5555u);
+  v = (v & 0x3333u) + ((v >> 2) & 0x3333u);
+  v = (v + (v >> 4)) & 0x0f0fu;
+  return static_cast<int>((v + (v >> 8)) & 0x1fu);
+}
 
 #if defined(__SSE2__) && !defined(NAVCAL_SCALAR_SCAN)
 constexpr bool kSimdScan = true;
@@ -43,8 +53,94 @@ inline int NextBright(const std::uint8_t* row, int x, int w, int threshold) {
     if (bits != 0) return x + __builtin_ctz(static_cast<unsigned>(bits));
     x += 16;
   }
+  if (x < w && w >= 16) {
+    // The last 1..15 columns: the 16 bytes that end the row, the ones before x masked off.
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + w - 16));
+    const unsigned bits =
+        static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(a, tv), a))) >> (x - (w - 16));
+    return bits != 0 ? x + __builtin_ctz(bits) : w;
+  }
   while (x < w && row[x] < threshold) ++x;
   return x;
+}
+
+// Bit i set when p[i] >= threshold, for the 16 bytes at p.
+inline unsigned BrightBits16(const std::uint8_t* p, int threshold) {
+  const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
+  const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  return static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(a, tv), a)));
+}
+
+// First column >= x in [x, w) whose grey level is below threshold, or w.
+inline int NextDark(const std::uint8_t* row, int x, int w, int threshold) {
+  for (; x + 16 <= w; x += 16) {
+    const unsigned dark = ~BrightBits16(row + x, threshold) & 0xffffu;
+    if (dark != 0) return x + __builtin_ctz(dark);
+  }
+  while (x < w && row[x] >= threshold) ++x;
+  return x;
+}
+
+// Brightest grey level of columns [x0, x1].
+inline int RowMax(const std::uint8_t* row, int x0, int x1) {
+  int x = x0;
+  int peak = 0;
+  if (x1 - x0 + 1 >= 16) {
+    __m128i m = _mm_setzero_si128();
+    for (; x + 16 <= x1 + 1; x += 16) m = _mm_max_epu8(m, _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 8));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 4));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 2));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 1));
+    peak = _mm_cvtsi128_si32(m) & 0xff;
+  }
+  for (; x <= x1; ++x) peak = std::max(peak, static_cast<int>(row[x]));
+  return peak;
+}
+
+// Row statistics of the centre window (MakeMarker): sum of grey levels, sum of grey level x column,
+// and how many pixels are at or above three levels.
+struct RowSums {
+  std::int64_t sum = 0;
+  std::int64_t sum_x = 0;
+  int at_least[3] = {0, 0, 0};
+};
+
+// Adds columns [x0, x1] of `row` (a frame row of `cols` pixels) to `s`. Levels are 1..255. Sixteen
+// pixels a step: psadbw sums the grey levels, pmaddwd the grey level x offset, and a compare of
+// max(v, level) with v counts each level; the last step masks the columns past x1, and where 16
+// bytes would run past the row's end the rest is done one pixel at a time.
+inline void AddRowSums(const std::uint8_t* row, int x0, int x1, int cols, const int (&levels)[3], RowSums& s) {
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m128i offset_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m128i offset_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
+  __m128i level_v[3];
+  for (int k = 0; k < 3; ++k) level_v[k] = _mm_set1_epi8(static_cast<char>(levels[k]));
+  int x = x0;
+  for (; x <= x1 && x + 16 <= cols; x += 16) {
+    const int n = std::min(16, x1 - x + 1);
+    const __m128i valid = _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(n)));
+    const __m128i v = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)), valid);
+    const __m128i sad = _mm_sad_epu8(v, zero);
+    const std::int64_t sum = _mm_cvtsi128_si32(sad) + _mm_cvtsi128_si32(_mm_srli_si128(sad, 8));
+    __m128i moment = _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(v, zero), offset_lo),
+                                   _mm_madd_epi16(_mm_unpackhi_epi8(v, zero), offset_hi));
+    moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 8));
+    moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 4));
+    s.sum += sum;
+    s.sum_x += sum * x + _mm_cvtsi128_si32(moment);
+    for (int k = 0; k < 3; ++k) {
+      const __m128i ge = _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(v, level_v[k]), v), valid);
+      s.at_least[k] += PopCount16(static_cast<unsigned>(_mm_movemask_epi8(ge)));
+    }
+  }
+  for (; x <= x1; ++x) {
+    const int v = row[x];
+    s.sum += v;
+    s.sum_x += static_cast<std::int64_t>(v) * x;
+    for (int k = 0; k < 3; ++k) s.at_least[k] += v >= levels[k];
+  }
 }
 #else
 constexpr bool kSimdScan = false;
@@ -54,6 +150,38 @@ inline int NextBright(const std::uint8_t* row, int x, int w, int threshold) {
   while (x < w && row[x] < threshold) ++x;
   return x;
 }
+
+inline unsigned BrightBits16(const std::uint8_t* p, int threshold) {
+  unsigned bits = 0;
+  for (int i = 0; i < 16; ++i) bits |= static_cast<unsigned>(p[i] >= threshold) << i;
+  return bits;
+}
+
+inline int NextDark(const std::uint8_t* row, int x, int w, int threshold) {
+  while (x < w && row[x] >= threshold) ++x;
+  return x;
+}
+
+inline int RowMax(const std::uint8_t* row, int x0, int x1) {
+  int peak = 0;
+  for (int x = x0; x <= x1; ++x) peak = std::max(peak, static_cast<int>(row[x]));
+  return peak;
+}
+
+struct RowSums {
+  std::int64_t sum = 0;
+  std::int64_t sum_x = 0;
+  int at_least[3] = {0, 0, 0};
+};
+
+inline void AddRowSums(const std::uint8_t* row, int x0, int x1, int /*cols*/, const int (&levels)[3], RowSums& s) {
+  for (int x = x0; x <= x1; ++x) {
+    const int v = row[x];
+    s.sum += v;
+    s.sum_x += static_cast<std::int64_t>(v) * x;
+    for (int k = 0; k < 3; ++k) s.at_least[k] += v >= levels[k];
+  }
+}
 #endif
 
 struct BackgroundStats {
@@ -61,20 +189,31 @@ struct BackgroundStats {
   double sigma = 0.0;
 };
 
-// Median and robust sigma (1.4826 * median absolute deviation) of a grid sample of the region.
-// The LED covers a tiny fraction of the frame, so both describe the floor.
-BackgroundStats SampleBackground(const cv::Mat& grey, cv::Rect region, int samples) {
-  const double area = static_cast<double>(region.area());
-  const int step = std::max(1, static_cast<int>(std::sqrt(area / std::max(1, samples))));
-  std::array<int, 256> hist{};
-  int n = 0;
-  for (int y = region.y + step / 2; y < region.y + region.height; y += step) {
+// Histogram of the pixels of `region` on a grid: columns region.x + offset + i step, rows likewise.
+// Four histograms filled in turn, summed at the end: a floor puts most samples in a few bins, and
+// one histogram would make every increment wait for the previous one to the same bin.
+std::array<int, 256> GridHistogram(const cv::Mat& grey, cv::Rect region, int step, int offset, int& n) {
+  std::array<std::array<int, 256>, 4> h{};
+  n = 0;
+  const int x_end = region.x + region.width;
+  for (int y = region.y + offset; y < region.y + region.height; y += step) {
     const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
-    for (int x = region.x + step / 2; x < region.x + region.width; x += step) {
-      ++hist[row[x]];
-      ++n;
+    int x = region.x + offset;
+    for (; x + 3 * step < x_end; x += 4 * step) {
+      ++h[0][row[x]];
+      ++h[1][row[x + step]];
+      ++h[2][row[x + 2 * step]];
+      ++h[3][row[x + 3 * step]];
+      n += 4;
     }
+    for (; x < x_end; x += step, ++n) ++h[0][row[x]];
   }
+  for (std::size_t v = 0; v < 256; ++v) h[0][v] += h[1][v] + h[2][v] + h[3][v];
+  return h[0];
+}
+
+// Median and robust sigma (1.4826 * median absolute deviation) of a histogram of n samples.
+BackgroundStats StatsOf(const std::array<int, 256>& hist, int n) {
   BackgroundStats stats;
   if (n == 0) return stats;
   const int half = (n + 1) / 2;
@@ -102,6 +241,23 @@ BackgroundStats SampleBackground(const cv::Mat& grey, cv::Rect region, int sampl
   return stats;
 }
 
+// Grid step for about `samples` pixels of the region.
+int GridStep(cv::Rect region, int samples) {
+  const double area = static_cast<double>(region.area());
+  return std::max(1, static_cast<int>(std::sqrt(area / std::max(1, samples))));
+}
+
+// Median and robust sigma of a grid sample of the region (about `samples` pixels). The LED covers a
+// tiny fraction of the frame, so both describe the floor.
+BackgroundStats SampleBackground(const cv::Mat& grey, cv::Rect region, int step, int offset) {
+  int n = 0;
+  const auto hist = GridHistogram(grey, region, step, offset, n);
+  return StatsOf(hist, n);
+}
+
+// The check grid: every 4th point of the background grid on both axes (1/16 of its samples).
+constexpr int kCheckStride = 4;
+
 int ClampLevel(double level) { return std::clamp(static_cast<int>(std::lround(level)), 1, 255); }
 
 }  // namespace
@@ -120,6 +276,10 @@ void MarkerDetectorConfig::Validate() const {
   }
   if (!(auto_peak_fraction >= 0.0 && auto_peak_fraction < 1.0)) bad("auto_peak_fraction (0..1)", auto_peak_fraction);
   if (auto_samples < 16) bad("auto_samples (>= 16)", auto_samples);
+  if (auto_refresh_frames < 1) bad("auto_refresh_frames (>= 1)", auto_refresh_frames);
+  if (!(auto_refresh_levels > 0.0 && auto_refresh_levels <= 255.0)) {
+    bad("auto_refresh_levels (0..255)", auto_refresh_levels);
+  }
   if (weighted_margin_px < 0 || weighted_margin_px > 16) bad("weighted_margin_px (0..16)", weighted_margin_px);
   if (min_width_px < 1) bad("min_width_px (>= 1)", min_width_px);
   if (min_height_px < 1) bad("min_height_px (>= 1)", min_height_px);
@@ -168,6 +328,7 @@ void MarkerDetector::Union(int into, int from) {
   a.y0 = std::min(a.y0, b.y0);
   a.y1 = std::max(a.y1, b.y1);
   a.peak = std::max(a.peak, b.peak);
+  a.joins |= b.joins;
   b.parent = into;
 }
 
@@ -195,6 +356,8 @@ void MarkerDetector::AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int6
     blob.y0 = y;
     blob.y1 = y;
     blob.parent = label;
+    blob.seed_x = x0;
+    blob.seed_y = y;
     blobs_.push_back(blob);
   }
   Blob& b = blobs_[static_cast<std::size_t>(label)];
@@ -212,57 +375,267 @@ void MarkerDetector::AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int6
   cur_runs_.push_back({x0, x1, label});
 }
 
-// One pass over the rows of `region`: the only per-pixel work outside bright runs is the SIMD skip.
-void MarkerDetector::Scan(const cv::Mat& grey, cv::Rect region, int threshold) {
-  blobs_.clear();
-  prev_runs_.clear();
-  const int w = region.width;
-  const int ox = region.x;
-  for (int y = region.y; y < region.y + region.height; ++y) {
-    cur_runs_.clear();
-    prev_cursor_ = 0;
-    const std::uint8_t* row = grey.ptr<std::uint8_t>(y) + ox;
-    const auto* masked = mask_ != nullptr ? &mask_->RowIntervals(y) : nullptr;
-    int x = 0;
-    while (true) {
-      x = NextBright(row, x, w, threshold);
-      if (x >= w) break;
-      const int start = x;
-      std::int64_t sum_i = 0;
-      std::int64_t sum_ix = 0;
-      int peak = 0;
-      if (masked == nullptr || masked->empty()) {
-        for (; x < w && row[x] >= threshold; ++x) {
-          const int v = row[x];
-          sum_i += v;
-          sum_ix += static_cast<std::int64_t>(v) * (x + ox);
-          peak = std::max(peak, v);
-        }
-        AddRun(start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
-        continue;
-      }
-      // A glare mask in this row: masked pixels end a run as dark pixels do.
-      int run_start = -1;
+// Regions at most this wide (tracking windows, candidate boxes) are searched from test rows
+// (FloodScan): their rows lie far apart in memory, every row read is a wait, and most rows are
+// never read. Wider regions, a whole frame, are read row after row (Scan), the order in which the
+// hardware prefetcher streams the frame ahead of the scan; out of order it waits on every row.
+constexpr int kFloodMaxWidthPx = 256;
+
+// Seed scans (LowBlobs): whether columns [c0, c1] of row y (region columns, clipped to [0, w)) hold
+// a pixel at or above joins_level_ but below the scan's threshold: one next to a run there is a
+// pixel through which the run's blob grows at that lower level (neighbours at the threshold are
+// the blob's own). A run looks at its own row's ends and the row above when it is found, and at
+// the row below when that row is scanned: rows the scan holds at that moment.
+bool MarkerDetector::Joins(const std::uint8_t* row, int w, int c0, int c1, int threshold) const {
+  for (int c = std::max(0, c0); c <= std::min(w - 1, c1); ++c) {
+    if (row[c] >= joins_level_ && row[c] < threshold) return true;
+  }
+  return false;
+}
+
+// One row of the scan: the bright runs of row y within [ox, ox + w), from column ox + x (the pixels
+// before it are known to be dark), joined to the previous row's runs.
+void MarkerDetector::ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, int threshold) {
+  cur_runs_.clear();
+  prev_cursor_ = 0;
+  const std::uint8_t* row = grey.ptr<std::uint8_t>(y) + ox;
+  const auto* masked = mask_ != nullptr ? &mask_->RowIntervals(y) : nullptr;
+  while (true) {
+    x = NextBright(row, x, w, threshold);
+    if (x >= w) break;
+    const int start = x;
+    std::int64_t sum_i = 0;
+    std::int64_t sum_ix = 0;
+    int peak = 0;
+    if (masked == nullptr || masked->empty()) {
       for (; x < w && row[x] >= threshold; ++x) {
-        const bool is_masked = mask_->Contains(x + ox, y);
-        if (is_masked) {
-          if (run_start >= 0) AddRun(run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
-          run_start = -1;
-          continue;
-        }
-        if (run_start < 0) {
-          run_start = x;
-          sum_i = sum_ix = 0;
-          peak = 0;
-        }
         const int v = row[x];
         sum_i += v;
         sum_ix += static_cast<std::int64_t>(v) * (x + ox);
         peak = std::max(peak, v);
       }
-      if (run_start >= 0) AddRun(run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
+      AddRun(start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
+      if (joins_level_ > 0) {
+        const bool joins = Joins(row, w, start - 1, start - 1, threshold) || Joins(row, w, x, x, threshold) ||
+                           (y > scan_rows_.start && Joins(row - grey.step[0], w, start - 1, x, threshold));
+        if (joins) blobs_[static_cast<std::size_t>(Find(cur_runs_.back().blob))].joins = true;
+      }
+      continue;
     }
-    std::swap(prev_runs_, cur_runs_);
+    // A glare mask in this row: masked pixels end a run as dark pixels do.
+    int run_start = -1;
+    for (; x < w && row[x] >= threshold; ++x) {
+      const bool is_masked = mask_->Contains(x + ox, y);
+      if (is_masked) {
+        if (run_start >= 0) AddRun(run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
+        run_start = -1;
+        continue;
+      }
+      if (run_start < 0) {
+        run_start = x;
+        sum_i = sum_ix = 0;
+        peak = 0;
+      }
+      const int v = row[x];
+      sum_i += v;
+      sum_ix += static_cast<std::int64_t>(v) * (x + ox);
+      peak = std::max(peak, v);
+    }
+    if (run_start >= 0) AddRun(run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
+  }
+  if (joins_level_ > 0) {
+    for (const Run& p : prev_runs_) {  // the runs of the row above look at this row
+      if (Joins(row, w, p.x0 - 1 - ox, p.x1 + 1 - ox, threshold))
+        blobs_[static_cast<std::size_t>(Find(p.blob))].joins = true;
+    }
+  }
+  std::swap(prev_runs_, cur_runs_);
+}
+
+// One pass over the rows of `region`: the only per-pixel work outside bright runs is the SIMD skip.
+// Narrow regions go to FloodScan, which finds the same blobs of the size rule.
+void MarkerDetector::Scan(const cv::Mat& grey, cv::Rect region, int threshold) {
+  if (region.width <= kFloodMaxWidthPx && config_.min_height_px > 1 && mask_ == nullptr) {
+    FloodScan(grey, region, threshold);
+  } else {
+    ScanEveryRow(grey, region, threshold);
+  }
+}
+
+// Every blob, whatever its size.
+void MarkerDetector::ScanEveryRow(const cv::Mat& grey, cv::Rect region, int threshold) {
+  blobs_.clear();
+  prev_runs_.clear();
+  scan_rows_ = cv::Range(region.y, region.y + region.height);
+  for (int y = region.y; y < region.y + region.height; ++y) ScanRow(grey, y, region.x, region.width, 0, threshold);
+}
+
+// Visited bits of the flood fills over `region`, one per pixel. The bits are cleared word by word
+// where they were set (dirty_), so that a whole frame's bitmap costs only what was filled.
+void MarkerDetector::ResetVisited(cv::Rect region) {
+  for (const std::size_t word : dirty_) visited_[word] = 0;
+  dirty_.clear();
+  flood_region_ = region;
+  flood_words_ = (region.width + 63) / 64;
+  const std::size_t size = static_cast<std::size_t>(flood_words_) * static_cast<std::size_t>(region.height);
+  if (visited_.size() < size) visited_.resize(size, 0);
+}
+
+bool MarkerDetector::Visited(int x, int y) const {
+  const int cx = x - flood_region_.x;
+  const std::size_t word = static_cast<std::size_t>((y - flood_region_.y) * flood_words_ + cx / 64);
+  return (visited_[word] >> (cx % 64) & 1u) != 0;
+}
+
+// The blob of run [x0, x1] of row y (frame columns; bright at `threshold`, not visited), grown
+// 8-connected inside flood_region_, run by run into the rows above and below: the same sums as
+// Scan gives it. The rows next to a run are looked at 16 columns at a time: a bright bit not yet
+// visited starts a run there. No glare mask (the callers scan row by row when there is one).
+MarkerDetector::Blob MarkerDetector::Flood(const cv::Mat& grey, int threshold, int y_seed, int x0_seed, int x1_seed,
+                                           bool sums) {
+  const cv::Rect& region = flood_region_;
+  const int w = region.width;
+  const int ox = region.x;
+  const int oy = region.y;
+  const int words = flood_words_;
+  const auto row_bits = [&](int y) { return visited_.data() + static_cast<std::ptrdiff_t>((y - oy) * words); };
+  // Visited bits of region columns [x, x + 16) of a row (bits past the region's end are 0).
+  const auto visited16 = [&](const std::uint64_t* bits, int x) {
+    const int word = x / 64;
+    const int shift = x % 64;
+    std::uint64_t v = bits[word] >> shift;
+    if (shift > 48 && word + 1 < words) v |= bits[word + 1] << (64 - shift);
+    return static_cast<unsigned>(v & 0xffffu);
+  };
+  const auto mark = [&](int y, int x0, int x1) {
+    std::uint64_t* bits = row_bits(y);
+    for (int word = x0 / 64; word <= x1 / 64; ++word) {
+      const int lo = std::max(x0, word * 64) - word * 64;
+      const int hi = std::min(x1, word * 64 + 63) - word * 64;
+      if (bits[word] == 0) dirty_.push_back(static_cast<std::size_t>(bits + word - visited_.data()));
+      bits[word] |= (~std::uint64_t{0} >> (63 - (hi - lo))) << lo;
+    }
+  };
+  Blob b;
+  b.x0 = b.y0 = std::numeric_limits<int>::max();
+  b.x1 = b.y1 = std::numeric_limits<int>::min();
+  b.parent = static_cast<int>(blobs_.size());
+  b.seed_x = x0_seed;
+  b.seed_y = y_seed;
+  // Adds run [x0, x1] (region columns) of row y, found from row `from` (whose run spans [p0, p1]),
+  // and queues it; asks for the rows next to it, which the queue reaches later.
+  const auto add = [&](const std::uint8_t* row, int y, int x0, int x1, int from, int p0, int p1) {
+    const std::int64_t len = x1 - x0 + 1;
+    b.n += len;
+    if (sums) {
+      std::int64_t sum_i = 0;
+      std::int64_t sum_ix = 0;
+      int peak = 0;
+      for (int x = x0; x <= x1; ++x) {
+        const int v = row[x];
+        sum_i += v;
+        sum_ix += static_cast<std::int64_t>(v) * (x + ox);
+        peak = std::max(peak, v);
+      }
+      b.sum_x += (static_cast<std::int64_t>(x0 + ox) + x1 + ox) * len / 2;
+      b.sum_y += static_cast<std::int64_t>(y) * len;
+      b.sum_i += sum_i;
+      b.sum_ix += sum_ix;
+      b.sum_iy += static_cast<std::int64_t>(y) * sum_i;
+      b.peak = std::max(b.peak, peak);
+    }
+    b.x0 = std::min(b.x0, x0 + ox);
+    b.x1 = std::max(b.x1, x1 + ox);
+    b.y0 = std::min(b.y0, y);
+    b.y1 = std::max(b.y1, y);
+    mark(y, x0, x1);
+    flood_.push_back({x0, x1, y, from, p0, p1});
+    for (const int ny : {y - 1, y + 1}) {
+      if (ny >= oy && ny < oy + region.height) __builtin_prefetch(grey.ptr<std::uint8_t>(ny) + ox + x0);
+    }
+  };
+  // 16-byte reads from region columns below this stay inside the frame's row.
+  const int simd_end = grey.cols - 16 - ox;
+  // Runs of row y in columns [c0, c1] not yet visited: added, found from `run`.
+  const auto look = [&](const RowRun& run, int y, int c0, int c1) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y) + ox;
+    const std::uint64_t* bits = row_bits(y);
+    for (int chunk = c0; chunk <= c1; chunk += 16) {
+      const int n = std::min(16, c1 - chunk + 1);
+      unsigned found = 0;
+      if (chunk <= simd_end) {
+        found = BrightBits16(row + chunk, threshold) & (n == 16 ? 0xffffu : (1u << n) - 1u);
+      } else {
+        for (int i = 0; i < n; ++i) found |= static_cast<unsigned>(row[chunk + i] >= threshold) << i;
+      }
+      found &= ~visited16(bits, chunk);
+      while (found != 0) {
+        const int c = chunk + __builtin_ctz(found);
+        int a = c;
+        while (a > 0 && row[a - 1] >= threshold) --a;  // only at the chunk's first column
+        const int e = NextDark(row, c + 1, w, threshold) - 1;
+        add(row, y, a, e, run.y, run.x0, run.x1);
+        const int done = e - chunk + 1;  // columns of this chunk the run covers
+        found = done >= 16 ? 0u : found & ~((1u << done) - 1u);
+      }
+    }
+  };
+  flood_.clear();
+  add(grey.ptr<std::uint8_t>(y_seed) + ox, y_seed, x0_seed - ox, x1_seed - ox, y_seed, 0, -1);
+  // Breadth first: the rows a run asked for have had time to arrive when it is taken.
+  for (std::size_t next = 0; next < flood_.size(); ++next) {
+    const RowRun run = flood_[next];
+    const int c0 = std::max(0, run.x0 - 1);
+    const int c1 = std::min(w - 1, run.x1 + 1);
+    for (const int y : {run.y - 1, run.y + 1}) {
+      if (y < oy || y >= oy + region.height) continue;
+      if (y != run.from) {
+        look(run, y, c0, c1);
+        continue;
+      }
+      // The row it was found from: its parent run's columns are visited already.
+      if (c0 < run.p0) look(run, y, c0, std::min(c1, run.p0 - 1));
+      if (c1 > run.p1) look(run, y, std::max(c0, run.p1 + 1), c1);
+    }
+  }
+  if (!sums) {
+    // The box's brightest pixel: a bound on the blob's peak, which is all its callers need.
+    for (int y = b.y0; y <= b.y1; ++y) b.peak = std::max(b.peak, RowMax(grey.ptr<std::uint8_t>(y), b.x0, b.x1));
+  }
+  return b;
+}
+
+// The blob of bright pixel (x, y) (Flood), its seed pixel.
+MarkerDetector::Blob MarkerDetector::FloodFrom(const cv::Mat& grey, int threshold, int x, int y, bool sums) {
+  const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
+  int x0 = x;
+  while (x0 > flood_region_.x && row[x0 - 1] >= threshold) --x0;
+  const int end = flood_region_.x + flood_region_.width;
+  const int x1 =
+      flood_region_.x + NextDark(row + flood_region_.x, x + 1 - flood_region_.x, end - flood_region_.x, threshold) - 1;
+  Blob b = Flood(grey, threshold, y, x0, x1, sums);
+  b.seed_x = x;
+  return b;
+}
+
+// A blob of the size rule spans at least s = min_height_px rows, so it crosses one of every s rows
+// of the region. Only those test rows are read in full; each bright run found there that no blob
+// holds yet is grown into its blob (Flood). Every blob at least s rows high is found whole, with
+// the same sums as Scan gives it; shorter blobs between two test rows, which the size rule
+// rejects, are never read.
+void MarkerDetector::FloodScan(const cv::Mat& grey, cv::Rect region, int threshold) {
+  blobs_.clear();
+  ResetVisited(region);
+  const int w = region.width;
+  const int ox = region.x;
+  const int stride = std::max(1, config_.min_height_px);
+  for (int test = region.y + stride - 1; test < region.y + region.height; test += stride) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(test) + ox;
+    for (int x = NextBright(row, 0, w, threshold); x < w; x = NextBright(row, x + 1, w, threshold)) {
+      const int x1 = NextDark(row, x + 1, w, threshold) - 1;
+      if (!Visited(x + ox, test)) blobs_.push_back(Flood(grey, threshold, test, x + ox, x1 + ox, true));
+      x = x1;
+    }
   }
 }
 
@@ -394,31 +767,24 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
   double sw = 0.0;
   double swx = 0.0;
   double swy = 0.0;
+  // Levels clamped to 1..255 count the same pixels (every pixel is >= 0; none is >= 256, and
+  // 256 as a byte would wrap): 256 is kept apart by counting it as none.
+  const int levels[3] = {std::clamp(half_level, 1, 255), std::clamp(quarter_level, 1, 255), kSaturatedLevel};
+  const auto counted = [&](std::int64_t count, int level, std::int64_t pixels) {
+    return level <= 0 ? pixels : level > 255 ? 0 : count;
+  };
   for (int y = wy0; y <= wy1; ++y) {
     const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
-    // 32-bit counts and grey sums within a row (a row of 10^4 pixels sums to under 2^22), so that
-    // the loop vectorises; the moment needs 64 bits.
-    int row_i = 0;
-    std::int64_t row_ix = 0;
-    int row_half = 0;
-    int row_quarter = 0;
-    int row_saturated = 0;
-    for (int x = wx0; x <= wx1; ++x) {
-      const int v = row[x];
-      row_i += v;
-      row_ix += static_cast<std::int64_t>(v) * x;
-      row_half += v >= half_level;
-      row_quarter += v >= quarter_level;
-      row_saturated += v >= kSaturatedLevel;
-    }
-    half += row_half;
-    quarter += row_quarter;
-    saturated += row_saturated;
+    RowSums sums;
+    AddRowSums(row, wx0, wx1, grey.cols, levels, sums);
     const int n = wx1 - wx0 + 1;
-    const double row_w = static_cast<double>(row_i) - background * n;
+    half += counted(sums.at_least[0], half_level, n);
+    quarter += counted(sums.at_least[1], quarter_level, n);
+    saturated += sums.at_least[2];
+    const double row_w = static_cast<double>(sums.sum) - background * n;
     const double row_sum_x = 0.5 * (wx0 + wx1) * n;
     sw += row_w;
-    swx += static_cast<double>(row_ix) - background * row_sum_x;
+    swx += static_cast<double>(sums.sum_x) - background * row_sum_x;
     swy += row_w * y;
   }
   // A blob cut high on a wide patch (a threshold set by a brighter LED elsewhere) has the window's
@@ -443,112 +809,185 @@ DetectionResult MarkerDetector::Detect(const cv::Mat& grey) {
   return Detect(grey, cv::Rect(0, 0, grey.cols, grey.rows));
 }
 
+// The floor changes slowly, so whole frames reuse the statistics of the last sampled frame, for at
+// most auto_refresh_frames frames. Every frame samples a sparse check grid (1/16 of the points, a
+// subset of the full grid) and compares it with the check taken together with those statistics:
+// same points, so only sensor noise separates the two (the median of 256 samples moves by about
+// 0.08 sigma), and a change of exposure, gain or lighting beyond the tolerance resamples the full
+// grid in the same frame. Regions (tracking windows) always sample their own floor.
+MarkerDetector::Background MarkerDetector::AutoBackground(const cv::Mat& grey, cv::Rect region, bool& sampled) {
+  const int step = GridStep(region, config_.auto_samples);
+  const auto as_background = [](const BackgroundStats& b) { return Background{b.median, b.sigma}; };
+  sampled = true;
+  if (region != cv::Rect(0, 0, grey.cols, grey.rows)) {
+    return as_background(SampleBackground(grey, region, step, step / 2));
+  }
+  auto& cache = background_;
+  const auto check = [&] { return as_background(SampleBackground(grey, region, kCheckStride * step, step / 2)); };
+  std::optional<Background> now;
+  if (cache.frame == grey.size() && cache.frames_since + 1 < config_.auto_refresh_frames) {
+    now = check();
+    const double median_tolerance = std::max(config_.auto_refresh_levels, 0.5 * cache.full.sigma);
+    const double sigma_tolerance = std::max(config_.auto_refresh_levels, 0.5 * cache.check.sigma);
+    if (std::abs(now->median - cache.check.median) <= median_tolerance &&
+        std::abs(now->sigma - cache.check.sigma) <= sigma_tolerance) {
+      ++cache.frames_since;
+      sampled = false;
+      return cache.full;
+    }
+  }
+  cache.frame = grey.size();
+  cache.full = as_background(SampleBackground(grey, region, step, step / 2));
+  cache.check = now ? *now : check();
+  cache.frames_since = 0;
+  return cache.full;
+}
+
+void MarkerDetector::CollectRoots(std::vector<Blob>& out) const {
+  for (std::size_t i = 0; i < blobs_.size(); ++i) {
+    if (blobs_[i].parent == static_cast<int>(i)) out.push_back(blobs_[i]);
+  }
+}
+
+namespace {
+
+// Pixels of `box` at or above `level` (1..255).
+int CountAtLeast(const cv::Mat& grey, cv::Rect box, int level) {
+  int count = 0;
+  const int simd_end = grey.cols - 16 - box.x;  // 16-byte reads from columns up to this stay in the row
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y) + box.x;
+    int x = 0;
+    for (; x < box.width && x <= simd_end; x += 16) {
+      const int n = std::min(16, box.width - x);
+      count += PopCount16(BrightBits16(row + x, level) & (n == 16 ? 0xffffu : (1u << n) - 1u));
+    }
+    for (; x < box.width; ++x) count += row[x] >= level;
+  }
+  return count;
+}
+
+// The k-th brightest pixel of `box` (ties counted, k >= 1), from the pixels at or above `floor`:
+// -1 when fewer than k of them are. A histogram of those pixels, read from the top.
+int KthBrightest(const cv::Mat& grey, cv::Rect box, int floor, int k) {
+  std::array<int, 256> hist{};
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y) + box.x;
+    if (floor <= 0) {
+      for (int x = 0; x < box.width; ++x) ++hist[row[x]];
+      continue;
+    }
+    for (int x = NextBright(row, 0, box.width, floor); x < box.width; x = NextBright(row, x, box.width, floor)) {
+      for (; x < box.width && row[x] >= floor; ++x) ++hist[row[x]];
+    }
+  }
+  int above = 0;
+  for (int v = 255; v >= std::max(0, floor); --v) {
+    above += hist[static_cast<std::size_t>(v)];
+    if (above >= k) return v;
+  }
+  return -1;
+}
+
+}  // namespace
+
+// The k-th brightest pixel of the blob's box, k = min(rank, box area). Ranked from the pixels at or
+// above a floor, the first that holds k of them: halfway from `floor` to the peak, then a quarter
+// of the way, and so on; at last all pixels. A glare patch under a speck is ranked from its top, not
+// from its whole area.
+int MarkerDetector::RobustPeak(const cv::Mat& grey, const Blob& b, int floor, int rank) const {
+  const cv::Rect box(b.x0, b.y0, b.x1 - b.x0 + 1, b.y1 - b.y0 + 1);
+  const int k = std::min(rank, box.area());
+  if (floor > 0) {
+    for (int step = (b.peak - floor) / 2; step > 4; step /= 2) {
+      const int v = KthBrightest(grey, box, floor + step, k);
+      if (v >= 0) return v;
+    }
+    const int v = KthBrightest(grey, box, floor, k);
+    if (v >= 0) return v;
+  }
+  return KthBrightest(grey, box, 0, k);
+}
+
+// Low-level blobs of `region` that pass the size rule, into low_: the region's whole scan at `low`
+// when `seed_level` <= low, else only the blobs that hold a pixel at or above `seed_level`. Those
+// are grown (Flood) at the low level from the blobs of a scan at seed_level, which reads every row
+// so that none is missed; a seed inside a blob grown before is that blob. A seed below the size
+// rule none of whose runs has a neighbour at the low level (the seed scan looks, while the rows are
+// at hand) is its whole low-level blob, and too small: the common dust speck costs no more than
+// that. Returns the blobs dropped by the size rule.
+int MarkerDetector::LowBlobs(const cv::Mat& grey, cv::Rect region, int low, int seed_level) {
+  low_.clear();
+  const auto small = [&](const Blob& b) {
+    return b.x1 - b.x0 + 1 < config_.min_width_px || b.y1 - b.y0 + 1 < config_.min_height_px;
+  };
+  int dropped = 0;
+  if (seed_level <= low) {
+    Scan(grey, region, low);
+    for (std::size_t i = 0; i < blobs_.size(); ++i) {
+      if (blobs_[i].parent != static_cast<int>(i)) continue;
+      if (small(blobs_[i])) {
+        ++dropped;
+      } else {
+        low_.push_back(blobs_[i]);
+      }
+    }
+    return dropped;
+  }
+  joins_level_ = low;
+  ScanEveryRow(grey, region, seed_level);
+  joins_level_ = 0;
+  seeds_.clear();
+  CollectRoots(seeds_);
+  ResetVisited(region);
+  blobs_.clear();
+  for (const Blob& seed : seeds_) {
+    if (small(seed) && !seed.joins) {  // its low-level blob is itself: too small
+      ++dropped;
+      continue;
+    }
+    // Its blob at the low level (box and peak: the sums are not needed here), unless a blob grown
+    // from an earlier seed holds it already.
+    if (Visited(seed.seed_x, seed.seed_y)) continue;
+    const Blob b = FloodFrom(grey, low, seed.seed_x, seed.seed_y, false);
+    if (small(b)) {
+      ++dropped;
+    } else {
+      low_.push_back(b);
+    }
+  }
+  return dropped;
+}
+
 DetectionResult MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region) {
   if (grey.empty()) throw InputError("detector: empty frame (0x0)");
   if (grey.type() != CV_8UC1) throw InputError("detector: frame must be 8-bit grey (CV_8UC1); use ToGrey");
   region &= cv::Rect(0, 0, grey.cols, grey.rows);
   DetectionResult result;
   if (region.empty()) return result;
+  const bool whole = region == cv::Rect(0, 0, grey.cols, grey.rows);
 
-  std::vector<Blob> candidates;
-  auto collect_roots = [&](std::vector<Blob>& out) {
-    for (std::size_t i = 0; i < blobs_.size(); ++i) {
-      if (blobs_[i].parent == static_cast<int>(i)) out.push_back(blobs_[i]);
-    }
-  };
-
+  candidates_.clear();
   if (!config_.auto_threshold) {
     result.threshold = config_.threshold;
     Scan(grey, region, result.threshold);
-    collect_roots(candidates);
+    CollectRoots(candidates_);
   } else {
-    // Auto rule (docs/detection.md): candidates above background + max(min_contrast, k sigma);
-    // the final level is background + fraction * (peak of the brightest candidate of marker size
-    // - background), so it follows exposure, and dim glare falls below it.
-    const auto stats = SampleBackground(grey, region, config_.auto_samples);
-    result.background = stats.median;
-    result.noise_sigma = stats.sigma;
-    const int low =
-        ClampLevel(stats.median + std::max<double>(config_.auto_min_contrast, config_.auto_noise_k * stats.sigma));
-    Scan(grey, region, low);
-    std::vector<Blob> low_blobs;
-    collect_roots(low_blobs);
-    // Blobs below the size rule here only shrink at a higher level: drop them now. For the others,
-    // a robust peak: the k-th brightest pixel of the box, k = half the minimum marker area, so that
-    // a dust speck or hot pixel sitting on a glare patch cannot lend the glare its brightness.
-    const auto small = [&](const Blob& b) {
-      return b.x1 - b.x0 + 1 < config_.min_width_px || b.y1 - b.y0 + 1 < config_.min_height_px;
-    };
-    const auto before = low_blobs.size();
-    std::erase_if(low_blobs, small);
-    result.rejected += static_cast<int>(before - low_blobs.size());
-    // The LED score's shape counts from a second robust peak (MakeMarker): the k-th brightest with
-    // k the area of the smallest disc the size rule admits, which no speck below the rule fills.
-    const std::size_t rank = std::max(1, config_.min_width_px * config_.min_height_px / 2);
-    const auto shape_rank = std::max<std::size_t>(
-        rank, static_cast<std::size_t>(std::ceil(M_PI / 4.0 * config_.min_width_px * config_.min_height_px)));
-    std::vector<int> robust_peak;
-    robust_peak.reserve(low_blobs.size());
-    int brightest = -1;
-    for (Blob& b : low_blobs) {
-      scratch_.clear();
-      for (int y = b.y0; y <= b.y1; ++y) {
-        const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
-        scratch_.insert(scratch_.end(), row + b.x0, row + b.x1 + 1);
-      }
-      // One pass over the box for the larger rank; the smaller one is among the pixels above it.
-      const std::size_t k = std::min(rank, scratch_.size()) - 1;
-      const std::size_t k2 = std::min(shape_rank, scratch_.size()) - 1;
-      const auto kth = scratch_.begin() + static_cast<std::ptrdiff_t>(k);
-      const auto kth2 = scratch_.begin() + static_cast<std::ptrdiff_t>(k2);
-      std::nth_element(scratch_.begin(), kth2, scratch_.end(), std::greater<>());
-      b.shape_peak = *kth2;
-      if (k < k2) std::nth_element(scratch_.begin(), kth, kth2, std::greater<>());
-      robust_peak.push_back(*kth);
-      brightest = std::max(brightest, robust_peak.back());
-    }
-    const int high =
-        brightest < 0 ? low : ClampLevel(stats.median + config_.auto_peak_fraction * (brightest - stats.median));
-    result.threshold = std::max(low, high);
-    if (brightest >= 0) {
-      // Dim glare: a blob that stands out much less than the brightest one is no LED.
-      const double min_peak = stats.median + config_.auto_min_relative_peak * (brightest - stats.median);
-      std::vector<Blob> kept;
-      for (std::size_t i = 0; i < low_blobs.size(); ++i) {
-        if (robust_peak[i] >= min_peak && robust_peak[i] >= config_.min_peak) {
-          kept.push_back(low_blobs[i]);
-        } else {
-          ++result.rejected;
-        }
-      }
-      low_blobs = std::move(kept);
-    }
-    if (result.threshold == low) {
-      candidates = std::move(low_blobs);
-    } else {
-      // Rescan only the candidates that can still pass, inside their bounding boxes.
-      for (const Blob& b : low_blobs) {
-        if (b.peak < result.threshold) continue;
-        if (b.x1 - b.x0 + 1 < config_.min_width_px || b.y1 - b.y0 + 1 < config_.min_height_px) continue;
-        Scan(grey, cv::Rect(b.x0, b.y0, b.x1 - b.x0 + 1, b.y1 - b.y0 + 1), result.threshold);
-        const std::size_t first = candidates.size();
-        collect_roots(candidates);
-        for (std::size_t i = first; i < candidates.size(); ++i) candidates[i].shape_peak = b.shape_peak;
-      }
-      // Overlapping boxes can find one blob twice: keep the first.
-      const auto same = [](const Blob& a, const Blob& c) {
-        return a.x0 == c.x0 && a.y0 == c.y0 && a.x1 == c.x1 && a.y1 == c.y1 && a.n == c.n;
-      };
-      std::vector<Blob> unique;
-      for (const Blob& b : candidates) {
-        if (std::none_of(unique.begin(), unique.end(), [&](const Blob& u) { return same(u, b); })) unique.push_back(b);
-      }
-      candidates = std::move(unique);
-    }
+    AutoCandidates(grey, region, whole, result);
   }
 
-  result.blobs = static_cast<int>(candidates.size());
-  for (const Blob& b : candidates) {
+  result.blobs = static_cast<int>(candidates_.size());
+  for (const Blob& b : candidates_) {
+    // A region's search reports only blobs whose pixels lie within it: one its edge cuts (where the
+    // edge is not the frame's) would have a wrong centre.
+    const bool cut = (b.x0 == region.x && region.x > 0) || (b.y0 == region.y && region.y > 0) ||
+                     (b.x1 == region.x + region.width - 1 && region.x + region.width < grey.cols) ||
+                     (b.y1 == region.y + region.height - 1 && region.y + region.height < grey.rows);
+    if (cut) {
+      ++result.cut;
+      ++result.rejected;
+      continue;
+    }
     const auto floor_level = config_.auto_threshold ? std::optional<double>(result.background) : std::nullopt;
     if (auto m = MakeMarker(grey, b, result.threshold, floor_level)) {
       result.markers.push_back(*m);
@@ -566,13 +1005,132 @@ DetectionResult MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region) {
     });
     result.rejected += static_cast<int>(before - result.markers.size());
   }
-  std::sort(result.markers.begin(), result.markers.end(),
-            [](const Marker& a, const Marker& b) { return a.score > b.score; });
+  // Highest score first; equal scores (saturated twins) by position, whatever order the scan met them in.
+  std::sort(result.markers.begin(), result.markers.end(), [](const Marker& a, const Marker& b) {
+    return a.score != b.score ? a.score > b.score : std::tie(a.y0, a.x0) < std::tie(b.y0, b.x0);
+  });
   if (result.markers.size() > static_cast<std::size_t>(config_.max_markers)) {
     result.rejected += static_cast<int>(result.markers.size()) - config_.max_markers;
     result.markers.resize(static_cast<std::size_t>(config_.max_markers));
   }
   return result;
+}
+
+// Auto rule (docs/detection.md): candidates above background + max(min_contrast, k sigma); the
+// final level is background + fraction * (robust peak of the brightest candidate of marker size -
+// background), so it follows exposure, and dim glare falls below it.
+void MarkerDetector::AutoCandidates(const cv::Mat& grey, cv::Rect region, bool whole, DetectionResult& result) {
+  const auto stats = AutoBackground(grey, region, result.background_sampled);
+  result.background = stats.median;
+  result.noise_sigma = stats.sigma;
+  const int low =
+      ClampLevel(stats.median + std::max<double>(config_.auto_min_contrast, config_.auto_noise_k * stats.sigma));
+  // Robust peaks: the k-th brightest pixel of the box, k = half the minimum marker area, so that a
+  // dust speck or hot pixel sitting on a glare patch cannot lend the glare its brightness. The LED
+  // score's shape counts from a second one, k = the area of the smallest disc the size rule admits,
+  // which no speck below the rule fills.
+  const int rank = std::max(1, config_.min_width_px * config_.min_height_px / 2);
+  const int shape_rank =
+      std::max(rank, static_cast<int>(std::ceil(M_PI / 4.0 * config_.min_width_px * config_.min_height_px)));
+  const auto box_of = [](const Blob& b) { return cv::Rect(b.x0, b.y0, b.x1 - b.x0 + 1, b.y1 - b.y0 + 1); };
+
+  // Whole frames look first only at blobs that reach the level the last frame's relative rule set
+  // (with slack): every other blob is rejected as dim glare anyway, and the costly part of the low
+  // scan is glare. If this frame's rule asks for less, the whole scan at the low level is done.
+  int seed_level = whole && mask_ == nullptr && seed_hint_ > low ? seed_hint_ : low;
+  int brightest = -1;
+  double min_peak = 0.0;
+  while (true) {
+    result.rejected = LowBlobs(grey, region, low, seed_level);
+    // Brightest robust peak, brightest raw peak first (smaller box first among equals): a robust
+    // peak is at most the raw one, so once a raw peak is no brighter than the brightest robust
+    // peak so far the rest cannot raise it; and a box with fewer than k pixels above that peak
+    // cannot either, which a count tells without ranking the box.
+    order_.resize(low_.size());
+    for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+    std::sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t c) {
+      const Blob& p = low_[a];
+      const Blob& q = low_[c];
+      if (p.peak != q.peak) return p.peak > q.peak;
+      const int pa = box_of(p).area();
+      const int qa = box_of(q).area();
+      return pa != qa ? pa < qa : a < c;
+    });
+    robust_.assign(low_.size(), -1);  // -1: not ranked (at most `brightest`)
+    brightest = -1;
+    for (const std::size_t i : order_) {
+      const Blob& b = low_[i];
+      if (b.peak <= brightest) break;
+      const cv::Rect box = box_of(b);
+      if (brightest >= 0 && CountAtLeast(grey, box, brightest + 1) < std::min(rank, box.area())) continue;
+      robust_[i] = RobustPeak(grey, b, brightest >= 0 ? brightest + 1 : low, rank);
+      brightest = std::max(brightest, robust_[i]);
+    }
+    min_peak = stats.median + config_.auto_min_relative_peak * (brightest - stats.median);
+    // Exact when every blob the rule can keep, and the brightest, holds a pixel >= seed_level.
+    if (seed_level <= low || (brightest >= 0 && min_peak >= seed_level)) break;
+    seed_level = brightest >= 0 ? std::max(low, static_cast<int>(std::floor(min_peak))) : low;
+  }
+  if (whole) {
+    constexpr double kHintSlack = 0.8;  // the next frame seeds at 80 % of this frame's relative level
+    seed_hint_ = brightest >= 0
+                     ? static_cast<int>(std::floor(stats.median + kHintSlack * config_.auto_min_relative_peak *
+                                                                      (brightest - stats.median)))
+                     : 0;
+  }
+  const int high =
+      brightest < 0 ? low : ClampLevel(stats.median + config_.auto_peak_fraction * (brightest - stats.median));
+  result.threshold = std::max(low, high);
+  // Dim glare: a blob that stands out much less than the brightest one is no LED.
+  const int keep_level = std::max(static_cast<int>(std::ceil(min_peak)), config_.min_peak);
+  kept_.clear();
+  for (std::size_t i = 0; i < low_.size(); ++i) {
+    Blob b = low_[i];
+    const cv::Rect box = box_of(b);
+    // A box not ranked has its robust peak at most `brightest`: a count at keep_level tells.
+    const bool keep = robust_[i] >= 0
+                          ? robust_[i] >= keep_level
+                          : keep_level <= 0 || (b.peak >= keep_level &&
+                                                CountAtLeast(grey, box, keep_level) >= std::min(rank, box.area()));
+    if (!keep) {
+      ++result.rejected;
+      continue;
+    }
+    b.shape_peak = RobustPeak(grey, b, low, shape_rank);
+    kept_.push_back(b);
+  }
+  if (result.threshold == low) {
+    candidates_ = kept_;
+    if (seed_level > low) {  // grown without their sums: grow the kept ones again, with them
+      ResetVisited(region);
+      for (Blob& b : candidates_) {
+        const int shape_peak = b.shape_peak;
+        b = FloodFrom(grey, low, b.seed_x, b.seed_y, true);
+        b.shape_peak = shape_peak;
+      }
+    }
+    return;
+  }
+  // Rescan only the candidates that can still pass, inside their bounding boxes.
+  for (const Blob& b : kept_) {
+    if (b.peak < result.threshold) continue;
+    Scan(grey, box_of(b), result.threshold);
+    const std::size_t first = candidates_.size();
+    CollectRoots(candidates_);
+    for (std::size_t i = first; i < candidates_.size(); ++i) candidates_[i].shape_peak = b.shape_peak;
+  }
+  // Overlapping boxes can find one blob twice: keep the first.
+  const auto same = [](const Blob& a, const Blob& c) {
+    return a.x0 == c.x0 && a.y0 == c.y0 && a.x1 == c.x1 && a.y1 == c.y1 && a.n == c.n;
+  };
+  std::size_t unique = 0;
+  for (std::size_t i = 0; i < candidates_.size(); ++i) {
+    const auto end = candidates_.begin() + static_cast<std::ptrdiff_t>(unique);
+    if (std::none_of(candidates_.begin(), end, [&](const Blob& u) { return same(u, candidates_[i]); })) {
+      candidates_[unique++] = candidates_[i];
+    }
+  }
+  candidates_.resize(unique);
 }
 
 cv::Mat ToGrey(const cv::Mat& image) {

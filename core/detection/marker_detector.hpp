@@ -28,6 +28,10 @@ struct MarkerDetectorConfig {
   double auto_min_relative_peak =
       0.5;  ///< auto: a marker's peak above background is at least this fraction of the brightest's (dim glare)
   int auto_samples = 4096;  ///< auto: about this many pixels, on a regular grid, make the background histogram
+  int auto_refresh_frames =
+      16;  ///< auto: whole frames reuse the background statistics for at most this many frames (1 = every frame)
+  double auto_refresh_levels = 1.0;  ///< auto: a frame whose sparse check (1/16 of the grid) moved more than max(this,
+                                     ///< sigma/2) grey levels resamples
   CentroidMode centroid = CentroidMode::kWeighted;  ///< centre rule
   int weighted_margin_px =
       2;                    ///< weighted mode: pixels around the bounding box included; their border is the background
@@ -73,7 +77,10 @@ struct DetectionResult {
   double background = 0.0;      ///< auto mode: median background grey level; fixed mode: 0
   double noise_sigma = 0.0;     ///< auto mode: robust noise sigma of the background, grey levels
   int blobs = 0;                ///< connected blobs found above the threshold
-  int rejected = 0;             ///< blobs rejected by the filters (size, shape, peak)
+  int rejected = 0;             ///< blobs rejected by the filters (size, shape, peak) or cut
+  int cut = 0;                  ///< region searches: blobs the region's edge cuts (pixels beyond it), not reported
+  bool background_sampled =
+      false;  ///< auto mode: the background histogram was sampled for this frame (false: the last one's, checked)
 };
 
 /// The marker detector: one pass over the frame thresholds each row, run-length encodes its bright
@@ -96,6 +103,12 @@ class MarkerDetector {
   const MarkerDetectorConfig& config() const { return config_; }
 
  private:
+  struct Background {
+    double median = 0.0;  // grey level of the floor
+    double sigma = 0.0;   // robust noise sigma, grey levels
+  };
+  // Auto mode: the background of `region`; whole frames reuse the last one's while its check holds.
+  Background AutoBackground(const cv::Mat& grey, cv::Rect region, bool& sampled);
   // Per-blob accumulators, exact integers: a run [x0, x1] of row y with grey levels v adds
   // n += len, sum_x += sum of x, sum_y += y len, sum_i += sum v, sum_ix += sum v x, sum_iy += y sum v.
   struct Blob {
@@ -104,6 +117,9 @@ class MarkerDetector {
     int peak = 0;
     int shape_peak = 0;  // auto mode: robust peak the LED score's shape counts from; 0: the peak
     int parent = 0;      // union-find: blobs merged into another point to it
+    int seed_x = 0;      // one pixel of the blob (its first run's first)
+    int seed_y = 0;
+    bool joins = false;  // seed scans: a neighbour is at the low level (Joins)
   };
   struct Run {
     int x0;    // first column, inclusive, frame coordinates
@@ -111,6 +127,18 @@ class MarkerDetector {
     int blob;  // blob index (possibly not the root)
   };
   void Scan(const cv::Mat& grey, cv::Rect region, int threshold);
+  void ScanEveryRow(const cv::Mat& grey, cv::Rect region, int threshold);
+  void ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, int threshold);
+  bool Joins(const std::uint8_t* row, int w, int c0, int c1, int threshold) const;
+  void FloodScan(const cv::Mat& grey, cv::Rect region, int threshold);
+  void ResetVisited(cv::Rect region);
+  bool Visited(int x, int y) const;
+  Blob Flood(const cv::Mat& grey, int threshold, int y, int x0, int x1, bool sums);
+  Blob FloodFrom(const cv::Mat& grey, int threshold, int x, int y, bool sums);
+  void CollectRoots(std::vector<Blob>& out) const;
+  int LowBlobs(const cv::Mat& grey, cv::Rect region, int low, int seed_level);
+  int RobustPeak(const cv::Mat& grey, const Blob& b, int floor, int rank) const;
+  void AutoCandidates(const cv::Mat& grey, cv::Rect region, bool whole, DetectionResult& result);
   void AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int64_t sum_ix, int peak);
   int Find(int blob);
   void Union(int into, int from);
@@ -125,6 +153,32 @@ class MarkerDetector {
   std::vector<Run> cur_runs_;
   std::size_t prev_cursor_ = 0;
   std::vector<std::uint8_t> scratch_;
+  std::vector<Blob> candidates_;        // blobs at the final level, before the filters
+  std::vector<Blob> low_;               // auto mode: blobs at the low level that pass the size rule
+  std::vector<Blob> kept_;              // auto mode: low-level blobs that stand out enough
+  std::vector<Blob> seeds_;             // auto mode, whole frames: blobs at the seed level
+  std::vector<int> robust_;             // auto mode: robust peak of each low_ blob, -1 when not ranked
+  std::vector<std::size_t> order_;      // auto mode: low_ by raw peak, brightest first
+  int joins_level_ = 0;                 // seed scans: the low level Joins looks for (0: off)
+  cv::Range scan_rows_;                 // rows of the region ScanEveryRow scans
+  int seed_hint_ = 0;                   // auto mode, whole frames: the level the next frame seeds from (0: none)
+  std::vector<std::uint64_t> visited_;  // Flood: a bit per pixel of flood_region_, zero where not dirty
+  std::vector<std::size_t> dirty_;      // Flood: words of visited_ set since ResetVisited
+  cv::Rect flood_region_;
+  int flood_words_ = 0;  // 64-bit words per row of flood_region_
+  struct RowRun {
+    int x0, x1, y;  // region columns, inclusive; frame row
+    int from;       // the row it was found from (its own for the first run)
+    int p0, p1;     // the columns of the run it was found from
+  };
+  std::vector<RowRun> flood_;  // FloodScan: runs whose neighbouring rows are still to look at
+  // Whole-frame background statistics kept between frames (auto mode; docs/detection.md).
+  struct BackgroundCache {
+    cv::Size frame;        // frame size they belong to; empty: none yet
+    Background full;       // from the whole grid
+    Background check;      // from the sparse check grid, sampled with `full`
+    int frames_since = 0;  // whole frames since they were sampled
+  } background_;
 };
 
 /// A grey CV_8UC1 view or copy of any frame: 8-bit grey as is (no copy), BGR/BGRA converted,
