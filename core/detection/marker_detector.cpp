@@ -328,7 +328,6 @@ void MarkerDetector::Union(int into, int from) {
   a.y0 = std::min(a.y0, b.y0);
   a.y1 = std::max(a.y1, b.y1);
   a.peak = std::max(a.peak, b.peak);
-  a.joins |= b.joins;
   b.parent = into;
 }
 
@@ -381,18 +380,6 @@ void MarkerDetector::AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int6
 // hardware prefetcher streams the frame ahead of the scan; out of order it waits on every row.
 constexpr int kFloodMaxWidthPx = 256;
 
-// Seed scans (LowBlobs): whether columns [c0, c1] of row y (region columns, clipped to [0, w)) hold
-// a pixel at or above joins_level_ but below the scan's threshold: one next to a run there is a
-// pixel through which the run's blob grows at that lower level (neighbours at the threshold are
-// the blob's own). A run looks at its own row's ends and the row above when it is found, and at
-// the row below when that row is scanned: rows the scan holds at that moment.
-bool MarkerDetector::Joins(const std::uint8_t* row, int w, int c0, int c1, int threshold) const {
-  for (int c = std::max(0, c0); c <= std::min(w - 1, c1); ++c) {
-    if (row[c] >= joins_level_ && row[c] < threshold) return true;
-  }
-  return false;
-}
-
 // One row of the scan: the bright runs of row y within [ox, ox + w), from column ox + x (the pixels
 // before it are known to be dark), joined to the previous row's runs.
 void MarkerDetector::ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, int threshold) {
@@ -415,11 +402,6 @@ void MarkerDetector::ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, i
         peak = std::max(peak, v);
       }
       AddRun(start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
-      if (joins_level_ > 0) {
-        const bool joins = Joins(row, w, start - 1, start - 1, threshold) || Joins(row, w, x, x, threshold) ||
-                           (y > scan_rows_.start && Joins(row - grey.step[0], w, start - 1, x, threshold));
-        if (joins) blobs_[static_cast<std::size_t>(Find(cur_runs_.back().blob))].joins = true;
-      }
       continue;
     }
     // A glare mask in this row: masked pixels end a run as dark pixels do.
@@ -443,12 +425,6 @@ void MarkerDetector::ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, i
     }
     if (run_start >= 0) AddRun(run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
   }
-  if (joins_level_ > 0) {
-    for (const Run& p : prev_runs_) {  // the runs of the row above look at this row
-      if (Joins(row, w, p.x0 - 1 - ox, p.x1 + 1 - ox, threshold))
-        blobs_[static_cast<std::size_t>(Find(p.blob))].joins = true;
-    }
-  }
   std::swap(prev_runs_, cur_runs_);
 }
 
@@ -466,7 +442,6 @@ void MarkerDetector::Scan(const cv::Mat& grey, cv::Rect region, int threshold) {
 void MarkerDetector::ScanEveryRow(const cv::Mat& grey, cv::Rect region, int threshold) {
   blobs_.clear();
   prev_runs_.clear();
-  scan_rows_ = cv::Range(region.y, region.y + region.height);
   for (int y = region.y; y < region.y + region.height; ++y) ScanRow(grey, y, region.x, region.width, 0, threshold);
 }
 
@@ -909,14 +884,31 @@ int MarkerDetector::RobustPeak(const cv::Mat& grey, const Blob& b, int floor, in
   return KthBrightest(grey, box, 0, k);
 }
 
+// Whether blob `b` (found at the low level) has a part of at least `pixels` pixels at `level`: a
+// blob of its box at that level, connected to it (grown at the low level inside the box, it reaches
+// the blob's seed pixel).
+bool MarkerDetector::HasPart(const cv::Mat& grey, const Blob& b, int level, int low, int pixels) {
+  if (level <= low) return b.n >= pixels;
+  const cv::Rect box(b.x0, b.y0, b.x1 - b.x0 + 1, b.y1 - b.y0 + 1);
+  ScanEveryRow(grey, box, level);
+  parts_.clear();
+  for (std::size_t i = 0; i < blobs_.size(); ++i) {
+    if (blobs_[i].parent == static_cast<int>(i) && blobs_[i].n >= pixels) parts_.push_back(blobs_[i]);
+  }
+  for (const Blob& p : parts_) {
+    ResetVisited(box);
+    FloodFrom(grey, low, p.seed_x, p.seed_y, false);
+    if (Visited(b.seed_x, b.seed_y)) return true;
+  }
+  return false;
+}
+
 // Low-level blobs of `region` that pass the size rule, into low_: the region's whole scan at `low`
-// when `seed_level` <= low, else only the blobs that hold a pixel at or above `seed_level`. Those
-// are grown (Flood) at the low level from the blobs of a scan at seed_level, which reads every row
-// so that none is missed; a seed inside a blob grown before is that blob. A seed below the size
-// rule none of whose runs has a neighbour at the low level (the seed scan looks, while the rows are
-// at hand) is its whole low-level blob, and too small: the common dust speck costs no more than
-// that. Returns the blobs dropped by the size rule.
-int MarkerDetector::LowBlobs(const cv::Mat& grey, cv::Rect region, int low, int seed_level) {
+// when `seed_level` <= low, else only the blobs that hold a blob of at least `pixels` pixels at
+// `seed_level`, grown (Flood) at the low level from the blobs of a scan at seed_level; a seed
+// inside a blob grown before is that blob. Dust specks, smaller than that at the seed level, cost
+// nothing more than the scan. Returns the blobs dropped by the size rule.
+int MarkerDetector::LowBlobs(const cv::Mat& grey, cv::Rect region, int low, int seed_level, int pixels) {
   low_.clear();
   const auto small = [&](const Blob& b) {
     return b.x1 - b.x0 + 1 < config_.min_width_px || b.y1 - b.y0 + 1 < config_.min_height_px;
@@ -934,15 +926,13 @@ int MarkerDetector::LowBlobs(const cv::Mat& grey, cv::Rect region, int low, int 
     }
     return dropped;
   }
-  joins_level_ = low;
   ScanEveryRow(grey, region, seed_level);
-  joins_level_ = 0;
   seeds_.clear();
   CollectRoots(seeds_);
   ResetVisited(region);
   blobs_.clear();
   for (const Blob& seed : seeds_) {
-    if (small(seed) && !seed.joins) {  // its low-level blob is itself: too small
+    if (seed.n < pixels) {  // too small a top for anything the rule keeps
       ++dropped;
       continue;
     }
@@ -1034,43 +1024,50 @@ void MarkerDetector::AutoCandidates(const cv::Mat& grey, cv::Rect region, bool w
       std::max(rank, static_cast<int>(std::ceil(M_PI / 4.0 * config_.min_width_px * config_.min_height_px)));
   const auto box_of = [](const Blob& b) { return cv::Rect(b.x0, b.y0, b.x1 - b.x0 + 1, b.y1 - b.y0 + 1); };
 
-  // Whole frames look first only at blobs that reach the level the last frame's relative rule set
-  // (with slack): every other blob is rejected as dim glare anyway, and the costly part of the low
-  // scan is glare. If this frame's rule asks for less, the whole scan at the low level is done.
+  // The brightest robust peak P comes from the brightest blob whose top holds together: at least k
+  // pixels connected at its own relative level (b + 0.5 (R - b)); a blob is kept only if at least k
+  // of its pixels hold together at the relative level set from P. A glare patch lent a bright top
+  // by dust specks smaller than k, however many sit on it, has no such part. Whole frames look
+  // first only at the blobs that hold a blob of at least k pixels at the seed level, the last
+  // frame's relative level with slack: every blob the rule can keep, and P's, does when this
+  // frame's relative level is at or above the seed level (checked; if not, the seed level comes
+  // down to it and the search is done again), and the costly part of a low scan, dim glare, is not
+  // looked at.
   int seed_level = whole && mask_ == nullptr && seed_hint_ > low ? seed_hint_ : low;
   int brightest = -1;
+  std::size_t brightest_blob = 0;
   double min_peak = 0.0;
+  const auto relative_level = [&](double peak) {
+    return stats.median + config_.auto_min_relative_peak * (peak - stats.median);
+  };
   while (true) {
-    result.rejected = LowBlobs(grey, region, low, seed_level);
-    // Brightest robust peak, brightest raw peak first (smaller box first among equals): a robust
-    // peak is at most the raw one, so once a raw peak is no brighter than the brightest robust
-    // peak so far the rest cannot raise it; and a box with fewer than k pixels above that peak
-    // cannot either, which a count tells without ranking the box.
+    result.rejected = LowBlobs(grey, region, low, seed_level, rank);
+    robust_.resize(low_.size());
     order_.resize(low_.size());
-    for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+    for (std::size_t i = 0; i < low_.size(); ++i) {
+      robust_[i] = RobustPeak(grey, low_[i], low, rank);
+      order_[i] = i;
+    }
     std::sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t c) {
-      const Blob& p = low_[a];
-      const Blob& q = low_[c];
-      if (p.peak != q.peak) return p.peak > q.peak;
-      const int pa = box_of(p).area();
-      const int qa = box_of(q).area();
-      return pa != qa ? pa < qa : a < c;
+      if (robust_[a] != robust_[c]) return robust_[a] > robust_[c];
+      const int aa = box_of(low_[a]).area();
+      const int ca = box_of(low_[c]).area();
+      return aa != ca ? aa < ca : a < c;
     });
-    robust_.assign(low_.size(), -1);  // -1: not ranked (at most `brightest`)
     brightest = -1;
     for (const std::size_t i : order_) {
-      const Blob& b = low_[i];
-      if (b.peak <= brightest) break;
-      const cv::Rect box = box_of(b);
-      if (brightest >= 0 && CountAtLeast(grey, box, brightest + 1) < std::min(rank, box.area())) continue;
-      robust_[i] = RobustPeak(grey, b, brightest >= 0 ? brightest + 1 : low, rank);
-      brightest = std::max(brightest, robust_[i]);
+      const int own = static_cast<int>(std::ceil(relative_level(robust_[i])));
+      if (HasPart(grey, low_[i], own, low, rank)) {
+        brightest = robust_[i];
+        brightest_blob = i;
+        break;
+      }
     }
-    min_peak = stats.median + config_.auto_min_relative_peak * (brightest - stats.median);
-    // Exact when every blob the rule can keep, and the brightest, holds a pixel >= seed_level.
+    min_peak = relative_level(brightest);
     if (seed_level <= low || (brightest >= 0 && min_peak >= seed_level)) break;
     seed_level = brightest >= 0 ? std::max(low, static_cast<int>(std::floor(min_peak))) : low;
   }
+  result.seed_level = seed_level > low ? seed_level : 0;
   if (whole) {
     constexpr double kHintSlack = 0.8;  // the next frame seeds at 80 % of this frame's relative level
     seed_hint_ = brightest >= 0
@@ -1081,17 +1078,15 @@ void MarkerDetector::AutoCandidates(const cv::Mat& grey, cv::Rect region, bool w
   const int high =
       brightest < 0 ? low : ClampLevel(stats.median + config_.auto_peak_fraction * (brightest - stats.median));
   result.threshold = std::max(low, high);
-  // Dim glare: a blob that stands out much less than the brightest one is no LED.
-  const int keep_level = std::max(static_cast<int>(std::ceil(min_peak)), config_.min_peak);
+  // Dim glare: a blob that stands out much less than the brightest one, or has no part of marker
+  // size at that level, is no LED.
+  const int relative = static_cast<int>(std::ceil(min_peak));
+  const int keep_level = std::max(relative, config_.min_peak);
   kept_.clear();
   for (std::size_t i = 0; i < low_.size(); ++i) {
     Blob b = low_[i];
-    const cv::Rect box = box_of(b);
-    // A box not ranked has its robust peak at most `brightest`: a count at keep_level tells.
-    const bool keep = robust_[i] >= 0
-                          ? robust_[i] >= keep_level
-                          : keep_level <= 0 || (b.peak >= keep_level &&
-                                                CountAtLeast(grey, box, keep_level) >= std::min(rank, box.area()));
+    const bool keep =
+        brightest >= 0 && robust_[i] >= keep_level && (i == brightest_blob || HasPart(grey, b, relative, low, rank));
     if (!keep) {
       ++result.rejected;
       continue;
@@ -1099,6 +1094,11 @@ void MarkerDetector::AutoCandidates(const cv::Mat& grey, cv::Rect region, bool w
     b.shape_peak = RobustPeak(grey, b, low, shape_rank);
     kept_.push_back(b);
   }
+  // In position order, whichever order the scan found them in (a blob two boxes find keeps the
+  // shape peak of the first).
+  std::sort(kept_.begin(), kept_.end(), [](const Blob& a, const Blob& c) {
+    return std::tie(a.y0, a.x0, a.y1, a.x1) < std::tie(c.y0, c.x0, c.y1, c.x1);
+  });
   if (result.threshold == low) {
     candidates_ = kept_;
     if (seed_level > low) {  // grown without their sums: grow the kept ones again, with them

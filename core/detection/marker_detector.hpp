@@ -81,6 +81,7 @@ struct DetectionResult {
   int cut = 0;                  ///< region searches: blobs the region's edge cuts (pixels beyond it), not reported
   bool background_sampled =
       false;  ///< auto mode: the background histogram was sampled for this frame (false: the last one's, checked)
+  int seed_level = 0;  ///< auto mode, whole frames: candidates grown from blobs at this level (0: the whole low scan)
 };
 
 /// The marker detector: one pass over the frame thresholds each row, run-length encodes its bright
@@ -119,7 +120,6 @@ class MarkerDetector {
     int parent = 0;      // union-find: blobs merged into another point to it
     int seed_x = 0;      // one pixel of the blob (its first run's first)
     int seed_y = 0;
-    bool joins = false;  // seed scans: a neighbour is at the low level (Joins)
   };
   struct Run {
     int x0;    // first column, inclusive, frame coordinates
@@ -129,15 +129,15 @@ class MarkerDetector {
   void Scan(const cv::Mat& grey, cv::Rect region, int threshold);
   void ScanEveryRow(const cv::Mat& grey, cv::Rect region, int threshold);
   void ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, int threshold);
-  bool Joins(const std::uint8_t* row, int w, int c0, int c1, int threshold) const;
   void FloodScan(const cv::Mat& grey, cv::Rect region, int threshold);
   void ResetVisited(cv::Rect region);
   bool Visited(int x, int y) const;
   Blob Flood(const cv::Mat& grey, int threshold, int y, int x0, int x1, bool sums);
   Blob FloodFrom(const cv::Mat& grey, int threshold, int x, int y, bool sums);
   void CollectRoots(std::vector<Blob>& out) const;
-  int LowBlobs(const cv::Mat& grey, cv::Rect region, int low, int seed_level);
+  int LowBlobs(const cv::Mat& grey, cv::Rect region, int low, int seed_level, int pixels);
   int RobustPeak(const cv::Mat& grey, const Blob& b, int floor, int rank) const;
+  bool HasPart(const cv::Mat& grey, const Blob& b, int level, int low, int pixels);
   void AutoCandidates(const cv::Mat& grey, cv::Rect region, bool whole, DetectionResult& result);
   void AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int64_t sum_ix, int peak);
   int Find(int blob);
@@ -157,10 +157,9 @@ class MarkerDetector {
   std::vector<Blob> low_;               // auto mode: blobs at the low level that pass the size rule
   std::vector<Blob> kept_;              // auto mode: low-level blobs that stand out enough
   std::vector<Blob> seeds_;             // auto mode, whole frames: blobs at the seed level
+  std::vector<Blob> parts_;             // auto mode: large enough blobs inside a candidate's box
   std::vector<int> robust_;             // auto mode: robust peak of each low_ blob, -1 when not ranked
   std::vector<std::size_t> order_;      // auto mode: low_ by raw peak, brightest first
-  int joins_level_ = 0;                 // seed scans: the low level Joins looks for (0: off)
-  cv::Range scan_rows_;                 // rows of the region ScanEveryRow scans
   int seed_hint_ = 0;                   // auto mode, whole frames: the level the next frame seeds from (0: none)
   std::vector<std::uint64_t> visited_;  // Flood: a bit per pixel of flood_region_, zero where not dirty
   std::vector<std::size_t> dirty_;      // Flood: words of visited_ set since ResetVisited

@@ -1,15 +1,18 @@
 #include "core/detection/marker_detector.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/base/error.hpp"
 #include "core/detection/glare_mask.hpp"
+#include "tools/synthetic/bench_frames.hpp"
 #include "tools/synthetic/synthetic_led.hpp"
 
 namespace navcal::core {
@@ -307,6 +310,146 @@ TEST(MarkerDetector, GoldenImage) {
     ++i;
   }
   EXPECT_EQ(i, result.markers.size());
+}
+
+// The comparison of two detections that must be the same: every figure, exactly.
+void ExpectSameDetection(const DetectionResult& a, const DetectionResult& b, const std::string& what) {
+  EXPECT_EQ(a.threshold, b.threshold) << what;
+  EXPECT_EQ(a.background, b.background) << what;
+  ASSERT_EQ(a.markers.size(), b.markers.size()) << what;
+  for (std::size_t i = 0; i < a.markers.size(); ++i) {
+    const Marker& m = a.markers[i];
+    const Marker& n = b.markers[i];
+    EXPECT_EQ(m.px, n.px) << what << ", marker " << i;
+    EXPECT_EQ(m.py, n.py) << what << ", marker " << i;
+    EXPECT_EQ(m.area_px, n.area_px) << what << ", marker " << i;
+    EXPECT_EQ(m.width_px, n.width_px) << what << ", marker " << i;
+    EXPECT_EQ(m.peak, n.peak) << what << ", marker " << i;
+    EXPECT_EQ(m.score, n.score) << what << ", marker " << i;
+  }
+}
+
+TEST(MarkerDetector, SeededAutoSearchGivesWhatTheWholeLowScanGives) {
+  // A detector that has seen a frame seeds the next one's candidates from the blobs at its
+  // relative level (docs/detection.md); a fresh detector scans the whole frame at the low level.
+  // Sampling the background every frame for both, the two must agree to the last bit, on the
+  // bench's frames (1 and 20 LEDs, glare, specks) and on a scene whose exposure jumps so that the
+  // seed level is too high for the next frame (the search is then done again lower).
+  MarkerDetectorConfig config;
+  config.auto_refresh_frames = 1;
+  config.max_markers = 44;
+  std::vector<cv::Mat> frames = testing::BenchFrames(640, 480, 1, 24);
+  for (const auto& f : testing::BenchFrames(1920, 1080, 20, 4)) frames.push_back(f);
+  auto scene = FloorWithGlareAndSpecks();
+  scene.leds.push_back({201.4, 333.6, 5.0, 200.0, LedProfile::kGaussian});
+  for (double gain : {1.0, 0.5, 1.2, 0.35, 1.5}) {
+    scene.gain = gain;
+    frames.push_back(RenderScene(scene));
+  }
+  MarkerDetector seeded(config);
+  int seeded_frames = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto a = seeded.Detect(frames[i]);
+    const auto b = MarkerDetector(config).Detect(frames[i]);
+    EXPECT_EQ(b.seed_level, 0);
+    seeded_frames += a.seed_level > 0;
+    ExpectSameDetection(a, b, "frame " + std::to_string(i));
+  }
+  EXPECT_GT(seeded_frames, static_cast<int>(frames.size()) / 2);
+}
+
+TEST(MarkerDetector, DustSpecksOnAGlarePatchLendItNoBrightness) {
+  // Three 3x3 specks at full brightness on a dim patch: 27 pixels at 255, more than the robust
+  // peak's 12. They give the patch no bright top of its own (no 12 of them hold together), so the
+  // LED, not the patch, sets the level, and the patch is no candidate.
+  SyntheticScene scene;
+  scene.background = 25.0;
+  scene.noise_sigma = 2.0;
+  scene.leds.push_back({320.3, 240.6, 4.0, 150.0, LedProfile::kGaussian});
+  scene.glares.push_back({150.0, 150.0, 15.0, 15.0, 60.0});
+  const cv::Mat clean = RenderScene(scene);
+  cv::Mat specked = clean.clone();
+  for (const cv::Point p : {cv::Point(140, 145), cv::Point(152, 150), cv::Point(146, 158)}) {
+    specked(cv::Rect(p.x, p.y, 3, 3)).setTo(255);
+  }
+  const auto without = MarkerDetector().Detect(clean);
+  const auto with = MarkerDetector().Detect(specked);
+  ASSERT_EQ(with.markers.size(), 1u);
+  EXPECT_NEAR(with.markers[0].px, 320.3, 0.1);  // noise only
+  EXPECT_EQ(with.threshold, without.threshold);
+  EXPECT_EQ(with.markers[0].px, without.markers.at(0).px);
+}
+
+TEST(MarkerDetector, BackgroundIsSampledEveryNFramesAndAtOnceAfterABrightnessStep) {
+  // The same scene, new noise every frame: the background is sampled at the first frame and every
+  // auto_refresh_frames after; in between, the sparse check holds. A step of exposure (floor
+  // 20 -> 26 grey levels) is sampled in the frame it happens, not at the next refresh, and the
+  // figures are then those of a fresh detector.
+  auto scene = FloorWithGlareAndSpecks();
+  scene.background = 20.0;
+  scene.specks = 0;  // new seeds draw new specks, and two 4x4 ones side by side make a saturated 5x5 "LED"
+  scene.leds.push_back({201.4, 333.6, 5.0, 200.0, LedProfile::kGaussian});
+  MarkerDetectorConfig config;
+  config.auto_refresh_frames = 8;
+  MarkerDetector detector(config);
+  for (int f = 0; f < 20; ++f) {
+    scene.seed = 100 + static_cast<std::uint64_t>(f);
+    const auto r = detector.Detect(RenderScene(scene));
+    EXPECT_EQ(r.background_sampled, f % 8 == 0) << "frame " << f;
+    ASSERT_EQ(r.markers.size(), 1u) << "frame " << f;
+  }
+  scene.gain = 1.3;
+  scene.seed = 200;
+  const cv::Mat stepped = RenderScene(scene);
+  const auto r = detector.Detect(stepped);
+  EXPECT_TRUE(r.background_sampled);
+  ExpectSameDetection(r, MarkerDetector(config).Detect(stepped), "after the step");
+  ASSERT_EQ(r.markers.size(), 1u);
+  EXPECT_NEAR(r.markers[0].px, 201.4, 0.1);
+}
+
+TEST(MarkerDetector, ASlowDriftOfTheFloorIsFollowedWithinTheCheckTolerance) {
+  // The floor brightens by 0.25 grey levels a frame (lighting warming up): between refreshes the
+  // kept background may lag the frame's own by at most the check's tolerance, max(1, sigma / 2)
+  // grey levels, plus the check's own sampling noise (a 256-sample median moves by ~0.1 sigma).
+  auto scene = FloorWithGlareAndSpecks();
+  scene.specks = 0;  // as above
+  scene.leds.push_back({201.4, 333.6, 5.0, 200.0, LedProfile::kGaussian});
+  MarkerDetector detector;
+  for (int f = 0; f < 48; ++f) {
+    scene.background = 20.0 + 0.25 * f;
+    scene.seed = 300 + static_cast<std::uint64_t>(f);
+    const cv::Mat frame = RenderScene(scene);
+    const auto r = detector.Detect(frame);
+    const auto fresh = MarkerDetector().Detect(frame);
+    const double tolerance = std::max(1.0, 0.5 * fresh.noise_sigma) + 0.3 * fresh.noise_sigma;
+    EXPECT_NEAR(r.background, fresh.background, tolerance) << "frame " << f;
+    ASSERT_EQ(r.markers.size(), 1u) << "frame " << f;
+    EXPECT_NEAR(r.markers[0].px, 201.4, 0.1) << "frame " << f;
+  }
+}
+
+TEST(MarkerDetector, ARegionSearchDropsABlobItsEdgeCuts) {
+  // A window cutting through an LED sees only part of it: its centre would be wrong, so it is not
+  // reported (and counted as cut); a window holding it whole, or ending at the frame's edge, does.
+  SyntheticScene scene;
+  scene.leds.push_back({100.2, 100.9, 4.0, 250.0, LedProfile::kGaussian});
+  scene.leds.push_back({3.5, 200.5, 4.0, 250.0, LedProfile::kGaussian});  // against the left edge
+  const cv::Mat frame = RenderScene(scene);
+  for (bool automatic : {true, false}) {
+    MarkerDetectorConfig config;
+    config.auto_threshold = automatic;
+    MarkerDetector detector(config);
+    const auto cut = detector.Detect(frame, cv::Rect(100, 60, 80, 80));
+    EXPECT_TRUE(cut.markers.empty()) << "auto " << automatic;
+    EXPECT_EQ(cut.cut, 1) << "auto " << automatic;
+    const auto whole = detector.Detect(frame, cv::Rect(60, 60, 80, 80));
+    ASSERT_EQ(whole.markers.size(), 1u) << "auto " << automatic;
+    EXPECT_NEAR(whole.markers[0].px, 100.2, 0.1);
+    const auto edge = detector.Detect(frame, cv::Rect(0, 170, 40, 60));
+    ASSERT_EQ(edge.markers.size(), 1u) << "auto " << automatic;
+    EXPECT_EQ(edge.cut, 0);
+  }
 }
 
 }  // namespace
