@@ -26,11 +26,7 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using test::ReadText;
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
+using test::kSanitized;
 
 fs::path Root() {
   static const fs::path root = test::FreshProcessDir("navcal_fault_drift_test");

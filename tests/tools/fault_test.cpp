@@ -44,11 +44,7 @@ using namespace std::chrono_literals;
 using test::ChildResult;
 using test::ReadText;
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
+using test::kSanitized;
 
 fs::path Root() {
   static const fs::path root = test::FreshProcessDir("navcal_fault_test");
@@ -91,7 +87,7 @@ const QuickRun& Quick() {
   static const QuickRun run = [] {
     QuickRun r;
     r.ok = test::CachedOutput(
-        "quick_run_with_video",
+        "fault_test_cache", "quick_run_with_video",
         [](const fs::path& dir) {
           const fs::path log = Root() / "quick_run.log";
           const double start = SteadyNow();

@@ -21,6 +21,13 @@
 
 namespace navcal::test {
 
+/// True in an ASan or TSan build (GCC's macros): tests relax timing bounds and skip long runs.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 inline const std::string& NavcalBinary() {
   static const std::string path = std::string(NAVCAL_BINARY_DIR) + "/tools/navcal";
   return path;
@@ -108,12 +115,13 @@ inline std::vector<std::string> LinesStartingWith(const std::string& text, const
 }
 
 /// Makes `dir` with `make(dir)` once for every test process of this build (CTest runs each test
-/// in a process of its own): kept in the build tree, stamped with the navcal binary's time and
-/// size, made under a file lock so that parallel tests wait for one another. False if make failed.
-inline bool CachedOutput(const std::string& name, const std::function<bool(const std::filesystem::path&)>& make,
-                         std::filesystem::path* dir) {
+/// in a process of its own): kept in the build tree under tests/`cache`/`name`, stamped with the
+/// navcal binary's time and size, made under a file lock so that parallel tests wait for one
+/// another. False if make failed.
+inline bool CachedOutput(const std::string& cache, const std::string& name,
+                         const std::function<bool(const std::filesystem::path&)>& make, std::filesystem::path* dir) {
   namespace fs = std::filesystem;
-  const fs::path base = fs::path(NAVCAL_BINARY_DIR) / "tests" / "fault_test_cache";
+  const fs::path base = fs::path(NAVCAL_BINARY_DIR) / "tests" / cache;
   fs::create_directories(base);
   *dir = base / name;
   const int lock = ::open((base / (name + ".lock")).c_str(), O_RDWR | O_CREAT, 0644);

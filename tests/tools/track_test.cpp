@@ -30,6 +30,7 @@
 #include "core/base/csv.hpp"
 #include "core/calibration/floor_to_pixel.hpp"
 #include "core/io/recording.hpp"
+#include "tests/tools/navcal_process.hpp"
 #include "tests/tools/temp_root.hpp"
 #include "tools/io/calibration_file.hpp"
 #include "tools/io/telemetry_sources.hpp"
@@ -113,35 +114,11 @@ struct QuickRun {
   bool ok = false;
 };
 
-/// Runs `make(dir)` once for all test processes (CTest runs every test in a process of its
-/// own): the output is kept in the build tree under `name`, stamped with the navcal binary's
-/// time, and made under a file lock so that parallel tests wait for one another.
-bool Cached(const std::string& name, const std::function<bool(const fs::path&)>& make, fs::path* dir) {
-  const fs::path base = fs::path(NAVCAL_BINARY_DIR) / "tests" / "track_test_cache";
-  fs::create_directories(base);
-  *dir = base / name;
-  const int lock = ::open((base / (name + ".lock")).c_str(), O_RDWR | O_CREAT, 0644);
-  ::flock(lock, LOCK_EX);
-  const std::string stamp = std::to_string(fs::last_write_time(kNavcal).time_since_epoch().count()) + " " +
-                            std::to_string(fs::file_size(kNavcal));
-  std::string old;
-  std::getline(std::ifstream(*dir / "cache.stamp"), old);
-  bool ok = old == stamp;
-  if (!ok) {
-    fs::remove_all(*dir);
-    ok = make(*dir);
-    if (ok) std::ofstream(*dir / "cache.stamp") << stamp << "\n";
-  }
-  ::flock(lock, LOCK_UN);
-  ::close(lock);
-  return ok;
-}
-
 const QuickRun& Quick() {
   static const QuickRun run = [] {
     QuickRun r;
-    r.ok = Cached(
-        "quick_run",
+    r.ok = test::CachedOutput(
+        "track_test_cache", "quick_run",
         [](const fs::path& dir) {
           const fs::path log = TestRoot() / "run.log";
           const bool ok =
@@ -176,8 +153,8 @@ class TrackVideoTest : public ::testing::Test {
   static void SetUpTestSuite() {
     const QuickRun& q = Quick();
     if (!q.ok) return;
-    const bool ok = Cached(
-        "track_video",
+    const bool ok = test::CachedOutput(
+        "track_test_cache", "track_video",
         [&q](const fs::path& dir) {
           auto args = TrackArgs(q, dir, false);
           args.push_back("--view-out");
@@ -502,8 +479,8 @@ const CalibrationVideo& MakeCalibrationVideo() {
     // Sub-pixel positions, 5 still periods of 1 s (25 frames) joined by 0.5 s moves (12 frames).
     c.still_px = {{100.3, 80.7}, {520.25, 90.4}, {310.6, 240.15}, {110.45, 400.8}, {530.7, 390.35}};
     fs::path dir;
-    const bool ok = Cached(
-        "calibration_video",
+    const bool ok = test::CachedOutput(
+        "track_test_cache", "calibration_video",
         [&c](const fs::path& d) {
           fs::create_directories(d);
           cv::VideoWriter writer((d / "calibration.mkv").string(), cv::CAP_FFMPEG,
