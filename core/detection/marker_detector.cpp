@@ -98,49 +98,78 @@ inline int RowMax(const std::uint8_t* row, int x0, int x1) {
   return peak;
 }
 
-// Row statistics of the centre window (MakeMarker): sum of grey levels, sum of grey level x column,
+// Statistics of the centre window (MakeMarker): the sums of grey level v, v x column and v x row,
 // and how many pixels are at or above three levels.
-struct RowSums {
+struct WindowSums {
   std::int64_t sum = 0;
   std::int64_t sum_x = 0;
-  int at_least[3] = {0, 0, 0};
+  std::int64_t sum_y = 0;
+  std::int64_t at_least[3] = {0, 0, 0};
 };
 
-// Adds columns [x0, x1] of `row` (a frame row of `cols` pixels) to `s`. Levels are 1..255. Sixteen
-// pixels a step: psadbw sums the grey levels, pmaddwd the grey level x offset, and a compare of
-// max(v, level) with v counts each level; the last step masks the columns past x1, and where 16
-// bytes would run past the row's end the rest is done one pixel at a time.
-inline void AddRowSums(const std::uint8_t* row, int x0, int x1, int cols, const int (&levels)[3], RowSums& s) {
+// Columns [x0, x1] of rows [y0, y1] of `grey`, levels 1..255. Sixteen pixels a step, summed in
+// registers: psadbw for the grey levels (and, times the row, for v x row), pmaddwd for v x column,
+// a compare of max(v, level) with v for each count; the last step of a row masks the columns past
+// x1, and where 16 bytes would run past the frame's edge the rest is done one pixel at a time.
+WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const int (&levels)[3]) {
+  WindowSums s;
   const __m128i zero = _mm_setzero_si128();
   const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m128i offset_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
   const __m128i offset_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
   __m128i level_v[3];
   for (int k = 0; k < 3; ++k) level_v[k] = _mm_set1_epi8(static_cast<char>(levels[k]));
-  int x = x0;
-  for (; x <= x1 && x + 16 <= cols; x += 16) {
-    const int n = std::min(16, x1 - x + 1);
-    const __m128i valid = _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(n)));
-    const __m128i v = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)), valid);
-    const __m128i sad = _mm_sad_epu8(v, zero);
-    const std::int64_t sum = _mm_cvtsi128_si32(sad) + _mm_cvtsi128_si32(_mm_srli_si128(sad, 8));
-    __m128i moment = _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(v, zero), offset_lo),
-                                   _mm_madd_epi16(_mm_unpackhi_epi8(v, zero), offset_hi));
-    moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 8));
-    moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 4));
-    s.sum += sum;
-    s.sum_x += sum * x + _mm_cvtsi128_si32(moment);
-    for (int k = 0; k < 3; ++k) {
-      const __m128i ge = _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(v, level_v[k]), v), valid);
-      s.at_least[k] += PopCount16(static_cast<unsigned>(_mm_movemask_epi8(ge)));
+  __m128i sum = zero;    // two 64-bit lanes
+  __m128i sum_y = zero;  // two 64-bit lanes
+  __m128i count[3] = {zero, zero, zero};
+  std::int64_t sum_x = 0;  // v x (column - x0), exact in 64 bits
+  // 16-byte reads from columns below this stay in the row; windows over 2048 columns (none of the
+  // size rules admits one) go one pixel at a time, for the 16- and 32-bit lanes' sake.
+  const int simd_end = x1 - x0 < 2048 ? std::min(x1 + 1, grey.cols - 15) : x0;
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
+    __m128i row_sum = zero;
+    __m128i row_moment = zero;                  // four 32-bit lanes: < 2^31 for any row of a frame
+    __m128i row_count[3] = {zero, zero, zero};  // bytes: one count per 16-column step, at most 255 steps
+    int x = x0;
+    for (; x < simd_end; x += 16) {
+      const int n = std::min(16, x1 - x + 1);
+      const __m128i valid = _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(n)));
+      const __m128i v = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)), valid);
+      row_sum = _mm_add_epi64(row_sum, _mm_sad_epu8(v, zero));
+      const __m128i base = _mm_set1_epi16(static_cast<short>(x - x0));
+      row_moment =
+          _mm_add_epi32(row_moment, _mm_madd_epi16(_mm_unpacklo_epi8(v, zero), _mm_add_epi16(offset_lo, base)));
+      row_moment =
+          _mm_add_epi32(row_moment, _mm_madd_epi16(_mm_unpackhi_epi8(v, zero), _mm_add_epi16(offset_hi, base)));
+      for (int k = 0; k < 3; ++k) {
+        const __m128i ge = _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(v, level_v[k]), v), valid);
+        row_count[k] = _mm_sub_epi8(row_count[k], ge);
+      }
+    }
+    sum = _mm_add_epi64(sum, row_sum);
+    sum_y = _mm_add_epi64(sum_y, _mm_mul_epu32(row_sum, _mm_set1_epi32(y)));
+    for (int k = 0; k < 3; ++k) count[k] = _mm_add_epi64(count[k], _mm_sad_epu8(row_count[k], zero));
+    row_moment = _mm_add_epi32(row_moment, _mm_srli_si128(row_moment, 8));
+    row_moment = _mm_add_epi32(row_moment, _mm_srli_si128(row_moment, 4));
+    sum_x += _mm_cvtsi128_si32(row_moment);
+    for (; x <= x1; ++x) {  // at the frame's right edge
+      const int v = row[x];
+      s.sum += v;
+      sum_x += static_cast<std::int64_t>(v) * (x - x0);
+      s.sum_y += static_cast<std::int64_t>(v) * y;
+      for (int k = 0; k < 3; ++k) s.at_least[k] += v >= levels[k];
     }
   }
-  for (; x <= x1; ++x) {
-    const int v = row[x];
-    s.sum += v;
-    s.sum_x += static_cast<std::int64_t>(v) * x;
-    for (int k = 0; k < 3; ++k) s.at_least[k] += v >= levels[k];
-  }
+  const auto total = [](__m128i v) {
+    return static_cast<std::int64_t>(_mm_cvtsi128_si64(v)) +
+           static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(v, 8)));
+  };
+  s.sum += total(sum);
+  s.sum_y += total(sum_y);
+  for (int k = 0; k < 3; ++k) s.at_least[k] += total(count[k]);
+  s.sum_x = sum_x + s.sum * x0;
+  return s;
 }
 #else
 constexpr bool kSimdScan = false;
@@ -168,19 +197,26 @@ inline int RowMax(const std::uint8_t* row, int x0, int x1) {
   return peak;
 }
 
-struct RowSums {
+struct WindowSums {
   std::int64_t sum = 0;
   std::int64_t sum_x = 0;
-  int at_least[3] = {0, 0, 0};
+  std::int64_t sum_y = 0;
+  std::int64_t at_least[3] = {0, 0, 0};
 };
 
-inline void AddRowSums(const std::uint8_t* row, int x0, int x1, int /*cols*/, const int (&levels)[3], RowSums& s) {
-  for (int x = x0; x <= x1; ++x) {
-    const int v = row[x];
-    s.sum += v;
-    s.sum_x += static_cast<std::int64_t>(v) * x;
-    for (int k = 0; k < 3; ++k) s.at_least[k] += v >= levels[k];
+WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const int (&levels)[3]) {
+  WindowSums s;
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
+    for (int x = x0; x <= x1; ++x) {
+      const int v = row[x];
+      s.sum += v;
+      s.sum_x += static_cast<std::int64_t>(v) * x;
+      s.sum_y += static_cast<std::int64_t>(v) * y;
+      for (int k = 0; k < 3; ++k) s.at_least[k] += v >= levels[k];
+    }
   }
+  return s;
 }
 #endif
 
@@ -257,6 +293,8 @@ BackgroundStats SampleBackground(const cv::Mat& grey, cv::Rect region, int step,
 
 // The check grid: every 4th point of the background grid on both axes (1/16 of its samples).
 constexpr int kCheckStride = 4;
+// Regions (tracking windows) sample at most this many pixels of their own floor.
+constexpr int kRegionSamples = 256;
 
 int ClampLevel(double level) { return std::clamp(static_cast<int>(std::lround(level)), 1, 255); }
 
@@ -327,13 +365,18 @@ void MarkerDetector::Union(int into, int from) {
   a.x1 = std::max(a.x1, b.x1);
   a.y0 = std::min(a.y0, b.y0);
   a.y1 = std::max(a.y1, b.y1);
-  a.peak = std::max(a.peak, b.peak);
+  if (b.peak > a.peak) {
+    a.peak = b.peak;
+    a.peak_x = b.peak_x;
+    a.peak_y = b.peak_y;
+  }
   b.parent = into;
 }
 
 // Joins run [x0, x1] of row y to the runs of the previous row it touches (8-connectivity: the
 // column ranges overlap after widening by one pixel), merging their blobs, or starts a new blob.
-void MarkerDetector::AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int64_t sum_ix, int peak) {
+void MarkerDetector::AddRun(const std::uint8_t* row, int x0, int x1, int y, std::int64_t sum_i, std::int64_t sum_ix,
+                            int peak) {
   int label = -1;
   // Runs arrive left to right, so previous-row runs that end left of this one are done for good.
   while (prev_cursor_ < prev_runs_.size() && prev_runs_[prev_cursor_].x1 < x0 - 1) ++prev_cursor_;
@@ -370,7 +413,11 @@ void MarkerDetector::AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int6
   b.x0 = std::min(b.x0, x0);
   b.x1 = std::max(b.x1, x1);
   b.y1 = y;
-  b.peak = std::max(b.peak, peak);
+  if (peak > b.peak) {  // where: the run's first pixel at its peak
+    b.peak = peak;
+    b.peak_x = static_cast<int>(std::find(row + x0, row + x1 + 1, static_cast<std::uint8_t>(peak)) - row);
+    b.peak_y = y;
+  }
   cur_runs_.push_back({x0, x1, label});
 }
 
@@ -401,7 +448,7 @@ void MarkerDetector::ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, i
         sum_ix += static_cast<std::int64_t>(v) * (x + ox);
         peak = std::max(peak, v);
       }
-      AddRun(start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
+      AddRun(row - ox, start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
       continue;
     }
     // A glare mask in this row: masked pixels end a run as dark pixels do.
@@ -409,7 +456,7 @@ void MarkerDetector::ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, i
     for (; x < w && row[x] >= threshold; ++x) {
       const bool is_masked = mask_->Contains(x + ox, y);
       if (is_masked) {
-        if (run_start >= 0) AddRun(run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
+        if (run_start >= 0) AddRun(row - ox, run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
         run_start = -1;
         continue;
       }
@@ -423,7 +470,7 @@ void MarkerDetector::ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, i
       sum_ix += static_cast<std::int64_t>(v) * (x + ox);
       peak = std::max(peak, v);
     }
-    if (run_start >= 0) AddRun(run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
+    if (run_start >= 0) AddRun(row - ox, run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
   }
   std::swap(prev_runs_, cur_runs_);
 }
@@ -484,6 +531,12 @@ MarkerDetector::Blob MarkerDetector::Flood(const cv::Mat& grey, int threshold, i
   };
   const auto mark = [&](int y, int x0, int x1) {
     std::uint64_t* bits = row_bits(y);
+    if (x0 / 64 == x1 / 64) {  // the common run, within one word
+      std::uint64_t& word = bits[x0 / 64];
+      if (word == 0) dirty_.push_back(static_cast<std::size_t>(&word - visited_.data()));
+      word |= (~std::uint64_t{0} >> (63 - (x1 - x0))) << (x0 % 64);
+      return;
+    }
     for (int word = x0 / 64; word <= x1 / 64; ++word) {
       const int lo = std::max(x0, word * 64) - word * 64;
       const int hi = std::min(x1, word * 64 + 63) - word * 64;
@@ -499,13 +552,14 @@ MarkerDetector::Blob MarkerDetector::Flood(const cv::Mat& grey, int threshold, i
   b.seed_y = y_seed;
   // Adds run [x0, x1] (region columns) of row y, found from row `from` (whose run spans [p0, p1]),
   // and queues it; asks for the rows next to it, which the queue reaches later.
-  const auto add = [&](const std::uint8_t* row, int y, int x0, int x1, int from, int p0, int p1) {
+  const auto add = [&](const std::uint8_t* row, int y, int x0, int x1, int from, int p0, int p1)
+      __attribute__((always_inline)) {
     const std::int64_t len = x1 - x0 + 1;
     b.n += len;
+    int peak = 0;
     if (sums) {
       std::int64_t sum_i = 0;
       std::int64_t sum_ix = 0;
-      int peak = 0;
       for (int x = x0; x <= x1; ++x) {
         const int v = row[x];
         sum_i += v;
@@ -517,7 +571,13 @@ MarkerDetector::Blob MarkerDetector::Flood(const cv::Mat& grey, int threshold, i
       b.sum_i += sum_i;
       b.sum_ix += sum_ix;
       b.sum_iy += static_cast<std::int64_t>(y) * sum_i;
-      b.peak = std::max(b.peak, peak);
+    } else {
+      peak = RowMax(row, x0, x1);
+    }
+    if (peak > b.peak) {  // where: the run's first pixel at its peak
+      b.peak = peak;
+      b.peak_x = ox + static_cast<int>(std::find(row + x0, row + x1 + 1, static_cast<std::uint8_t>(peak)) - row);
+      b.peak_y = y;
     }
     b.x0 = std::min(b.x0, x0 + ox);
     b.x1 = std::max(b.x1, x1 + ox);
@@ -525,8 +585,10 @@ MarkerDetector::Blob MarkerDetector::Flood(const cv::Mat& grey, int threshold, i
     b.y1 = std::max(b.y1, y);
     mark(y, x0, x1);
     flood_.push_back({x0, x1, y, from, p0, p1});
-    for (const int ny : {y - 1, y + 1}) {
-      if (ny >= oy && ny < oy + region.height) __builtin_prefetch(grey.ptr<std::uint8_t>(ny) + ox + x0);
+    if (!sums) {  // large blobs of a whole frame: their rows are far apart and cold
+      for (const int ny : {y - 1, y + 1}) {
+        if (ny >= oy && ny < oy + region.height) __builtin_prefetch(grey.ptr<std::uint8_t>(ny) + ox + x0);
+      }
     }
   };
   // 16-byte reads from region columns below this stay inside the frame's row.
@@ -572,10 +634,6 @@ MarkerDetector::Blob MarkerDetector::Flood(const cv::Mat& grey, int threshold, i
       if (c0 < run.p0) look(run, y, c0, std::min(c1, run.p0 - 1));
       if (c1 > run.p1) look(run, y, std::max(c0, run.p1 + 1), c1);
     }
-  }
-  if (!sums) {
-    // The box's brightest pixel: a bound on the blob's peak, which is all its callers need.
-    for (int y = b.y0; y <= b.y1; ++y) b.peak = std::max(b.peak, RowMax(grey.ptr<std::uint8_t>(y), b.x0, b.x1));
   }
   return b;
 }
@@ -748,20 +806,18 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
   const auto counted = [&](std::int64_t count, int level, std::int64_t pixels) {
     return level <= 0 ? pixels : level > 255 ? 0 : count;
   };
-  for (int y = wy0; y <= wy1; ++y) {
-    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
-    RowSums sums;
-    AddRowSums(row, wx0, wx1, grey.cols, levels, sums);
-    const int n = wx1 - wx0 + 1;
-    half += counted(sums.at_least[0], half_level, n);
-    quarter += counted(sums.at_least[1], quarter_level, n);
-    saturated += sums.at_least[2];
-    const double row_w = static_cast<double>(sums.sum) - background * n;
-    const double row_sum_x = 0.5 * (wx0 + wx1) * n;
-    sw += row_w;
-    swx += static_cast<double>(sums.sum_x) - background * row_sum_x;
-    swy += row_w * y;
-  }
+  const WindowSums sums = SumWindow(grey, wx0, wx1, wy0, wy1, levels);
+  const std::int64_t cols = wx1 - wx0 + 1;
+  const std::int64_t rows = wy1 - wy0 + 1;
+  half = counted(sums.at_least[0], half_level, cols * rows);
+  quarter = counted(sums.at_least[1], quarter_level, cols * rows);
+  saturated = sums.at_least[2];
+  // Sums of (v - background) x 1, x column, x row over the window; the window's own sums of 1,
+  // column and row are (wx0 + wx1) / 2 and (wy0 + wy1) / 2 times the pixel count.
+  const double pixels = static_cast<double>(cols * rows);
+  sw = static_cast<double>(sums.sum) - background * pixels;
+  swx = static_cast<double>(sums.sum_x) - background * pixels * 0.5 * (wx0 + wx1);
+  swy = static_cast<double>(sums.sum_y) - background * pixels * 0.5 * (wy0 + wy1);
   // A blob cut high on a wide patch (a threshold set by a brighter LED elsewhere) has the window's
   // border still above a quarter of its contrast: its quarter- and half-contrast areas reach
   // beyond the window. Count them over a window grown until its border is below that level.
@@ -795,7 +851,10 @@ MarkerDetector::Background MarkerDetector::AutoBackground(const cv::Mat& grey, c
   const auto as_background = [](const BackgroundStats& b) { return Background{b.median, b.sigma}; };
   sampled = true;
   if (region != cv::Rect(0, 0, grey.cols, grey.rows)) {
-    return as_background(SampleBackground(grey, region, step, step / 2));
+    // A tracking window's own floor, from at most kRegionSamples of its pixels: a median and a
+    // MAD need no more, and a window sampled whole would cost more than its search.
+    const int region_step = GridStep(region, std::min(config_.auto_samples, kRegionSamples));
+    return as_background(SampleBackground(grey, region, region_step, region_step / 2));
   }
   auto& cache = background_;
   const auto check = [&] { return as_background(SampleBackground(grey, region, kCheckStride * step, step / 2)); };
@@ -884,12 +943,16 @@ int MarkerDetector::RobustPeak(const cv::Mat& grey, const Blob& b, int floor, in
   return KthBrightest(grey, box, 0, k);
 }
 
-// Whether blob `b` (found at the low level) has a part of at least `pixels` pixels at `level`: a
-// blob of its box at that level, connected to it (grown at the low level inside the box, it reaches
-// the blob's seed pixel).
+// Whether blob `b` (found at the low level) has a part of at least `pixels` pixels at `level`: the
+// part around its peak pixel, or else a blob of its box at that level connected to it (grown at
+// the low level inside the box, it reaches the blob's seed pixel).
 bool MarkerDetector::HasPart(const cv::Mat& grey, const Blob& b, int level, int low, int pixels) {
   if (level <= low) return b.n >= pixels;
+  if (b.peak < level) return false;
   const cv::Rect box(b.x0, b.y0, b.x1 - b.x0 + 1, b.y1 - b.y0 + 1);
+  // First the part around the blob's peak pixel (an LED's top): grown at `level`, inside the blob.
+  ResetVisited(box);
+  if (FloodFrom(grey, level, b.peak_x, b.peak_y, false).n >= pixels) return true;
   ScanEveryRow(grey, box, level);
   parts_.clear();
   for (std::size_t i = 0; i < blobs_.size(); ++i) {
@@ -950,11 +1013,20 @@ int MarkerDetector::LowBlobs(const cv::Mat& grey, cv::Rect region, int low, int 
 }
 
 DetectionResult MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region) {
+  DetectionResult result;
+  Detect(grey, region, result);
+  return result;
+}
+
+void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, DetectionResult& result) {
   if (grey.empty()) throw InputError("detector: empty frame (0x0)");
   if (grey.type() != CV_8UC1) throw InputError("detector: frame must be 8-bit grey (CV_8UC1); use ToGrey");
   region &= cv::Rect(0, 0, grey.cols, grey.rows);
-  DetectionResult result;
-  if (region.empty()) return result;
+  std::vector<Marker> markers = std::move(result.markers);
+  markers.clear();
+  result = DetectionResult{};
+  result.markers = std::move(markers);
+  if (region.empty()) return;
   const bool whole = region == cv::Rect(0, 0, grey.cols, grey.rows);
 
   candidates_.clear();
@@ -1003,7 +1075,6 @@ DetectionResult MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region) {
     result.rejected += static_cast<int>(result.markers.size()) - config_.max_markers;
     result.markers.resize(static_cast<std::size_t>(config_.max_markers));
   }
-  return result;
 }
 
 // Auto rule (docs/detection.md): candidates above background + max(min_contrast, k sigma); the

@@ -98,6 +98,8 @@ class MarkerDetector {
   DetectionResult Detect(const cv::Mat& grey);
   /// Detects markers whose pixels lie within `region` (clipped to the frame): tracking windows.
   DetectionResult Detect(const cv::Mat& grey, cv::Rect region);
+  /// The same into `out`, whose storage is reused (a tracker's windows, frame after frame).
+  void Detect(const cv::Mat& grey, cv::Rect region, DetectionResult& out);
 
   /// Pixels of `mask` are never bright (learned glare). The mask must outlive its use; nullptr clears.
   void SetGlareMask(const GlareMask* mask) { mask_ = mask; }
@@ -120,6 +122,8 @@ class MarkerDetector {
     int parent = 0;      // union-find: blobs merged into another point to it
     int seed_x = 0;      // one pixel of the blob (its first run's first)
     int seed_y = 0;
+    int peak_x = 0;  // a pixel of the blob at its peak
+    int peak_y = 0;
   };
   struct Run {
     int x0;    // first column, inclusive, frame coordinates
@@ -139,7 +143,7 @@ class MarkerDetector {
   int RobustPeak(const cv::Mat& grey, const Blob& b, int floor, int rank) const;
   bool HasPart(const cv::Mat& grey, const Blob& b, int level, int low, int pixels);
   void AutoCandidates(const cv::Mat& grey, cv::Rect region, bool whole, DetectionResult& result);
-  void AddRun(int x0, int x1, int y, std::int64_t sum_i, std::int64_t sum_ix, int peak);
+  void AddRun(const std::uint8_t* row, int x0, int x1, int y, std::int64_t sum_i, std::int64_t sum_ix, int peak);
   int Find(int blob);
   void Union(int into, int from);
   // `floor_level`: the grey level the score's contrast counts from; nullopt: the window's border.

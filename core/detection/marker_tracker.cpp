@@ -102,22 +102,21 @@ MarkerTracker::MarkerTracker(MarkerDetectorConfig detector, MarkerTrackerConfig 
   config_.Validate();
 }
 
-std::vector<MarkerTracker::Unit> MarkerTracker::MakeUnits(const std::vector<Marker>& leds) const {
-  std::vector<Unit> units;
+void MarkerTracker::MakeUnits(const std::vector<Marker>& leds, std::vector<Unit>& units) const {
+  units.clear();
   if (!config_.pair.enabled) {
     for (const auto& m : leds) units.push_back({m, std::nullopt});
-    return units;
+    return;
   }
   for (auto& t : PairLeds(leds, config_.pair)) units.push_back({t.led, t.heading_rad});
-  return units;
 }
 
 // Greedy assignment over (track, unit) pairs, closest first: each track and each unit at most once.
 // `distance` returns nullopt for a pair that may not be matched.
 template <typename Distance>
 void AssignGreedy(std::size_t tracks, std::size_t units, Distance distance, std::vector<int>& unit_of_track,
-                  std::vector<bool>& unit_taken) {
-  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+                  std::vector<bool>& unit_taken, std::vector<std::tuple<double, std::size_t, std::size_t>>& pairs) {
+  pairs.clear();
   for (std::size_t k = 0; k < tracks; ++k) {
     if (unit_of_track[k] >= 0) continue;
     for (std::size_t u = 0; u < units; ++u) {
@@ -138,12 +137,8 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   // Constant-velocity prediction over the time since each track was seen. The window and the
   // gate grow with the time beyond one frame interval: a dropped frame widens them, a steady
   // stream does not.
-  struct Prediction {
-    double px, py, gate, unseen_s, growth_px;
-    bool reacquired = false;  // matched in step 2 below, away from the prediction
-  };
-  std::vector<Prediction> predicted;
-  predicted.reserve(tracks_.size());
+  auto& predicted = predicted_;
+  predicted.clear();
   bool all_healthy = static_cast<int>(tracks_.size()) == config_.max_markers;
   for (const Track& t : tracks_) {
     const double dt = std::max(0.0, t_s - t.last_t_s);
@@ -154,7 +149,8 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   ++frames_since_full_;
   const bool periodic = config_.full_search_every_frames > 0 && frames_since_full_ >= config_.full_search_every_frames;
 
-  std::vector<Marker> leds;
+  auto& leds = leds_;
+  leds.clear();
   bool windows_found_all = all_healthy && !periodic;
   if (windows_found_all) {
     const int pair_reach = config_.pair.enabled ? static_cast<int>(std::ceil(config_.pair.max_distance_px)) : 0;
@@ -165,7 +161,8 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
       const double cy_px = std::clamp(predicted[k].py, -1e6, 1e6);
       const int cx = static_cast<int>(std::lround(cx_px));
       const int cy = static_cast<int>(std::lround(cy_px));
-      const auto found = detector_.Detect(grey, cv::Rect(cx - half, cy - half, 2 * half + 1, 2 * half + 1));
+      auto& found = window_;
+      detector_.Detect(grey, cv::Rect(cx - half, cy - half, 2 * half + 1, 2 * half + 1), found);
       if (found.markers.empty()) {
         windows_found_all = false;
         break;
@@ -181,21 +178,28 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     result.full_frame_search = true;
     frames_since_full_ = 0;
   }
-  const auto units = MakeUnits(leds);  // most LED-like first
-  std::vector<int> unit_of_track(tracks_.size(), -1);
-  std::vector<bool> unit_taken(units.size(), false);
+  auto& units = units_;
+  MakeUnits(leds, units);  // most LED-like first
+  auto& unit_of_track = unit_of_track_;
+  auto& unit_taken = unit_taken_;
+  unit_of_track.assign(tracks_.size(), -1);
+  unit_taken.assign(units.size(), false);
   const auto distance_to = [&](std::size_t u, double px, double py) {
     return std::hypot(units[u].led.px - px, units[u].led.py - py);
   };
-  // 1. Within the gate of a prediction.
+  // 1. Within the gate of a prediction (a unit farther along either axis is not looked at).
   AssignGreedy(
       tracks_.size(), units.size(),
       [&](std::size_t k, std::size_t u) -> std::optional<double> {
+        const double gate = predicted[k].gate;
+        if (std::abs(units[u].led.px - predicted[k].px) > gate || std::abs(units[u].led.py - predicted[k].py) > gate) {
+          return std::nullopt;
+        }
         const double d = distance_to(u, predicted[k].px, predicted[k].py);
-        if (d <= predicted[k].gate) return d;
+        if (d <= gate) return d;
         return std::nullopt;
       },
-      unit_of_track, unit_taken);
+      unit_of_track, unit_taken, pairs_);
   // 2. Re-acquisition: a track not matched takes the nearest unexplained detection it can have
   // reached since it was last seen (skipped in the common case: every track matched).
   if (std::count(unit_of_track.begin(), unit_of_track.end(), -1) > 0 &&
@@ -209,12 +213,12 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
           if (config_.max_speed_px_s == 0.0 || d <= reach) return d;
           return std::nullopt;
         },
-        unit_of_track, unit_taken);
+        unit_of_track, unit_taken, pairs_);
     for (std::size_t k = 0; k < tracks_.size(); ++k) predicted[k].reacquired &= unit_of_track[k] >= 0;
   }
 
-  std::vector<Track> kept;
-  kept.reserve(tracks_.size() + units.size());
+  auto& kept = kept_;
+  kept.clear();
   for (std::size_t k = 0; k < tracks_.size(); ++k) {
     Track t = tracks_[k];
     if (unit_of_track[k] >= 0) {
@@ -273,7 +277,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     result.markers.push_back({t.id, units[u].led, units[u].heading_rad});
     result.events.push_back({TrackEvent::Kind::kLock, reason, t.id, frame, t_s, t.px, t.py});
   }
-  tracks_ = std::move(kept);
+  std::swap(tracks_, kept);
   std::sort(result.markers.begin(), result.markers.end(),
             [](const TrackedMarker& a, const TrackedMarker& b) { return a.id < b.id; });
   return result;

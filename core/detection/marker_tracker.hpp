@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -122,13 +123,26 @@ class MarkerTracker {
     Marker led;
     std::optional<double> heading_rad;
   };
-  std::vector<Unit> MakeUnits(const std::vector<Marker>& leds) const;
+  struct Prediction {
+    double px, py, gate, unseen_s, growth_px;
+    bool reacquired = false;  // matched away from the prediction (re-acquisition)
+  };
+  void MakeUnits(const std::vector<Marker>& leds, std::vector<Unit>& units) const;
 
   MarkerDetector detector_;
   MarkerTrackerConfig config_;
   std::vector<Track> tracks_;
   int next_id_ = 1;
   std::int64_t frames_since_full_ = 0;
+  // Scratch of Process, kept so that a steady frame allocates only its result.
+  std::vector<Prediction> predicted_;
+  std::vector<Marker> leds_;
+  std::vector<Unit> units_;
+  std::vector<int> unit_of_track_;
+  std::vector<bool> unit_taken_;
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs_;
+  std::vector<Track> kept_;
+  DetectionResult window_;
 };
 
 /// Pairs LEDs into two-LED robot markers (see LedPairConfig). Unpaired LEDs come back alone,
