@@ -87,8 +87,11 @@ struct DetectionResult {
 /// The marker detector: one pass over the frame thresholds each row, run-length encodes its bright
 /// pixels (SSE2 skips dark spans 64 bytes at a time; a scalar loop where SSE2 is missing or
 /// NAVCAL_SCALAR_SCAN is defined), joins runs into 8-connected blobs with
-/// per-blob accumulators (no label image), then filters and computes centres. Not thread-safe:
-/// use one detector per thread (it keeps scratch buffers).
+/// per-blob accumulators (no label image), then filters and computes centres; narrow regions are
+/// searched from every min_height_px-th row. In auto mode a detector carries what it learnt of
+/// earlier whole frames: the background statistics, which lag the frame's own by at most the
+/// per-frame check's tolerance, and the seed level, which changes only its speed
+/// (docs/detection.md). Not thread-safe: use one detector per thread (it keeps scratch buffers).
 class MarkerDetector {
  public:
   /// Throws InputError if the config is invalid.
