@@ -6,6 +6,7 @@ target_sources(navcal_pipeline PRIVATE
   live_telemetry_feed.cpp
   live_tracking.cpp
   live_view.cpp
+  group_evaluation.cpp
   recording_evaluation.cpp
   simulation_run.cpp
 )

@@ -72,6 +72,17 @@ RecordingEvaluation EvaluateTrackAndTelemetry(core::CameraTrack camera, core::Te
   e.report = MakeRunReport(e.result, config);
   e.report.telemetry = MakeTelemetryReport(e.telemetry.stats);
   e.report.camera = MakeCameraReport(e.camera);
+  AssociationReport single;
+  single.method = "single";
+  for (const auto& event : e.camera.events) {
+    if (event.kind == core::TrackEvent::Kind::kLock) {
+      single.track_ids.push_back(event.id);
+      break;
+    }
+  }
+  single.note = "one telemetry stream: the robot is the first track locked";
+  e.report.robots = std::vector<RobotReport>{
+      MakeRobotReport(e.telemetry.samples.front().sample.robot_id, e.report.evaluation, std::move(single))};
   return e;
 }
 

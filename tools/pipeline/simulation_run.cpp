@@ -1,11 +1,13 @@
 #include "tools/pipeline/simulation_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -18,6 +20,7 @@
 #include "sim/base/random.hpp"
 #include "sim/camera/frame_render_queue.hpp"
 #include "tools/io/calibration_file.hpp"
+#include "tools/pipeline/group_evaluation.hpp"
 #include "tools/pipeline/recording_evaluation.hpp"
 #include "tools/report/calibration_report.hpp"
 
@@ -71,6 +74,36 @@ std::optional<double> TrueTimeOffset(const core::EvaluationResult& result, const
   return Finite(sum / static_cast<double>(truth.size()));
 }
 
+// The RMS distance between the camera-measured LED position and the true one, over the frames in
+// which the camera saw the robot, mm (truth.camera_rms_mm): the camera's own error while driving.
+std::optional<double> CameraRmsMm(const std::vector<core::TrackPoint>& points,
+                                  const std::map<std::int64_t, Eigen::Vector2d>& true_led_m) {
+  std::vector<Eigen::Vector2d> errors;
+  for (const auto& p : points)
+    if (const auto it = true_led_m.find(p.frame); it != true_led_m.end()) errors.push_back(p.point_in_floor_m - it->second);
+  if (errors.empty()) return std::nullopt;
+  return Finite(RmsMm(errors));
+}
+
+// The exact figures of one robot's drive, by the same definitions as the measured ones.
+TruthReport ExactFigures(const std::vector<sim::TruthSample>& truth, const core::EvaluationConfig& config) {
+  TruthReport figures;
+  // The exact figures by the same definition as the measured ones (core's drift evaluation, the
+  // same configuration), of the odometry placed by the evaluation's alignment against the exact poses.
+  if (const auto exact = sim::ExactDrift(truth, config.drift, config.alignment)) {
+    const DriftReport drift = MakeDriftReport(*exact, 0.0);
+    figures.drift_rate_mm_per_m = drift.rate_mm_per_m;
+    figures.max_error_mm = drift.max_error_mm;
+    figures.final_error_mm = drift.final_error_mm;
+    figures.heading_rate_deg_per_m = drift.heading_rate_deg_per_m;
+  }
+  core::AlignmentConfig known_start = config.alignment;
+  known_start.method = core::AlignmentMethod::kKnownStart;
+  if (const auto exact = sim::ExactDrift(truth, config.drift, known_start))
+    figures.drift_rate_known_start_mm_per_m = MakeDriftReport(*exact, 0.0).rate_mm_per_m;
+  return figures;
+}
+
 class Progress {
  public:
   explicit Progress(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)) {}
@@ -105,6 +138,17 @@ ControlFigures ControlPointFigures(const core::ModelFit& fit, const std::vector<
   figures.control_rms_mm = Finite(RmsMm(measured));
   figures.control_rms_truth_mm = Finite(RmsMm(truth));
   return figures;
+}
+
+GroupGeometry SimulatedGroupGeometry(const sim::Scenario& s) {
+  GroupGeometry g;
+  // The optical centre as the scenario places it: what a lab measures with a plumb line and a tape
+  // (docs/evaluation.md, "LED height": 10 mm of error there moves a robot 50 mm off the calibration
+  // height by about 0.2 mm).
+  g.camera_centre_m = Eigen::Vector3d(s.camera.x_mm, s.camera.y_mm, s.camera.height_mm) / 1000.0;
+  g.calibration_height_m = s.robots.front().robot.body.led_height_m;
+  for (const auto& r : s.robots) g.led_height_m[r.id] = r.robot.body.led_height_m;
+  return g;
 }
 
 std::uint64_t DriveCameraSeed(const sim::Scenario& scenario) { return scenario.seed ^ sim::StableHash("drive.camera"); }
@@ -231,6 +275,15 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
                 {"odometry_right_radius_m", fmt::format("{}", w.radius_m)},
                 {"odometry_track_m", fmt::format("{}", w.track_m)},
                 {"odometry_counts_per_rev", std::to_string(s.robot.encoder.counts_per_rev)}};
+  if (s.robots.size() > 1) {
+    // What `evaluate --recording` needs to tell the robots apart and put their LEDs at their heights.
+    const GroupGeometry g = SimulatedGroupGeometry(s);
+    meta.extra.emplace_back("camera_centre_mm", fmt::format("{},{},{}", 1000 * g.camera_centre_m->x(),
+                                                            1000 * g.camera_centre_m->y(), 1000 * g.camera_centre_m->z()));
+    meta.extra.emplace_back("calibration_led_height_m", fmt::format("{}", g.calibration_height_m));
+    for (const auto& [id, h] : g.led_height_m)
+      meta.extra.emplace_back("led_height_m_" + std::to_string(id), fmt::format("{}", h));
+  }
   AsyncRecordingWriter writer(dir, meta);
   // Lines are handed over with the frame after which they arrived, so the log keeps its order.
   std::vector<core::ReceivedLine> pending;
@@ -298,49 +351,83 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
   const CalibrationFile calib = ReadCalibrationFile(out + "/calib.yaml");
   core::CameraTrackConfig track;
   track.detector = s.detector;
+  track.tracker = s.tracker;
+  const GroupGeometry geometry = SimulatedGroupGeometry(s);
   core::CameraTracker tracker(calib.model, calib.hull_px, track);
   // The same camera in the same room (one static render), with its own sensor noise.
   sim::SimulatedCamera drive_camera(calibration_camera, DriveCameraSeed(s));
   const std::string recording = out + "/recording";
-  const sim::DriveSession drive = SimulateRecording(s, drive_camera, recording, {}, {keep_video, &tracker});
+  // Robot id -> frame -> the exact floor position of its (main) LED.
+  std::map<int, std::map<std::int64_t, Eigen::Vector2d>> true_led_m;
+  const auto on_frame = [&](const sim::DriveFrame& f) {
+    for (std::size_t k = 0; k < f.robots.size() && k < s.robots.size(); ++k) {
+      const sim::BodyConfig& body = s.robots[k].robot.body;
+      const core::Pose2 led = f.robots[k].true_pose * core::Pose2{body.led_offset_x_m, body.led_offset_y_m, 0.0};
+      true_led_m[f.robots[k].robot_id][f.index] = Eigen::Vector2d(led.x_m, led.y_m);
+    }
+  };
+  const sim::DriveSession drive = SimulateRecording(s, drive_camera, recording, on_frame, {keep_video, &tracker});
 
   // 5. The same analysis `navcal evaluate` does; telemetry and odometry parameters as written.
   progress.Say("evaluation");
   const core::RecordingReader written(recording);
   core::EvaluationConfig evaluation_config;
   evaluation_config.nominal_odometry = OdometryFromMeta(written.meta_text());
-  const RecordingEvaluation evaluation =
-      EvaluateTrackAndTelemetry(tracker.Finish(), written.ReadTelemetry(), calib.model, evaluation_config);
+  const core::CameraTrack camera = tracker.Finish();
 
-  RunReport report = evaluation.report;
+  RunReport report;
+  std::optional<RecordingEvaluation> single;
+  std::optional<GroupEvaluation> group;
+  if (s.robots.size() > 1) {
+    group = EvaluateGroup(camera, written.ReadTelemetry(), calib.model, geometry, evaluation_config);
+    report = MakeGroupReport(*group, camera);
+  } else {
+    single = EvaluateTrackAndTelemetry(camera, written.ReadTelemetry(), calib.model, evaluation_config);
+    report = single->report;
+  }
   report.camera->source = "live";
   report.scenario_name = s.name;
   report.seed = s.seed;
   report.calibration = calibration;
   report.field = FieldReport{s.scene.field_length_mm, s.scene.field_width_mm};
-  // The exact figures by the same definition as the measured ones (core's drift evaluation, the
-  // same configuration), of the odometry placed at the exact start pose against the exact poses.
-  TruthReport truth;
-  if (const auto exact = sim::ExactDrift(drive.truth, evaluation_config.drift, evaluation_config.alignment)) {
-    const DriftReport figures = MakeDriftReport(*exact, 0.0);
-    truth.drift_rate_mm_per_m = figures.rate_mm_per_m;
-    truth.max_error_mm = figures.max_error_mm;
-    truth.final_error_mm = figures.final_error_mm;
-    truth.heading_rate_deg_per_m = figures.heading_rate_deg_per_m;
+  // Each robot's exact figures; the top level holds those of the robot whose keys it has.
+  for (RobotReport& row : *report.robots) {
+    const auto drive_of = std::find_if(drive.robots.begin(), drive.robots.end(),
+                                       [&](const sim::RobotDrive& d) { return d.robot_id == row.robot_id; });
+    if (drive_of == drive.robots.end()) continue;
+    const TruthReport exact = ExactFigures(drive_of->truth, evaluation_config);
+    RobotTruthReport truth;
+    truth.drift_rate_mm_per_m = exact.drift_rate_mm_per_m;
+    truth.max_error_mm = exact.max_error_mm;
+    truth.heading_rate_deg_per_m = exact.heading_rate_deg_per_m;
+    truth.distance_m = drive_of->path_length_m;
+    const std::size_t k = static_cast<std::size_t>(drive_of - drive.robots.begin());
+    truth.led_height_mm = 1000.0 * s.robots[k].robot.body.led_height_m;
+    const core::CameraTrack* seen = nullptr;
+    if (single) seen = &single->camera;
+    if (group)
+      for (const auto& r : group->robots)
+        if (r.robot_id == row.robot_id && r.evaluation) seen = &r.evaluation->camera;
+    if (seen) truth.camera_rms_mm = CameraRmsMm(seen->points, true_led_m[row.robot_id]);
+    row.truth = truth;
   }
-  core::AlignmentConfig known_start = evaluation_config.alignment;
-  known_start.method = core::AlignmentMethod::kKnownStart;
-  if (const auto exact = sim::ExactDrift(drive.truth, evaluation_config.drift, known_start))
-    truth.drift_rate_known_start_mm_per_m = MakeDriftReport(*exact, 0.0).rate_mm_per_m;
-  truth.distance_m = drive.path_length_m;
-  truth.time_offset_s = TrueTimeOffset(evaluation.result, drive.truth);
-  truth.route_end_s = drive.route_end_s;
+  const sim::RobotDrive& first = drive.robots.front();
+  TruthReport truth = ExactFigures(first.truth, evaluation_config);
+  for (const RobotReport& row : *report.robots)
+    if (row.robot_id == report.robots->front().robot_id && row.truth) truth.camera_rms_mm = row.truth->camera_rms_mm;
+  truth.distance_m = first.path_length_m;
+  const core::EvaluationResult& top = single ? single->result : group->robots.front().evaluation->result;
+  truth.time_offset_s = TrueTimeOffset(top, first.truth);
+  truth.route_end_s = first.route_end_s;
   report.truth = truth;
   report.radio = RadioReport{drive.radio.sent, drive.radio.lost, drive.radio.overflowed, drive.radio.corrupted,
                              drive.radio.delivered};
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   report.timing = TimingReport{session.simulated_s + drive.simulated_s, wall_s, session.frames + drive.frames};
-  WriteEvaluationDir(out, evaluation, report);
+  if (group)
+    WriteGroupDir(out, *group, report);
+  else
+    WriteEvaluationDir(out, *single, report);
   return report;
 }
 

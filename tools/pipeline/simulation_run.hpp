@@ -6,6 +6,7 @@
 #include "core/evaluation/camera_track.hpp"
 #include "sim/scenario/experiment.hpp"
 #include "sim/scenario/scenario.hpp"
+#include "tools/pipeline/group_evaluation.hpp"
 #include "tools/report/run_report.hpp"
 
 namespace navcal::tools {
@@ -30,6 +31,10 @@ sim::DriveSession SimulateRecording(const sim::Scenario& scenario, sim::Simulate
 /// The seed the drive's camera uses: distinct from the calibration session's, so that their
 /// sensor noise is independent.
 std::uint64_t DriveCameraSeed(const sim::Scenario& scenario);
+
+/// A simulated group's geometry: the scenario's optical centre, robots[0]'s LED height as the
+/// calibration height (the calibration procedure uses that robot), every robot's LED height.
+GroupGeometry SimulatedGroupGeometry(const sim::Scenario& scenario);
 
 /// The control-point figures of one fitted model: RMS distance of its mapped control pixels to
 /// their measured and to their exact floor positions, mm; null when the model is not fitted or

@@ -201,9 +201,20 @@ std::string RunGnuplot(const std::string& dir, const std::string& name, const st
   return svg_path.string();
 }
 
-std::string PlotTrajectories(const std::string& dir, const std::string& name, const TrajectoryPlot& plot,
-                             const GnuplotConfig& config) {
-  if (plot.reference_mm.empty() && plot.estimate_mm.empty()) throw std::invalid_argument("PlotTrajectories: no points");
+namespace {
+
+// One path of a floor plot: its points, colour and legend.
+struct FloorSeries {
+  std::string block;  // datablock name
+  const std::vector<PlotPoint>* points;
+  std::string colour;
+  std::string label;
+};
+
+// Paths on the field outline, mm, equal axis scale, a dot at the first path's start.
+std::string PlotFloorPaths(const std::string& dir, const std::string& name, const std::string& title,
+                           const std::vector<FloorSeries>& paths, const std::optional<PlotPoint>& field_size_mm,
+                           const GnuplotConfig& config) {
   std::vector<PlotData> data;
   std::string series;
   const auto add = [&](const std::string& s) { series += (series.empty() ? "plot " : ", \\\n     ") + s; };
@@ -212,33 +223,31 @@ std::string PlotTrajectories(const std::string& dir, const std::string& name, co
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return;
     x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
   };
-  for (const auto& p : plot.reference_mm) extend(p);
-  for (const auto& p : plot.estimate_mm) extend(p);
-  if (plot.field_size_mm) {
-    const PlotPoint f = *plot.field_size_mm;
+  for (const auto& path : paths)
+    for (const auto& p : *path.points) extend(p);
+  if (field_size_mm) {
+    const PlotPoint f = *field_size_mm;
     extend({0.0, 0.0});
     extend(f);
     data.push_back(Block("field", {{0, 0}, {f.x, 0}, {f.x, f.y}, {0, f.y}, {0, 0}}));
     add(fmt::format("$field using 1:2 with lines lc rgb '{}' lw 2 title 'field outline ({} × {} mm)'", kGrey,
                     Number(f.x), Number(f.y)));
   }
-  if (!plot.reference_mm.empty()) {
-    data.push_back(Block("reference", plot.reference_mm));
-    add(fmt::format("$reference using 1:2 with lines lc rgb '{}' lw 2 title {} noenhanced", kBlue,
-                    GnuplotQuote(plot.reference_label)));
+  const std::vector<PlotPoint>* first = nullptr;
+  for (const auto& path : paths) {
+    if (path.points->empty()) continue;
+    if (!first) first = path.points;
+    data.push_back(Block(path.block, *path.points));
+    add(fmt::format("${} using 1:2 with lines lc rgb '{}' lw 2 title {} noenhanced", path.block, path.colour,
+                    GnuplotQuote(path.label)));
   }
-  if (!plot.estimate_mm.empty()) {
-    data.push_back(Block("estimate", plot.estimate_mm));
-    add(fmt::format("$estimate using 1:2 with lines lc rgb '{}' lw 2 title {} noenhanced", kRed,
-                    GnuplotQuote(plot.estimate_label)));
-  }
-  const PlotPoint start = plot.reference_mm.empty() ? plot.estimate_mm.front() : plot.reference_mm.front();
-  data.push_back(Block("start", {start}));
+  if (!first) throw std::invalid_argument("PlotFloorPaths: no points");
+  data.push_back(Block("start", {first->front()}));
   add("$start using 1:2 with points pt 7 ps 1.2 lc rgb 'black' title 'start'");
   const auto [xa, xb] = Padded(x0, x1, 0.04);
   const auto [ya, yb] = Padded(y0, y1, 0.04);
   const std::string commands = fmt::format(
-      "set title 'Trajectories on the floor: camera against odometry'\n"
+      "set title {}\n"
       "set xlabel 'floor x (mm)'\n"
       "set ylabel 'floor y (mm)'\n"
       "set size ratio -1\n"
@@ -246,8 +255,30 @@ std::string PlotTrajectories(const std::string& dir, const std::string& name, co
       "set key below horizontal\n"
       "set xrange [{}:{}]\n"
       "set yrange [{}:{}]\n{}\n",
-      Number(xa), Number(xb), Number(ya), Number(yb), series);
+      GnuplotQuote(title), Number(xa), Number(xb), Number(ya), Number(yb), series);
   return RunGnuplot(dir, name, data, commands, config);
+}
+
+}  // namespace
+
+std::string PlotTrajectories(const std::string& dir, const std::string& name, const TrajectoryPlot& plot,
+                             const GnuplotConfig& config) {
+  if (plot.reference_mm.empty() && plot.estimate_mm.empty()) throw std::invalid_argument("PlotTrajectories: no points");
+  return PlotFloorPaths(dir, name, "Trajectories on the floor: camera against odometry",
+                        {{"reference", &plot.reference_mm, kBlue, plot.reference_label},
+                         {"estimate", &plot.estimate_mm, kRed, plot.estimate_label}},
+                        plot.field_size_mm, config);
+}
+
+std::string PlotRobotTracks(const std::string& dir, const std::string& name, const RobotTracksPlot& plot,
+                            const GnuplotConfig& config) {
+  // Colours that stay apart for up to eight robots, then repeat.
+  static const char* const kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
+                                         "#ff7f0e", "#17becf", "#8c564b", "#e377c2"};
+  std::vector<FloorSeries> paths;
+  for (std::size_t i = 0; i < plot.robots.size(); ++i)
+    paths.push_back({"robot" + std::to_string(i + 1), &plot.robots[i].second, kPalette[i % 8], plot.robots[i].first});
+  return PlotFloorPaths(dir, name, "Camera tracks of every robot on the floor", paths, plot.field_size_mm, config);
 }
 
 std::string PlotErrorVsDistance(const std::string& dir, const std::string& name, const ErrorPlot& plot,

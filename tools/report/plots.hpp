@@ -2,6 +2,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace navcal::tools {
@@ -48,6 +49,15 @@ struct TrajectoryPlot {
 /// Draws plot 1 into DIR/NAME.svg; needs a non-empty reference or estimate.
 std::string PlotTrajectories(const std::string& dir, const std::string& name, const TrajectoryPlot& plot,
                              const GnuplotConfig& config = {});
+
+/// The camera tracks of every robot of a group on the field outline, one colour a robot.
+struct RobotTracksPlot {
+  std::vector<std::pair<std::string, std::vector<PlotPoint>>> robots;  ///< legend text, floor path in mm
+  std::optional<PlotPoint> field_size_mm;
+};
+/// Draws the robots' tracks into DIR/NAME.svg; needs at least one non-empty path.
+std::string PlotRobotTracks(const std::string& dir, const std::string& name, const RobotTracksPlot& plot,
+                            const GnuplotConfig& config = {});
 
 /// Plot 2: position error against distance travelled with the drift line k·s and its 95% band.
 struct ErrorPlot {

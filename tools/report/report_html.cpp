@@ -671,6 +671,53 @@ std::string DriftTable(const RunReport& report) {
   return out;
 }
 
+// The robots of a group: one row each (its own evaluation is in robots/robot_ID/report.html) and
+// one plot of every robot's camera track, from robots/robot_ID/errors.csv.
+std::string RobotsSection(PlotMaker& maker, const fs::path& dir, const RunReport& report, std::size_t max_points) {
+  const std::vector<RobotReport>& robots = *report.robots;
+  std::string out =
+      "<p>Each robot was matched to its own telemetry stream by its motion (docs/evaluation.md, \"Robots in a "
+      "group\") and evaluated on its own: its page holds every figure.</p>\n"
+      "<table class=\"list\"><tr><th>robot</th><th>tracks</th><th>association</th><th>confidence</th>"
+      "<th>drift (mm/m)</th><th>exact (mm/m)</th><th>heading drift (deg/m)</th><th>exact (deg/m)</th>"
+      "<th>camera vs truth RMS (mm)</th><th>LED height (mm)</th><th>fitted E_d</th><th>fitted E_b</th><th>note</th></tr>\n";
+  RobotTracksPlot plot;
+  if (report.field && report.field->width_mm > 0 && report.field->height_mm > 0)
+    plot.field_size_mm = PlotPoint{report.field->width_mm, report.field->height_mm};
+  for (const RobotReport& r : robots) {
+    const std::string page = "robots/robot_" + std::to_string(r.robot_id);
+    std::string ids;
+    for (const int id : r.association.track_ids) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+    const auto truth = [&](std::optional<double> RobotTruthReport::*field) {
+      return r.truth ? (*r.truth).*field : std::nullopt;
+    };
+    const std::string note = r.note.value_or(r.association.note.value_or(""));
+    out += "<tr><td class=\"text\"><a href=\"" + page + "/report.html\">" + std::to_string(r.robot_id) +
+           "</a></td><td class=\"text\">" + HtmlEscape(ids) + "</td><td class=\"text\">" +
+           HtmlEscape(r.association.method) + "</td>" + Cell(r.association.confidence, note, true) +
+           Cell(r.drift.rate_mm_per_m, note, true) + Cell(truth(&RobotTruthReport::drift_rate_mm_per_m), "", true) +
+           Cell(r.drift.heading_rate_deg_per_m, note, true) +
+           Cell(truth(&RobotTruthReport::heading_rate_deg_per_m), "", true) +
+           Cell(truth(&RobotTruthReport::camera_rms_mm), "", true) + Cell(truth(&RobotTruthReport::led_height_mm), "") +
+           Cell(r.odometry_calibration.e_d, "") + Cell(r.odometry_calibration.e_b, "") + "<td class=\"text\">" +
+           HtmlEscape(note) + "</td></tr>\n";
+    const CsvInput in = ReadCsv(dir / page / "errors.csv", page + "/errors.csv");
+    if (in.table && !MissingColumn(*in.table, {"x_ref_mm", "y_ref_mm"})) {
+      const auto keep = Thinned(in.table->rows(), max_points);
+      plot.robots.emplace_back("robot " + std::to_string(r.robot_id),
+                               Pairs(Column(*in.table, "x_ref_mm"), Column(*in.table, "y_ref_mm"), keep));
+    }
+  }
+  out += "</table>\n";
+  const std::string caption = "Camera tracks of every robot on the floor";
+  bool any = false;
+  for (const auto& robot : plot.robots) any = any || !robot.second.empty();
+  const Figure tracks = any ? maker.Make("robots", caption,
+                                         [&](const std::string& plots) { PlotRobotTracks(plots, "robots", plot); })
+                            : maker.Skip("robots", caption, "no robot's errors.csv has positions");
+  return out + FigureHtml(tracks);
+}
+
 std::string Section(const std::string& id, const std::string& title, const std::string& body) {
   return "<section id=\"" + HtmlEscape(id) + "\"><h2>" + HtmlEscape(title) + "</h2>\n" + body + "</section>\n";
 }
@@ -732,6 +779,8 @@ void WriteReportHtml(const std::string& dir, const RunReport& report, const Repo
 
   std::string body;
   body += Section("summary", "Summary", Summary(report));
+  const bool group = report.robots && report.robots->size() > 1;
+  if (group) body += Section("robots", "Robots in the group", RobotsSection(maker, root, report, config.max_plot_points));
 
   std::string calib = Table3(report);
   if (report.calibration) {
@@ -791,11 +840,12 @@ void WriteReportHtml(const std::string& dir, const RunReport& report, const Repo
   // counts, the radio, the inputs, and keys of other writers.
   Json rest = Json(report);
   for (const char* shown : {"calibration", "drift", "truth", "segments", "reanchor", "sync", "odometry_calibration",
-                            "gyro", "telemetry", "timing", "scenario_name"})
+                            "gyro", "telemetry", "timing", "scenario_name", "robots"})
     rest.erase(shown);
   if (!rest.empty()) body += Section("other", "Other results", RenderValue(rest, true, 1));
 
   std::string nav = "<nav>";
+  if (group) nav += "<a href=\"#robots\">robots</a>";
   for (const auto& [id, label] : std::vector<std::pair<std::string, std::string>>{{"summary", "summary"},
                                                                                   {"calibration", "calibration"},
                                                                                   {"drift", "drift"},

@@ -10,7 +10,7 @@ namespace {
 
 // The top-level keys RunReport's own sections write (beside the evaluation's).
 constexpr const char* kSectionKeys[] = {"telemetry",   "camera", "inputs", "scenario_name", "seed",
-                                        "calibration", "field",  "truth",  "radio",         "timing"};
+                                        "calibration", "field",  "truth",  "radio",         "timing", "robots"};
 
 template <typename T>
 void Put(nlohmann::json& j, const char* key, const std::optional<T>& section) {
@@ -27,6 +27,18 @@ void Take(const nlohmann::json& j, const char* key, std::optional<T>& section) {
 RunReport MakeRunReport(const core::EvaluationResult& result, const core::EvaluationConfig& config) {
   RunReport r;
   r.evaluation = MakeEvaluationReport(result, config);
+  return r;
+}
+
+RobotReport MakeRobotReport(int robot_id, const EvaluationReport& evaluation, AssociationReport association) {
+  RobotReport r;
+  r.robot_id = robot_id;
+  if (!association.track_ids.empty()) r.track_id = association.track_ids.front();
+  r.association = std::move(association);
+  r.drift = evaluation.drift;
+  r.heading_source = evaluation.heading_source;
+  r.odometry_calibration = evaluation.odometry_calibration;
+  r.gyro = evaluation.gyro;
   return r;
 }
 
@@ -68,6 +80,7 @@ void to_json(nlohmann::json& j, const RunReport& r) {
   Put(j, "truth", r.truth);
   Put(j, "radio", r.radio);
   Put(j, "timing", r.timing);
+  Put(j, "robots", r.robots);
 }
 
 void from_json(const nlohmann::json& j, RunReport& r) {
@@ -83,6 +96,7 @@ void from_json(const nlohmann::json& j, RunReport& r) {
   Take(j, "truth", r.truth);
   Take(j, "radio", r.radio);
   Take(j, "timing", r.timing);
+  Take(j, "robots", r.robots);
   const nlohmann::json evaluation_keys = EvaluationReport{};
   for (const auto& [key, value] : j.items()) {
     const bool known = evaluation_keys.contains(key) ||

@@ -4,6 +4,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -28,6 +29,40 @@ struct TruthReport {
   /// evaluation's alignment: the robot's own drift, which the initial-segment fit under-reads by
   /// the drift of the fitted first metres (on short drives by tens of per cent), mm per metre.
   std::optional<double> drift_rate_known_start_mm_per_m;
+  /// RMS distance between the camera-measured and the true LED position (at the LED's own height)
+  /// over the frames of the drive in which the robot was tracked, mm.
+  std::optional<double> camera_rms_mm;
+};
+
+/// `robots[].association`: how a robot's camera track was told from the others.
+struct AssociationReport {
+  std::string method;               ///< "motion" (tracks matched to telemetry by their motion), "single"
+  std::optional<double> confidence;  ///< posterior of the chosen match, 0..1 (docs/evaluation.md)
+  std::vector<int> track_ids;       ///< the tracker ids joined into the robot's track
+  std::optional<std::string> note;
+};
+
+/// `robots[].truth` (a simulation only): exact figures of one robot.
+struct RobotTruthReport {
+  std::optional<double> drift_rate_mm_per_m;     ///< as truth.drift_rate_mm_per_m
+  std::optional<double> max_error_mm;            ///< as truth.max_error_mm
+  std::optional<double> heading_rate_deg_per_m;  ///< as truth.heading_rate_deg_per_m
+  std::optional<double> camera_rms_mm;           ///< as truth.camera_rms_mm
+  std::optional<double> led_height_mm;           ///< the robot's LED above the floor, mm
+  double distance_m = 0.0;                       ///< true path length of its drive, metres
+};
+
+/// `robots[]`: one robot of the run, against its own telemetry.
+struct RobotReport {
+  int robot_id = 0;
+  std::optional<int> track_id;  ///< the first tracker id of its camera track
+  AssociationReport association;
+  DriftReport drift;
+  std::string heading_source;
+  OdometryCalibrationReport odometry_calibration;
+  GyroReport gyro;
+  std::optional<RobotTruthReport> truth;
+  std::optional<std::string> note;  ///< why the robot could not be evaluated
 };
 
 /// `timing`: what a run cost.
@@ -91,11 +126,18 @@ struct RunReport {
   std::optional<TruthReport> truth;
   std::optional<RadioReport> radio;
   std::optional<TimingReport> timing;
+  /// Every robot of the run, each against its own telemetry; one entry for a single robot (the
+  /// top-level keys are that robot's; with several, the first robot's).
+  std::optional<std::vector<RobotReport>> robots;
   nlohmann::json other = nlohmann::json::object();  ///< top-level keys of other writers (the live loop's `live`)
 };
 
 /// The report of an evaluation alone (what `navcal evaluate --truth --estimate` writes); callers add the rest.
 RunReport MakeRunReport(const core::EvaluationResult& result, const core::EvaluationConfig& config);
+
+/// One robot's entry of `robots` from the report of its own evaluation (its drift, heading,
+/// odometry calibration and gyro, as the top-level keys of a single robot's report).
+RobotReport MakeRobotReport(int robot_id, const EvaluationReport& evaluation, AssociationReport association);
 
 TelemetryReport MakeTelemetryReport(const core::TelemetryStats& stats);
 CameraReport MakeCameraReport(const core::CameraTrack& track);
@@ -107,7 +149,12 @@ void to_json(nlohmann::json& j, const RunReport& r);
 void from_json(const nlohmann::json& j, RunReport& r);
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TruthReport, drift_rate_mm_per_m, max_error_mm, final_error_mm,
                                                 heading_rate_deg_per_m, distance_m, time_offset_s, route_end_s,
-                                                drift_rate_known_start_mm_per_m)
+                                                drift_rate_known_start_mm_per_m, camera_rms_mm)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AssociationReport, method, confidence, track_ids, note)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RobotTruthReport, drift_rate_mm_per_m, max_error_mm,
+                                                heading_rate_deg_per_m, camera_rms_mm, led_height_mm, distance_m)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RobotReport, robot_id, track_id, association, drift, heading_source,
+                                                odometry_calibration, gyro, truth, note)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TimingReport, simulated_s, wall_s, frames)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RadioReport, sent, lost, overflowed, corrupted, delivered)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FieldReport, width_mm, height_mm)
