@@ -13,6 +13,7 @@
 #include "core/base/error.hpp"
 #include "core/trajectory/trajectory_file.hpp"
 #include "tools/commands/command.hpp"
+#include "tools/pipeline/group_evaluation.hpp"
 #include "tools/pipeline/recording_evaluation.hpp"
 #include "tools/report/evaluation_outputs.hpp"
 
@@ -74,14 +75,26 @@ int RunEvaluateRecording(const EvaluateOptions& o) {
   const CalibrationFile calibration = ReadCalibrationFile(o.calib);
   const core::EvaluationConfig config = MakeConfig(o);
   const CameraSource source = ParseCameraSource(o.camera_source);
+  const auto say_source = [](const CameraReport& camera) {
+    std::cout << (camera.source == std::string("detections")
+                      ? "camera: the recorded detections (detections.csv, track_events.csv)"
+                      : "camera: markers detected anew in the recording's video (video.mkv)")
+              << ", " << camera.detections << " in " << camera.frames << " frames\n";
+  };
+  if (auto group = EvaluateGroupRecordingDir(o.recording, calibration, core::CameraTrackConfig{}, config, source)) {
+    say_source(*group->report.camera);
+    for (const RobotReport& r : *group->report.robots)
+      std::cout << "robot " << r.robot_id << ": drift " << FormatFigure(r.drift.rate_mm_per_m, "{:.3f}")
+                << " mm/m, association confidence " << FormatFigure(r.association.confidence, "{:.3f}")
+                << (r.note ? " (" + *r.note + ")" : std::string()) << "\n";
+    group->report.inputs = {{"recording", o.recording}, {"calib", o.calib}};
+    WriteGroupDir(o.out, group->group, group->report);
+    return 0;
+  }
   const RecordingEvaluation evaluation =
       EvaluateRecordingDir(o.recording, calibration, core::CameraTrackConfig{}, config, source);
   RunReport report = evaluation.report;
-  const CameraReport& camera = *report.camera;
-  std::cout << (camera.source == std::string("detections")
-                    ? "camera: the recorded detections (detections.csv, track_events.csv)"
-                    : "camera: markers detected anew in the recording's video (video.mkv)")
-            << ", " << camera.detections << " in " << camera.frames << " frames\n";
+  say_source(*report.camera);
   report.inputs = {{"recording", o.recording}, {"calib", o.calib}};
   WriteEvaluationDir(o.out, evaluation, report);
   return 0;

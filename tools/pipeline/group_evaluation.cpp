@@ -153,6 +153,29 @@ void WriteGroupDir(const std::string& dir, const GroupEvaluation& group, const R
   WriteEvaluationDir(dir, *first->evaluation, report);
 }
 
+std::optional<GroupRecordingEvaluation> EvaluateGroupRecordingDir(const std::string& dir,
+                                                                  const CalibrationFile& calibration,
+                                                                  core::CameraTrackConfig track_config,
+                                                                  core::EvaluationConfig config, CameraSource source) {
+  const core::RecordingReader recording(dir);
+  const core::TelemetryLog telemetry = recording.ReadTelemetry();
+  const std::size_t robots = RobotIdCount(telemetry);
+  if (robots < 2) return std::nullopt;
+  config.nominal_odometry = OdometryFromMeta(recording.meta_text());
+  const GroupGeometry geometry = GroupGeometryFromMeta(recording.meta_text());
+  track_config.tracker.max_markers = std::max(track_config.tracker.max_markers, static_cast<int>(robots));
+  GroupRecordingEvaluation e;
+  e.camera = ReadRecordingCameraTrack(recording, calibration, track_config, source);
+  try {
+    e.group = EvaluateGroup(e.camera, telemetry, calibration.model, geometry, config);
+  } catch (const core::InputError& error) {
+    throw core::InputError(dir + ": " + error.what());
+  }
+  e.report = MakeGroupReport(e.group, e.camera);
+  e.report.camera->source = CameraSourceName(source);
+  return e;
+}
+
 GroupGeometry GroupGeometryFromMeta(const std::string& meta_text) {
   GroupGeometry g;
   YAML::Node meta;

@@ -62,6 +62,23 @@ RunReport MakeGroupReport(const GroupEvaluation& group, const core::CameraTrack&
 /// the first robot's files and `report` into DIR.
 void WriteGroupDir(const std::string& dir, const GroupEvaluation& group, const RunReport& report);
 
+/// A group recording's evaluation: the camera track of every marker, each robot's evaluation,
+/// the report (MakeGroupReport with `camera.source`).
+struct GroupRecordingEvaluation {
+  core::CameraTrack camera;
+  GroupEvaluation group;
+  RunReport report;
+};
+
+/// EvaluateRecordingDir for a recording whose telemetry holds several robot ids; nullopt when it
+/// holds one (then EvaluateRecordingDir is the analysis). The group's geometry comes from its
+/// meta.yaml (GroupGeometryFromMeta); re-detection from the video follows as many markers as robots.
+std::optional<GroupRecordingEvaluation> EvaluateGroupRecordingDir(const std::string& recording_dir,
+                                                                  const CalibrationFile& calibration,
+                                                                  core::CameraTrackConfig track_config,
+                                                                  core::EvaluationConfig evaluation_config,
+                                                                  CameraSource source = CameraSource::kAuto);
+
 /// Reads a group geometry from a recording's meta.yaml text (keys camera_centre_mm "x,y,z",
 /// calibration_led_height_m, led_height_m_ID); missing keys leave the defaults.
 GroupGeometry GroupGeometryFromMeta(const std::string& meta_text);

@@ -388,13 +388,24 @@ LiveTrackingResult LiveRun::Run() {
   evaluation_config.nominal_odometry = OdometryFromMeta(meta_text_);
   const std::string recording = config_.out_dir + "/recording";
   RecordingEvaluation evaluation;
+  std::optional<GroupEvaluation> group;
+  RunReport run_report;
   try {
-    evaluation = EvaluateTrackAndTelemetry(std::move(camera), std::move(log_), calibration_.model, evaluation_config);
+    if (RobotIdCount(log_) > 1) {
+      // Several robots' lines: each robot against its own stream, tracks matched by their motion.
+      GroupGeometry geometry = config_.group;
+      if (video_ && !geometry.camera_centre_m) geometry = GroupGeometryFromMeta(meta_text_);
+      group = EvaluateGroup(camera, log_, calibration_.model, geometry, evaluation_config);
+      run_report = MakeGroupReport(*group, camera);
+    } else {
+      evaluation = EvaluateTrackAndTelemetry(std::move(camera), std::move(log_), calibration_.model, evaluation_config);
+      run_report = evaluation.report;
+    }
   } catch (const core::InputError& e) {
     throw core::InputError(recording + ": " + e.what());
   }
-  evaluation.report.camera->source = "live";
-  nlohmann::json report = evaluation.report;
+  run_report.camera->source = "live";
+  nlohmann::json report = run_report;
   report["inputs"] = {{"recording", recording}, {"calib", config_.calib_path}, {"telemetry", config_.telemetry_uri}};
   if (video_) {
     report["inputs"]["video"] = config_.frames.video;
@@ -409,7 +420,10 @@ LiveTrackingResult LiveRun::Run() {
                     {"frames", result.frames},
                     {"telemetry_lines", result.telemetry_lines},
                     {"wall_s", result.wall_s}};
-  WriteEvaluationDir(config_.out_dir, evaluation, report);
+  if (group)
+    WriteGroupDir(config_.out_dir, *group, report.get<RunReport>());
+  else
+    WriteEvaluationDir(config_.out_dir, evaluation, report);
   result.report = std::move(report);
   return result;
 }

@@ -10,6 +10,7 @@
 #include "core/evaluation/evaluation.hpp"
 #include "tools/io/calibration_file.hpp"
 #include "tools/io/frame_source_options.hpp"
+#include "tools/pipeline/group_evaluation.hpp"
 #include "tools/pipeline/live_comparison.hpp"
 
 namespace navcal::tools {
@@ -30,6 +31,9 @@ struct LiveTrackingConfig {
   core::CameraTrackConfig track;      ///< detector and tracker
   core::EvaluationConfig evaluation;  ///< the final report's (nominal odometry from the video's meta.yaml)
   LiveComparisonConfig comparison;
+  /// Several robots: the camera centre and LED heights for the final report (a video's
+  /// meta.yaml supplies them when this has no camera centre).
+  GroupGeometry group;
 };
 
 /// How a live run ended and what it measured.

@@ -97,20 +97,23 @@ const char* CameraSourceName(CameraSource source) {
   return source == CameraSource::kDetections ? "detections" : "video";
 }
 
+core::CameraTrack ReadRecordingCameraTrack(const core::RecordingReader& recording, const CalibrationFile& calibration,
+                                           const core::CameraTrackConfig& track_config, CameraSource& source) {
+  if (source == CameraSource::kAuto) source = recording.has_video() ? CameraSource::kVideo : CameraSource::kDetections;
+  if (source == CameraSource::kVideo) {
+    auto frames = recording.OpenFrames();
+    return core::MeasureCameraTrack(*frames, calibration.model, calibration.hull_px, track_config);
+  }
+  // The markers as the capture's tracker found them; only the mapping to the floor is new.
+  return core::ReplayCameraTrack(recording.ReadTracking(), calibration.model, calibration.hull_px);
+}
+
 RecordingEvaluation EvaluateRecordingDir(const std::string& dir, const CalibrationFile& calibration,
                                          const core::CameraTrackConfig& track_config, core::EvaluationConfig config,
                                          CameraSource source) {
   const core::RecordingReader recording(dir);
   config.nominal_odometry = OdometryFromMeta(recording.meta_text());
-  if (source == CameraSource::kAuto) source = recording.has_video() ? CameraSource::kVideo : CameraSource::kDetections;
-  core::CameraTrack camera;
-  if (source == CameraSource::kVideo) {
-    auto frames = recording.OpenFrames();
-    camera = core::MeasureCameraTrack(*frames, calibration.model, calibration.hull_px, track_config);
-  } else {
-    // The markers as the capture's tracker found them; only the mapping to the floor is new.
-    camera = core::ReplayCameraTrack(recording.ReadTracking(), calibration.model, calibration.hull_px);
-  }
+  core::CameraTrack camera = ReadRecordingCameraTrack(recording, calibration, track_config, source);
   try {
     RecordingEvaluation evaluation =
         EvaluateTrackAndTelemetry(std::move(camera), recording.ReadTelemetry(), calibration.model, config);

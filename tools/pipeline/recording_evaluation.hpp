@@ -6,6 +6,7 @@
 
 #include "core/evaluation/camera_track.hpp"
 #include "core/evaluation/evaluation.hpp"
+#include "core/io/recording.hpp"
 #include "core/telemetry/telemetry_log.hpp"
 #include "tools/io/calibration_file.hpp"
 #include "tools/report/run_report.hpp"
@@ -37,6 +38,11 @@ CameraSource ParseCameraSource(const std::string& text);
 
 /// "video" or "detections": report.json's `camera.source` (kAuto is never a source used).
 const char* CameraSourceName(CameraSource source);
+
+/// The camera track of a recording from its video (tracked anew with `track_config`) or its
+/// detections, as `source` says (kAuto: the video when there is one); `source` is set to the one used.
+core::CameraTrack ReadRecordingCameraTrack(const core::RecordingReader& recording, const CalibrationFile& calibration,
+                                           const core::CameraTrackConfig& track_config, CameraSource& source);
 
 /// Reads a recording (real or simulated: the same code), takes the marker's pixels from its video
 /// (tracked anew with `track_config`) or its detections as `source` says, maps them to the floor
