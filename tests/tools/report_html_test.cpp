@@ -320,6 +320,54 @@ TEST(ReportJsonTest, RoundTripIsIdentical) {
   EXPECT_EQ(nlohmann::json(calibration.get<CalibrationReport>()).dump(), calibration.dump());
 }
 
+TEST(ReportHtmlTest, GroupPageHasARowPerRobotAndOnePlotOfEveryRobot) {
+  // A group's page: the writer's own per-robot folders (robots/robot_ID/errors.csv) feed one plot
+  // of every robot's camera track, and each robot's row links to its own page.
+  TempDir dir("group");
+  const Drive drive = RectangleDrive();
+  const core::EvaluationConfig config;
+  const core::EvaluationResult result = core::EvaluateTrajectories(drive.camera, drive.odometry, config);
+  RunReport report = SimulatedRunReport(PaperTable3());
+  std::vector<RobotReport> robots;
+  for (const int id : {7, 12}) {
+    const RunReport own = WriteRun(dir.path() / ("robots/robot_" + std::to_string(id)), sim::PaperFigures{});
+    AssociationReport association;
+    association.method = "motion";
+    association.confidence = id == 7 ? 0.999 : 0.42;
+    association.track_ids = {id == 7 ? 1 : 2, 5};
+    robots.push_back(MakeRobotReport(id, own.evaluation, association));
+    robots.back().truth = RobotTruthReport{2.5, 10.0, 0.1, 1.25, 100.0, 5.0};
+  }
+  report.robots = robots;
+  WriteEvaluationOutputs(dir.path().string(), report, result);
+  WriteCalibrationCsvs(dir.path());
+  WriteReportHtml(dir.path().string(), report);
+  const std::string html = ReadAll(dir.path() / "report.html");
+  EXPECT_NE(html.find("id=\"robots\""), std::string::npos);
+  for (const char* text : {"robots/robot_7/report.html", "robots/robot_12/report.html", "0.999", "0.420", "1, 5"})
+    EXPECT_NE(html.find(text), std::string::npos) << text;
+  EXPECT_EQ(ImgSources(html).count("plots/robots.svg"), 1u);
+  const std::string svg = ReadAll(dir.path() / "plots/robots.svg");
+  EXPECT_NE(svg.find("robot 7"), std::string::npos);
+  EXPECT_NE(svg.find("robot 12"), std::string::npos);
+  // report.json keeps every robot's keys (issue 15's contract) and reads back the same.
+  const nlohmann::json j = report;
+  for (const char* key : {"/robots/1/robot_id", "/robots/1/track_id", "/robots/1/association/method",
+                          "/robots/1/association/confidence", "/robots/1/drift/rate_mm_per_m",
+                          "/robots/1/truth/drift_rate_mm_per_m", "/robots/1/truth/max_error_mm",
+                          "/robots/1/truth/camera_rms_mm", "/robots/1/odometry_calibration/e_d"})
+    EXPECT_TRUE(j.contains(nlohmann::json::json_pointer(key))) << key;
+  EXPECT_EQ(nlohmann::json(j.get<RunReport>()).dump(), j.dump());
+}
+
+TEST(ReportHtmlTest, ASingleRobotPageHasNoRobotsSection) {
+  TempDir dir("single");
+  RunReport report = WriteRun(dir.path(), PaperTable3());
+  report.robots = std::vector<RobotReport>{MakeRobotReport(1, report.evaluation, AssociationReport{"single"})};
+  WriteReportHtml(dir.path().string(), report);
+  EXPECT_EQ(ReadAll(dir.path() / "report.html").find("id=\"robots\""), std::string::npos);
+}
+
 TEST(ReportHtmlTest, OnlyJsonGivesPageWithSkippedPlotNotes) {
   TempDir dir("json_only");
   const RunReport report = WriteRun(dir.path(), PaperTable3());
