@@ -146,8 +146,9 @@ GroupGeometry SimulatedGroupGeometry(const sim::Scenario& s) {
   // (docs/evaluation.md, "LED height": 10 mm of error there moves a robot 50 mm off the calibration
   // height by about 0.2 mm).
   g.camera_centre_m = Eigen::Vector3d(s.camera.x_mm, s.camera.y_mm, s.camera.height_mm) / 1000.0;
-  g.calibration_height_m = s.robots.front().robot.body.led_height_m;
-  for (const auto& r : s.robots) g.led_height_m[r.id] = r.robot.body.led_height_m;
+  const std::vector<sim::RobotEntry> robots = sim::SessionRobots(s);
+  g.calibration_height_m = robots.front().robot.body.led_height_m;
+  for (const auto& r : robots) g.led_height_m[r.id] = r.robot.body.led_height_m;
   return g;
 }
 
@@ -275,7 +276,7 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
                 {"odometry_right_radius_m", fmt::format("{}", w.radius_m)},
                 {"odometry_track_m", fmt::format("{}", w.track_m)},
                 {"odometry_counts_per_rev", std::to_string(s.robot.encoder.counts_per_rev)}};
-  if (s.robots.size() > 1) {
+  if (sim::SessionRobots(s).size() > 1) {
     // What `evaluate --recording` needs to tell the robots apart and put their LEDs at their heights.
     const GroupGeometry g = SimulatedGroupGeometry(s);
     meta.extra.emplace_back("camera_centre_mm", fmt::format("{},{},{}", 1000 * g.camera_centre_m->x(),
@@ -357,11 +358,12 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
   // The same camera in the same room (one static render), with its own sensor noise.
   sim::SimulatedCamera drive_camera(calibration_camera, DriveCameraSeed(s));
   const std::string recording = out + "/recording";
+  const std::vector<sim::RobotEntry> robots = sim::SessionRobots(s);
   // Robot id -> frame -> the exact floor position of its (main) LED.
   std::map<int, std::map<std::int64_t, Eigen::Vector2d>> true_led_m;
   const auto on_frame = [&](const sim::DriveFrame& f) {
-    for (std::size_t k = 0; k < f.robots.size() && k < s.robots.size(); ++k) {
-      const sim::BodyConfig& body = s.robots[k].robot.body;
+    for (std::size_t k = 0; k < f.robots.size() && k < robots.size(); ++k) {
+      const sim::BodyConfig& body = robots[k].robot.body;
       const core::Pose2 led = f.robots[k].true_pose * core::Pose2{body.led_offset_x_m, body.led_offset_y_m, 0.0};
       true_led_m[f.robots[k].robot_id][f.index] = Eigen::Vector2d(led.x_m, led.y_m);
     }
@@ -378,7 +380,7 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
   RunReport report;
   std::optional<RecordingEvaluation> single;
   std::optional<GroupEvaluation> group;
-  if (s.robots.size() > 1) {
+  if (robots.size() > 1) {
     group = EvaluateGroup(camera, written.ReadTelemetry(), calib.model, geometry, evaluation_config);
     report = MakeGroupReport(*group, camera);
   } else {
@@ -402,7 +404,7 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
     truth.heading_rate_deg_per_m = exact.heading_rate_deg_per_m;
     truth.distance_m = drive_of->path_length_m;
     const std::size_t k = static_cast<std::size_t>(drive_of - drive.robots.begin());
-    truth.led_height_mm = 1000.0 * s.robots[k].robot.body.led_height_m;
+    truth.led_height_mm = 1000.0 * robots[k].robot.body.led_height_m;
     const core::CameraTrack* seen = nullptr;
     if (single) seen = &single->camera;
     if (group)
