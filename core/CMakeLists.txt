@@ -71,6 +71,6 @@ target_sources(navcal_core PRIVATE
 )
 navcal_include_root(navcal_core core)
 target_link_libraries(navcal_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
-target_link_libraries(navcal_core PRIVATE PkgConfig::FFmpeg)  # io/lossless_video.cpp only
+target_link_libraries(navcal_core PRIVATE PkgConfig::FFmpeg)  # io/lossless_video.cpp; frame_sources.cpp quiets its log
 target_link_libraries(navcal_core PRIVATE PkgConfig::Zstd PkgConfig::Lz4)  # trajectory/chunk_compression.cpp only
 navcal_set_warnings(navcal_core)

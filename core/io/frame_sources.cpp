@@ -9,6 +9,10 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+extern "C" {
+#include <libavutil/log.h>
+}
+
 #include "core/base/csv.hpp"
 #include "core/base/error.hpp"
 
@@ -51,6 +55,10 @@ VideoFileSource::VideoFileSource(VideoFileConfig config) : config_(std::move(con
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file(config_.path, ec)) throw InputError("video " + config_.path + ": no such file");
+  // FFmpeg's own log (the library OpenCV's backend decodes with) would print lines such as
+  // "[matroska,webm @ 0x…] File ended prematurely" on a cut video beside navcal's one-line error;
+  // what it says, navcal counts and reports itself (corrupt_frames, the short read).
+  av_log_set_level(AV_LOG_QUIET);
   // FFmpeg only: the same decoder everywhere (recordings are FFV1 or FFVHUFF), and no GStreamer fallback,
   // which probes an unreadable file with pipelines that leak.
   if (!capture_.open(config_.path, cv::CAP_FFMPEG) || !capture_.isOpened()) {

@@ -200,16 +200,11 @@ Leftover EvaluateLeftover(const fs::path& recording, const fs::path& calib, cons
     EXPECT_EQ(text.find("NaN"), std::string::npos);
     EXPECT_EQ(text.find("Infinity"), std::string::npos);
   } else if (c.status == 2) {
-    // One line naming what is wrong, and no report of the refused evaluation. Known defect, not
-    // yet fixed: a video cut inside a cluster also makes libavformat print its own line
-    // ("[matroska,webm @ 0x...] File ended prematurely") through OpenCV's log before navcal's;
-    // lines of that form are set aside here, navcal's own must still be exactly one.
-    std::string own;
-    std::istringstream lines(l.evaluate_message);
-    for (std::string line; std::getline(lines, line);)
-      if (line.rfind("[matroska", 0) != 0) own += line + "\n";
-    EXPECT_EQ(std::count(own.begin(), own.end(), '\n'), 1) << l.evaluate_message;
-    EXPECT_EQ(own.rfind("navcal: ", 0), 0u) << l.evaluate_message;
+    // One line naming what is wrong (libavformat's own "File ended prematurely" on a video cut
+    // inside a cluster is silenced by the video reader), and no report of the refused evaluation.
+    const std::string& own = l.evaluate_message;
+    EXPECT_EQ(std::count(own.begin(), own.end(), '\n'), 1) << own;
+    EXPECT_EQ(own.rfind("navcal: ", 0), 0u) << own;
     EXPECT_FALSE(fs::exists(out / "report.json"));
   }
   return l;
