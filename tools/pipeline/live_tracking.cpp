@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <deque>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -27,6 +29,7 @@
 #include "core/base/atomic_file.hpp"
 #include "core/base/error.hpp"
 #include "core/calibration/floor_to_pixel.hpp"
+#include "core/evaluation/robot_association.hpp"
 #include "core/io/frame_sources.hpp"
 #include "core/io/recording.hpp"
 #include "core/telemetry/telemetry_log.hpp"
@@ -108,6 +111,7 @@ class LiveRun {
   void HandleFrame(core::Frame& frame);
   void UpdateOverlay(const std::optional<core::TrackPoint>& point);
   LiveViewData ViewData() const;
+  void UpdateLabels(double t_s);
   void Status(bool final_line);
   bool StopRequested() const { return stop_.load(); }
 
@@ -124,10 +128,14 @@ class LiveRun {
   core::TelemetryChecker checker_;
   core::TelemetryLog log_;
   std::optional<int> robot_id_;
+  std::set<int> robot_ids_;               // every robot id whose lines arrived
+  std::map<int, int> track_robot_;        // tracker id -> robot id, from the last association
+  double last_association_t_s_ = -1e300;  // frame time of the last association
   LiveComparison comparison_;
   std::vector<Eigen::Vector2d> camera_px_;
   std::vector<Eigen::Vector2d> odometry_px_;
   std::optional<Eigen::Vector2d> marker_px_;
+  std::vector<std::pair<Eigen::Vector2d, std::string>> labels_;
   bool marker_locked_ = false;
   cv::Mat last_image_;
   std::int64_t frames_seen_ = 0;
@@ -168,6 +176,7 @@ void LiveRun::HandleLines(std::vector<core::ReceivedLine>& lines) {
     if (auto sample = checker_.Accept(line)) {
       ++accepted;
       if (!robot_id_) robot_id_ = sample->sample.robot_id;
+      robot_ids_.insert(sample->sample.robot_id);
       if (sample->sample.robot_id == *robot_id_) {
         const auto& s = sample->sample;
         comparison_.AddOdometry(sample->host_time_s,
@@ -209,7 +218,30 @@ void LiveRun::HandleFrame(core::Frame& frame) {
   last_frame_t_s_ = frame.t_s;
   fps_.Tick(SteadyClockSeconds());
   UpdateOverlay(point);
+  UpdateLabels(frame.t_s);
   last_image_ = frame.image;
+}
+
+// Several robots: the tracks matched to the telemetry streams so far (every 2 s of frame time:
+// each association looks at the whole run, a few milliseconds for minutes of data), so that the
+// view names each marker's robot.
+void LiveRun::UpdateLabels(double t_s) {
+  if (robot_ids_.size() < 2) return;
+  if (t_s - last_association_t_s_ >= 2.0) {
+    last_association_t_s_ = t_s;
+    const core::CameraTrack so_far = tracker_.Finish();  // what it has so far; tracking goes on
+    const core::AssociationResult a = core::AssociateTracks(so_far.tracklets, core::SplitByRobot(log_.samples));
+    track_robot_.clear();
+    for (const auto& m : a.tracklets)
+      if (m.robot_id) track_robot_[m.track_id] = *m.robot_id;
+  }
+  labels_.clear();
+  for (const auto& m : tracker_.last().markers) {
+    const auto robot = track_robot_.find(m.id);
+    labels_.emplace_back(Eigen::Vector2d(m.led.px, m.led.py),
+                         robot != track_robot_.end() ? "robot " + std::to_string(robot->second)
+                                                     : "track " + std::to_string(m.id));
+  }
 }
 
 void LiveRun::UpdateOverlay(const std::optional<core::TrackPoint>& point) {
@@ -236,6 +268,7 @@ LiveViewData LiveRun::ViewData() const {
   data.camera_px = camera_px_;
   data.odometry_px = odometry_px_;
   data.marker_px = marker_px_;
+  data.labels = labels_;
   const LiveFigures& f = comparison_.figures();
   const double t = first_frame_t_s_ ? last_frame_t_s_ - *first_frame_t_s_ : 0.0;
   data.text.push_back(

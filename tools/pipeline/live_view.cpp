@@ -45,6 +45,11 @@ cv::Mat DrawLiveView(const cv::Mat& image, const LiveViewData& data) {
     const auto c = FixedPoints({*data.marker_px}, kShift).front();
     cv::circle(view, c, 8 << kShift, kGreen, 2, cv::LINE_8, kShift);
   }
+  for (const auto& [at, label] : data.labels) {
+    const cv::Point c(static_cast<int>(std::lround(at.x())) + 10, static_cast<int>(std::lround(at.y())) - 10);
+    cv::putText(view, label, c, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::putText(view, label, c, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
   int y = 18;
   for (const auto& line : data.text) {
     cv::putText(view, line, {8, y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);

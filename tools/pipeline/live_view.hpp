@@ -2,6 +2,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -16,6 +17,9 @@ struct LiveViewData {
   std::vector<Eigen::Vector2d> odometry_px;  ///< odometry trail, pixels (red)
   std::optional<Eigen::Vector2d> marker_px;  ///< the marker detected in this frame (green ring)
   std::vector<std::string> text;             ///< lines drawn at the top left
+  /// Several robots: every tracked marker with its label ("robot 2" once its track is matched to
+  /// a telemetry stream, "track 5" before), drawn beside it.
+  std::vector<std::pair<Eigen::Vector2d, std::string>> labels;
 };
 
 /// Draws the overlay on a BGR copy of `image`: field outline yellow (1 px), camera trail blue
