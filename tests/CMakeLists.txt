@@ -52,6 +52,11 @@ navcal_set_warnings(detect_bench)
 add_executable(calibration_bench bench/calibration_bench.cpp)
 target_link_libraries(calibration_bench PRIVATE navcal_core benchmark::benchmark)
 navcal_set_warnings(calibration_bench)
+# Writes tests/fixtures/opencv_chessboard_corners.csv from OpenCV's sample chessboard photographs
+# (Debian's opencv-doc; not a CTest test, run by hand: see the file's comment).
+add_executable(make_chessboard_fixture fixtures/make_chessboard_fixture.cpp)
+target_link_libraries(make_chessboard_fixture PRIVATE opencv_calib3d opencv_imgcodecs opencv_imgproc)
+navcal_set_warnings(make_chessboard_fixture)
 add_executable(physics_bench bench/physics_bench.cpp)
 target_link_libraries(physics_bench PRIVATE navcal_sim benchmark::benchmark)
 navcal_set_warnings(physics_bench)
