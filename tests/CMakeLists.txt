@@ -23,8 +23,8 @@ navcal_add_test(core_foundation_test
 navcal_add_test(core_calibration_test
   SOURCES core/floor_calibration_test.cpp core/floor_model_selection_test.cpp core/radial_floor_model_test.cpp
           core/levenberg_marquardt_test.cpp core/floor_to_pixel_test.cpp core/reference_table_test.cpp
-          core/floor_model_draws_test.cpp
-  LIBS navcal_core)
+          core/floor_model_draws_test.cpp core/real_lens_calibration_test.cpp
+  LIBS navcal_core opencv_calib3d)
 navcal_add_test(sim_scenario_test
   SOURCES sim/scenario_test.cpp sim/random_test.cpp sim/scenario_sweep_keys_test.cpp sim/config_validate_test.cpp
   LIBS navcal_sim)
@@ -52,6 +52,11 @@ navcal_set_warnings(detect_bench)
 add_executable(calibration_bench bench/calibration_bench.cpp)
 target_link_libraries(calibration_bench PRIVATE navcal_core benchmark::benchmark)
 navcal_set_warnings(calibration_bench)
+# Writes tests/fixtures/opencv_chessboard_corners.csv from OpenCV's sample chessboard photographs
+# (Debian's opencv-doc; not a CTest test, run by hand: see the file's comment).
+add_executable(make_chessboard_fixture fixtures/make_chessboard_fixture.cpp)
+target_link_libraries(make_chessboard_fixture PRIVATE opencv_calib3d opencv_imgcodecs opencv_imgproc)
+navcal_set_warnings(make_chessboard_fixture)
 add_executable(physics_bench bench/physics_bench.cpp)
 target_link_libraries(physics_bench PRIVATE navcal_sim benchmark::benchmark)
 navcal_set_warnings(physics_bench)
