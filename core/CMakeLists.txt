@@ -35,9 +35,11 @@ target_sources(navcal_core PRIVATE
   evaluation/clock_sync.cpp
   evaluation/drift.cpp
   evaluation/evaluation.cpp
+  evaluation/led_height.cpp
   evaluation/motion_plane.cpp
   evaluation/odometry_calibration.cpp
   evaluation/odometry_position_calibration.cpp
+  evaluation/robot_association.cpp
   evaluation/trajectory.cpp
 )
 target_sources(navcal_core PRIVATE

@@ -76,6 +76,10 @@ navcal_add_test(core_evaluation_test
           core/odometry_calibration_test.cpp core/odometry_position_calibration_test.cpp core/allan_test.cpp
           core/evaluation_test.cpp core/trajectory_evaluation_test.cpp core/camera_track_test.cpp
   LIBS navcal_core)
+# Robots in a group: which track is which robot, LED height parallax.
+navcal_add_test(core_group_test
+  SOURCES core/robot_association_test.cpp core/led_height_test.cpp
+  LIBS navcal_core)
 navcal_add_test(core_trajectory_files_test
   SOURCES core/trajectory_files_test.cpp core/mcap_test.cpp
   LIBS navcal_core PkgConfig::Zstd PkgConfig::Lz4)

@@ -29,6 +29,14 @@ struct TrackPoint {
   bool extrapolated = false;  ///< outside the hull of the reference pixels
 };
 
+/// Everything the camera saw of one tracker id: a piece of some robot's path between a lock and a
+/// loss. Which robot it is, is decided by its motion (core/evaluation/robot_association.hpp).
+struct Tracklet {
+  int track_id = 0;                ///< the tracker's id, 1-based
+  Trajectory track;                ///< host time, floor metres; a heading where a two-LED pair was seen throughout
+  std::vector<TrackPoint> points;  ///< one per detected frame, with pixels
+};
+
 /// The camera's absolute track of one robot, with what it took to get it.
 struct CameraTrack {
   Trajectory track;                 ///< host time, floor metres (no heading: one LED)

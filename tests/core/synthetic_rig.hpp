@@ -26,10 +26,14 @@ struct SyntheticRig {
       0.0;  ///< x alone stretched by (1 + anamorphic r^2): no rotationally symmetric lens model follows it
   double tilt_rad = 0.0;  ///< rotation about the image x axis (pitch)
 
-  Eigen::Vector2d Project(const Eigen::Vector2d& point_in_floor_m) const {
+  Eigen::Vector2d Project(const Eigen::Vector2d& point_in_floor_m) const { return ProjectAt(point_in_floor_m, 0.0); }
+
+  /// A point `above_m` above the plane of the points (an LED higher than the calibration): the
+  /// centre of projection is at (centre_in_floor_m, height_m) whatever the tilt.
+  Eigen::Vector2d ProjectAt(const Eigen::Vector2d& point_in_floor_m, double above_m) const {
     // Camera frame: x along floor x, y along floor y (image y down = floor y), z down to the floor.
     const Eigen::Vector3d p(point_in_floor_m.x() - centre_in_floor_m.x(), point_in_floor_m.y() - centre_in_floor_m.y(),
-                            height_m);
+                            height_m - above_m);
     const double c = std::cos(tilt_rad), s = std::sin(tilt_rad);
     const Eigen::Vector3d q(p.x(), c * p.y() - s * p.z(), s * p.y() + c * p.z());
     const double x = q.x() / q.z(), y = q.y() / q.z();
