@@ -1,9 +1,10 @@
 // Fuzz target: a recording's detections.csv and track_events.csv (core/io/recording.hpp
 // ParseRecordingDetections, core/io/track_csv.hpp ParseTrackEvents) over a fixed frames.csv of
 // 20 frames at 25 Hz. The input is the detections text, a line "%%", then the events text. Accepted
-// markers and events are finite, in range and at their frame's time, and the exact writer's text
-// of them reads back to the same numbers.
+// markers (and a two-LED marker's other LED) and events are finite, in range and at their frame's
+// time, and the exact writer's text of them reads back to the same numbers.
 #include <cmath>
+#include <optional>
 
 #include "core/base/input_limits.hpp"
 #include "core/io/recording.hpp"
@@ -27,6 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::string rows = std::string(core::kTrackCsvHeader) + "\n",
                 written = std::string(core::kTrackEventsCsvHeader) + "\n";
     std::vector<double> px;
+    std::vector<std::optional<double>> other_px;
     std::vector<double> event_t;
     for (std::size_t k = 0; k < tracked.size(); ++k) {
       const auto& f = tracked[k];
@@ -36,8 +38,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         fuzz::CheckFinite(m.led.px, "px", core::InputLimits::kPixel);
         fuzz::CheckFinite(m.led.py, "py", core::InputLimits::kPixel);
         if (m.heading_rad) fuzz::CheckFinite(*m.heading_rad, "heading_rad", 7.0);
+        if (m.other_led) {
+          fuzz::CheckFinite(m.other_led->px, "other_px", core::InputLimits::kPixel);
+          fuzz::CheckFinite(m.other_led->py, "other_py", core::InputLimits::kPixel);
+        }
         rows += core::FormatTrackRow(core::MakeTrackRow(f.frame, f.t_s, m), core::TrackCsvPrecision::kExact);
         px.push_back(m.led.px);
+        other_px.push_back(m.other_led ? std::optional<double>(m.other_led->px) : std::nullopt);
       }
       for (const auto& e : f.tracked.events) {
         fuzz::Check(e.frame == f.frame, "an event at its frame");
@@ -49,7 +56,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const auto again = core::ParseTrackCsv(rows, "written.csv");
     fuzz::Check(again.size() == px.size(), "detections write/read round trip");
-    for (std::size_t i = 0; i < again.size(); ++i) fuzz::Check(again[i].px == px[i], "px read back exactly");
+    for (std::size_t i = 0; i < again.size(); ++i) {
+      fuzz::Check(again[i].px == px[i], "px read back exactly");
+      fuzz::Check(again[i].other_px == other_px[i], "other_px read back exactly");
+    }
     const auto events_again = core::ParseTrackEvents(written, "written_events.csv");
     fuzz::Check(events_again.size() == event_t.size(), "events write/read round trip");
     for (std::size_t i = 0; i < events_again.size(); ++i)

@@ -91,6 +91,7 @@ std::vector<TrackedMarker> PairLeds(const std::vector<Marker>& leds, const LedPa
     if (partner) {
       used[*partner] = true;
       unit.heading_rad = std::atan2(leds[*partner].py - leds[i].py, leds[*partner].px - leds[i].px);
+      unit.other_led = leds[*partner];
     }
     out.push_back(unit);
   }
@@ -105,10 +106,10 @@ MarkerTracker::MarkerTracker(MarkerDetectorConfig detector, MarkerTrackerConfig 
 void MarkerTracker::MakeUnits(const std::vector<Marker>& leds, std::vector<Unit>& units) const {
   units.clear();
   if (!config_.pair.enabled) {
-    for (const auto& m : leds) units.push_back({m, std::nullopt});
+    for (const auto& m : leds) units.push_back({m, std::nullopt, std::nullopt});
     return;
   }
-  for (auto& t : PairLeds(leds, config_.pair)) units.push_back({t.led, t.heading_rad});
+  for (auto& t : PairLeds(leds, config_.pair)) units.push_back({t.led, t.heading_rad, t.other_led});
 }
 
 // Greedy assignment over (track, unit) pairs, closest first: each track and each unit at most once.
@@ -237,7 +238,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
       t.seen_last_frame = true;
       t.extent_px = std::max(unit.led.width_px, unit.led.height_px);
       result.reacquired += predicted[k].reacquired;
-      result.markers.push_back({t.id, unit.led, unit.heading_rad});
+      result.markers.push_back({t.id, unit.led, unit.heading_rad, unit.other_led});
       kept.push_back(t);
     } else if (t_s - t.last_t_s > config_.max_coast_s) {
       result.events.push_back({TrackEvent::Kind::kLoss, TrackEvent::Reason::kOcclusion, t.id, frame, t_s, t.px, t.py});
@@ -274,7 +275,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     t.extent_px = std::max(units[u].led.width_px, units[u].led.height_px);
     kept.push_back(t);
     unit_taken[u] = true;
-    result.markers.push_back({t.id, units[u].led, units[u].heading_rad});
+    result.markers.push_back({t.id, units[u].led, units[u].heading_rad, units[u].other_led});
     result.events.push_back({TrackEvent::Kind::kLock, reason, t.id, frame, t_s, t.px, t.py});
   }
   std::swap(tracks_, kept);

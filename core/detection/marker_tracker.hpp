@@ -58,6 +58,7 @@ struct TrackedMarker {
   Marker led;  ///< the (main) LED: px, py, size, area, peak
   std::optional<double>
       heading_rad;  ///< two-LED markers: atan2(dy, dx) from main to other LED, image frame (x right, y down)
+  std::optional<Marker> other_led;  ///< two-LED markers: the paired LED (its centroid maps the floor heading)
 };
 
 /// A track starts (lock) or ends (loss), and why.
@@ -130,6 +131,7 @@ class MarkerTracker {
   struct Unit {  // one candidate marker: an LED or an LED pair
     Marker led;
     std::optional<double> heading_rad;
+    std::optional<Marker> other_led;
   };
   struct Prediction {
     double px, py, gate, unseen_s, growth_px;

@@ -18,6 +18,18 @@ Eigen::Vector2d CorrectLedHeight(const Eigen::Vector2d& mapped_m, double led_hei
   return nadir + (mapped_m - nadir) * scale;
 }
 
+Trajectory CorrectLedHeight(const Trajectory& track, double led_height_m, double calibration_height_m,
+                            const Eigen::Vector3d& camera_centre_m) {
+  std::vector<TimedPose> poses = track.poses();
+  for (auto& p : poses) {
+    const Eigen::Vector2d q =
+        CorrectLedHeight(Eigen::Vector2d(p.x_m, p.y_m), led_height_m, calibration_height_m, camera_centre_m);
+    p.x_m = q.x();
+    p.y_m = q.y();
+  }
+  return Trajectory(std::move(poses), track.has_heading());
+}
+
 // The point x closest to lines (a_i, unit d_i) minimises sum |(I - d_i d_i^T)(x - a_i)|^2:
 //   [sum (I - d_i d_i^T)] x = sum (I - d_i d_i^T) a_i.
 // The matrix is singular when the rays are parallel (then no point is closest).

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "core/calibration/floor_calibration.hpp"
+#include "core/evaluation/trajectory.hpp"
 
 namespace navcal::core {
 
@@ -16,6 +17,12 @@ namespace navcal::core {
 /// projection in floor coordinates (metres, z up from the floor). Heights in metres above the floor.
 Eigen::Vector2d CorrectLedHeight(const Eigen::Vector2d& mapped_m, double led_height_m, double calibration_height_m,
                                  const Eigen::Vector3d& camera_centre_m);
+
+/// A camera track of an LED at `led_height_m` mapped at `calibration_height_m`, every position
+/// corrected as above. Headings are kept: the correction scales about the nadir, which keeps
+/// directions (both LEDs of a pair at one height).
+Trajectory CorrectLedHeight(const Trajectory& track, double led_height_m, double calibration_height_m,
+                            const Eigen::Vector3d& camera_centre_m);
 
 /// The camera centre found from two calibrations, with its quality figures.
 struct CameraCentreEstimate {

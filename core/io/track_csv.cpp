@@ -46,6 +46,7 @@ TrackRow MakeTrackRow(std::int64_t frame, double t_s, const TrackedMarker& m) {
   row.area_px = m.led.area_px;
   row.peak = m.led.peak;
   if (m.heading_rad) row.heading_deg = *m.heading_rad * 180.0 / M_PI;
+  if (m.other_led) row.other_px = m.other_led->px, row.other_py = m.other_led->py;
   return row;
 }
 
@@ -59,6 +60,11 @@ TrackedMarker MarkerOfRow(const TrackRow& row) {
   m.led.area_px = row.area_px;
   m.led.peak = row.peak;
   if (row.heading_deg) m.heading_rad = *row.heading_deg * M_PI / 180.0;
+  if (row.other_px && row.other_py) {
+    m.other_led = Marker{};
+    m.other_led->px = *row.other_px;
+    m.other_led->py = *row.other_py;
+  }
   return m;
 }
 
@@ -82,6 +88,10 @@ std::string FormatTrackRow(const TrackRow& r, TrackCsvPrecision precision) {
     line += ',';
   }
   if (r.heading_deg) exact ? AppendExact(line, *r.heading_deg) : AppendFixed(line, "%.3f", *r.heading_deg);
+  for (const auto& v : {r.other_px, r.other_py}) {
+    line += ',';
+    if (v) exact ? AppendExact(line, *v) : AppendFixed(line, "%.4f", *v);
+  }
   line += '\n';
   return line;
 }
@@ -108,6 +118,8 @@ std::vector<TrackRow> TrackRowsOf(const CsvTable& t) {
   const auto c_a = t.RequireColumn("area_px");
   const auto c_peak = t.FindColumn("peak");
   const auto c_heading = t.FindColumn("heading_deg");
+  const auto c_other_px = t.FindColumn("other_px");  // absent from files written before two-LED floor headings
+  const auto c_other_py = t.FindColumn("other_py");
   constexpr double kPx = InputLimits::kPixel, kTime = InputLimits::kTimeS;
   // Sizes and areas are pixel counts of one frame: at most kPixel wide, kPixel^2 in area, which
   // fits an int only up to 46,340 squared; an area beyond 2^31 - 1 is refused as out of range.
@@ -126,6 +138,10 @@ std::vector<TrackRow> TrackRowsOf(const CsvTable& t) {
     r.area_px = static_cast<int>(t.Integer(i, c_a, 0, kArea));
     if (c_peak) r.peak = static_cast<int>(t.Integer(i, *c_peak, 0, 65535));
     if (c_heading && !t.Field(i, *c_heading).empty()) r.heading_deg = t.Number(i, *c_heading, -360.0, 360.0);
+    if (c_other_px && c_other_py && !t.Field(i, *c_other_px).empty() && !t.Field(i, *c_other_py).empty()) {
+      r.other_px = t.Number(i, *c_other_px, -kPx, kPx);
+      r.other_py = t.Number(i, *c_other_py, -kPx, kPx);
+    }
     rows.push_back(r);
   }
   return rows;

@@ -22,10 +22,14 @@ struct TrackRow {
   int area_px = 0;
   int peak = 0;                       ///< brightest grey level
   std::optional<double> heading_deg;  ///< two-LED markers: image-frame heading, degrees (x right, y down)
+  std::optional<double> other_px;     ///< two-LED markers: the other LED's centre, pixels (empty for one LED)
+  std::optional<double> other_py;
 };
 
 /// The track file's header line (without the newline).
-inline constexpr const char* kTrackCsvHeader = "frame,t_s,marker,px,py,width_px,height_px,area_px,peak,heading_deg";
+/// Files written before two-LED markers kept their other LED have no other_px,other_py; they read.
+inline constexpr const char* kTrackCsvHeader =
+    "frame,t_s,marker,px,py,width_px,height_px,area_px,peak,heading_deg,other_px,other_py";
 
 /// How a track file writes its numbers.
 enum class TrackCsvPrecision {
@@ -35,7 +39,8 @@ enum class TrackCsvPrecision {
 
 /// The row of one tracked marker in one frame.
 TrackRow MakeTrackRow(std::int64_t frame, double t_s, const TrackedMarker& marker);
-/// The tracked marker of a row (what a track file keeps of it: no flux, contrast or score).
+/// The tracked marker of a row (what a track file keeps of it: no flux, contrast or score; of the
+/// other LED its centre alone).
 TrackedMarker MarkerOfRow(const TrackRow& row);
 /// One line of a track file, with its newline.
 std::string FormatTrackRow(const TrackRow& row, TrackCsvPrecision precision = TrackCsvPrecision::kFixed);

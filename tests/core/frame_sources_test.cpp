@@ -127,7 +127,7 @@ TEST(TrackCsv, RoundTripsRowsWithAndWithoutHeading) {
   m.heading_rad = M_PI / 2;
   writer.Add(6, 0.24, m);
   EXPECT_EQ(writer.Text().substr(0, writer.Text().find('\n')),
-            "frame,t_s,marker,px,py,width_px,height_px,area_px,peak,heading_deg");
+            "frame,t_s,marker,px,py,width_px,height_px,area_px,peak,heading_deg,other_px,other_py");
   const auto dir = FreshDir("track");
   writer.Write((dir / "track.csv").string());
   const auto rows = ReadTrackCsv((dir / "track.csv").string());

@@ -165,6 +165,25 @@ TEST(LedHeight, TheCameraCentreFromTwoCalibrationsAtTwoHeights) {
   EXPECT_GT(worst_uncorrected, 0.015);
 }
 
+TEST(LedHeight, ATrackIsCorrectedPointByPointAndKeepsItsHeadings) {
+  const test::SyntheticRig rig = Rig();
+  const Eigen::Vector3d centre = CentreOf(rig);
+  std::vector<TimedPose> truth, mapped;
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector2d p(0.2 + 0.09 * k, 0.3 + 0.05 * k);
+    const Eigen::Vector2d q = ExactMap(rig, rig.ProjectAt(p, 0.10), 0.15);
+    truth.push_back({0.1 * k, p.x(), p.y(), 0.2 * k - 1.0});
+    mapped.push_back({0.1 * k, q.x(), q.y(), 0.2 * k - 1.0});
+  }
+  const Trajectory corrected = CorrectLedHeight(Trajectory(mapped, true), 0.10, 0.15, centre);
+  ASSERT_TRUE(corrected.has_heading());
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    EXPECT_LT((corrected.poses()[i].position() - truth[i].position()).norm(), 1e-9) << i;
+    EXPECT_EQ(corrected.poses()[i].theta_rad, truth[i].theta_rad) << i;
+    EXPECT_EQ(corrected.poses()[i].t_s, truth[i].t_s) << i;
+  }
+}
+
 TEST(LedHeight, EqualHeightsOrParallelRaysGiveNoCentre) {
   const test::SyntheticRig rig = Rig();
   const FloorCalibrationResult a = CalibrateFloor(Table(rig, 0.1), {});
