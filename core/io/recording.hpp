@@ -27,7 +27,8 @@ namespace navcal::core {
 ///                  pixels, 8 hex digits, checked on replay; empty without a video; recordings made
 ///                  before it have no such column)
 ///   detections.csv the tracker's markers per frame as it saw them: a track file (core/io/track_csv.hpp,
-///                  frame,t_s,marker,px,py,width_px,height_px,area_px,peak,heading_deg) written exactly
+///                  frame,t_s,marker,px,py,width_px,height_px,area_px,peak,heading_deg,other_px,other_py)
+///                  written exactly (older recordings: without other_px,other_py)
 ///   track_events.csv  the tracker's locks and losses: frame,t_s,event,reason,marker,px,py
 ///   telemetry.log  "<host time, 6 decimals> <raw line>" per received line (core/telemetry/telemetry_log.hpp)
 ///   meta.yaml      camera, scenario, versions (plain text, written at the start and at the end)
