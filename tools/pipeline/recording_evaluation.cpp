@@ -2,6 +2,7 @@
 
 #include "core/evaluation/calibration_share.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include <yaml-cpp/yaml.h>
@@ -97,15 +98,37 @@ const char* CameraSourceName(CameraSource source) {
   return source == CameraSource::kDetections ? "detections" : "video";
 }
 
+double PairHeadingOffsetFromMeta(const std::string& meta_text) {
+  YAML::Node meta;
+  try {
+    meta = YAML::Load(meta_text);
+  } catch (const YAML::Exception&) {
+    return 0.0;
+  }
+  if (!meta.IsMap()) return 0.0;
+  for (const auto& entry : meta) {
+    double v = 0.0;
+    if (entry.first.IsScalar() && entry.first.Scalar() == "pair_heading_offset_rad") {
+      if (!entry.second.IsScalar() || !YAML::convert<double>::decode(entry.second, v) || !(std::abs(v) <= 7.0))
+        throw core::InputError("meta.yaml: pair_heading_offset_rad: not an angle in radians");
+      return v;
+    }
+  }
+  return 0.0;
+}
+
 core::CameraTrack ReadRecordingCameraTrack(const core::RecordingReader& recording, const CalibrationFile& calibration,
-                                           const core::CameraTrackConfig& track_config, CameraSource& source) {
+                                           core::CameraTrackConfig track_config, CameraSource& source) {
+  // Two-LED markers: where the second LED sits on the robot, as the capture's meta.yaml says.
+  track_config.pair_heading_offset_rad = PairHeadingOffsetFromMeta(recording.meta_text());
   if (source == CameraSource::kAuto) source = recording.has_video() ? CameraSource::kVideo : CameraSource::kDetections;
   if (source == CameraSource::kVideo) {
     auto frames = recording.OpenFrames();
     return core::MeasureCameraTrack(*frames, calibration.model, calibration.hull_px, track_config);
   }
   // The markers as the capture's tracker found them; only the mapping to the floor is new.
-  return core::ReplayCameraTrack(recording.ReadTracking(), calibration.model, calibration.hull_px);
+  return core::ReplayCameraTrack(recording.ReadTracking(), calibration.model, calibration.hull_px,
+                                 track_config.pair_heading_offset_rad);
 }
 
 RecordingEvaluation EvaluateRecordingDir(const std::string& dir, const CalibrationFile& calibration,

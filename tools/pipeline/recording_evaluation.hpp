@@ -40,9 +40,14 @@ CameraSource ParseCameraSource(const std::string& text);
 const char* CameraSourceName(CameraSource source);
 
 /// The camera track of a recording from its video (tracked anew with `track_config`) or its
-/// detections, as `source` says (kAuto: the video when there is one); `source` is set to the one used.
+/// detections, as `source` says (kAuto: the video when there is one); `source` is set to the one
+/// used. The pair heading offset comes from the recording's meta.yaml.
 core::CameraTrack ReadRecordingCameraTrack(const core::RecordingReader& recording, const CalibrationFile& calibration,
-                                           const core::CameraTrackConfig& track_config, CameraSource& source);
+                                           core::CameraTrackConfig track_config, CameraSource& source);
+
+/// The direction of a two-LED marker's second LED in the robot frame, radians, as a recording's
+/// meta.yaml states it (`pair_heading_offset_rad`); 0 when it states none.
+double PairHeadingOffsetFromMeta(const std::string& meta_text);
 
 /// Reads a recording (real or simulated: the same code), takes the marker's pixels from its video
 /// (tracked anew with `track_config`) or its detections as `source` says, maps them to the floor

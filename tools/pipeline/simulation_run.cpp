@@ -140,6 +140,12 @@ ControlFigures ControlPointFigures(const core::ModelFit& fit, const std::vector<
   return figures;
 }
 
+double PairHeadingOffset(const sim::Scenario& s) {
+  const sim::BodyConfig& body = sim::SessionRobots(s).front().robot.body;
+  if (body.second_led_offset_m.size() != 2) return 0.0;
+  return std::atan2(body.second_led_offset_m[1] - body.led_offset_y_m, body.second_led_offset_m[0] - body.led_offset_x_m);
+}
+
 GroupGeometry SimulatedGroupGeometry(const sim::Scenario& s) {
   GroupGeometry g;
   // The optical centre as the scenario places it: what a lab measures with a plumb line and a tape
@@ -276,6 +282,8 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
                 {"odometry_right_radius_m", fmt::format("{}", w.radius_m)},
                 {"odometry_track_m", fmt::format("{}", w.track_m)},
                 {"odometry_counts_per_rev", std::to_string(s.robot.encoder.counts_per_rev)}};
+  if (const double offset = PairHeadingOffset(s); offset != 0.0)
+    meta.extra.emplace_back("pair_heading_offset_rad", fmt::format("{}", offset));
   if (sim::SessionRobots(s).size() > 1) {
     // What `evaluate --recording` needs to tell the robots apart and put their LEDs at their heights.
     const GroupGeometry g = SimulatedGroupGeometry(s);
@@ -353,6 +361,7 @@ RunReport RunExperiment(const sim::Scenario& s, const std::string& out, bool pro
   core::CameraTrackConfig track;
   track.detector = s.detector;
   track.tracker = s.tracker;
+  track.pair_heading_offset_rad = PairHeadingOffset(s);
   const GroupGeometry geometry = SimulatedGroupGeometry(s);
   core::CameraTracker tracker(calib.model, calib.hull_px, track);
   // The same camera in the same room (one static render), with its own sensor noise.

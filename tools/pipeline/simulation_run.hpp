@@ -36,6 +36,10 @@ std::uint64_t DriveCameraSeed(const sim::Scenario& scenario);
 /// calibration height (the calibration procedure uses that robot), every robot's LED height.
 GroupGeometry SimulatedGroupGeometry(const sim::Scenario& scenario);
 
+/// The direction from the main LED to the second LED in the robot frame of robots[0] (the
+/// camera track's pair heading offset), radians; 0 for one-LED robots.
+double PairHeadingOffset(const sim::Scenario& scenario);
+
 /// The control-point figures of one fitted model: RMS distance of its mapped control pixels to
 /// their measured and to their exact floor positions, mm; null when the model is not fitted or
 /// there are no control points.
