@@ -9,9 +9,25 @@ void CameraConfig::Validate() const {
   CameraFields(check, *this);
 }
 
+RobotLook SceneConfig::Look(int robot_index) const {
+  if (robot_index >= 0 && static_cast<std::size_t>(robot_index) < robot_looks.size())
+    return robot_looks[static_cast<std::size_t>(robot_index)];
+  RobotLook look;
+  look.body_length_m = body_length_m;
+  look.body_width_m = body_width_m;
+  look.body_height_m = body_height_m;
+  look.axle_offset_x_m = axle_offset_x_m;
+  look.led_offset_x_m = led_offset_x_m;
+  look.led_offset_y_m = led_offset_y_m;
+  look.led_height_m = led_height_m;
+  look.led_diameter_mm = led_diameter_mm;
+  return look;
+}
+
 void SceneConfig::Validate() const {
   const core::ConfigCheck check("scene");
   SceneFields(check, *this);
+  check.Each("robot_looks", robot_looks, RobotLook{}, [](auto& n, auto& look) { RobotLookFields(n, look); });
 }
 
 void SensorConfig::Validate() const {

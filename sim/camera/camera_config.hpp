@@ -56,6 +56,41 @@ struct LampConfig {
   double spread_rad = 0.05;  ///< angular size of the glare lobe (floor roughness), radians
 };
 
+/// How one robot looks from above: its box and its one or two LEDs. The scenario loader fills one
+/// per robot from its robot.body (sim/scenario/scenario.cpp), so the camera draws each robot as
+/// it is simulated.
+struct RobotLook {
+  double body_length_m = 0.20;              ///< box along the robot's x axis, metres
+  double body_width_m = 0.20;               ///< box along y, metres
+  double body_height_m = 0.15;              ///< top of the box above the floor, metres
+  double axle_offset_x_m = 0.0;             ///< axle midpoint (the pose origin) ahead of the box centre, metres
+  double led_offset_x_m = 0.0;              ///< main LED ahead of the axle midpoint, metres
+  double led_offset_y_m = 0.0;              ///< main LED left of the axle midpoint, metres
+  double led_height_m = 0.15;               ///< both LEDs above the floor, metres
+  double led_diameter_mm = 3.0;             ///< emitting disc of the main LED, mm
+  std::vector<double> second_led_offset_m;  ///< [x forward, y left] of the axle midpoint, metres; empty: one LED
+  double second_led_diameter_mm = 3.0;      ///< emitting disc of the second LED, mm
+
+  bool HasSecondLed() const { return second_led_offset_m.size() == 2; }
+};
+
+/// The fields of a RobotLook with their ranges (checked by SceneConfig::Validate; not a file section).
+template <class Visitor, class Look>
+void RobotLookFields(Visitor& v, Look& c) {
+  v.Number("body_length_m", c.body_length_m, 0.02, 2.0);
+  v.Number("body_width_m", c.body_width_m, 0.02, 2.0);
+  v.Number("body_height_m", c.body_height_m, 0.0, 2.0);
+  v.Number("axle_offset_x_m", c.axle_offset_x_m, -1.0, 1.0);
+  v.Number("led_offset_x_m", c.led_offset_x_m, -1.0, 1.0);
+  v.Number("led_offset_y_m", c.led_offset_y_m, -1.0, 1.0);
+  v.Number("led_height_m", c.led_height_m, 0.0, 2.0);
+  v.Number("led_diameter_mm", c.led_diameter_mm, 0.1, 100.0);
+  v.Numbers("second_led_offset_m", c.second_led_offset_m, 0, -1.0, 1.0);
+  v.Require(c.second_led_offset_m.empty() || c.second_led_offset_m.size() == 2, "second_led_offset_m",
+            "expected [x, y] or []");
+  v.Number("second_led_diameter_mm", c.second_led_diameter_mm, 0.1, 100.0);
+}
+
 /// What the camera looks at: the floor with its texture and glare, and the robots.
 struct SceneConfig {
   double field_length_mm = 2230.0;  ///< field along floor x, mm (paper: 2230)
@@ -93,7 +128,12 @@ struct SceneConfig {
   double led_diameter_mm = 3.0;        ///< emitting disc of the LED, mm (an SMD 1210 LED: about 3)
   double led_radiance = 4000.0;        ///< on-axis radiance, scene units: thousands of times the floor
   double led_beam_deg = 120.0;         ///< full angle at half intensity (ARL-1210UWC: 120)
+  /// Robot k's look (k < size); empty, or for robots beyond it: the scalar body_* and led_* fields
+  /// above. Filled by the scenario loader from each robot's body.
+  std::vector<RobotLook> robot_looks;
 
+  /// Robot `robot_index`'s look: robot_looks[robot_index], or the scalar fields.
+  RobotLook Look(int robot_index) const;
   /// Throws core::InputError naming the first field out of its range ("scene.FIELD: ...").
   void Validate() const;
 };

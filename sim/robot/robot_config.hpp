@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,16 @@ struct BodyConfig {
   double led_offset_y_m = 0.0;    ///< LED left of the axle midpoint, metres
   double led_height_m = 0.15;     ///< LED above the floor, metres (top of the body)
   double wheel_load_share = 0.4;  ///< share of the weight on each driven wheel (casters carry the rest)
+  /// A two-LED marker: the second LED at [x forward, y left] of the axle midpoint, metres, at
+  /// led_height_m (e.g. [0.09, 0]: 90 mm ahead); empty: one LED. The direction from the main LED
+  /// to this one is the robot's heading in the camera.
+  std::vector<double> second_led_offset_m;
+  /// The main LED's emitting disc, mm; 0: the scene's led_diameter_mm (3 mm) with one LED, 5 mm
+  /// with a second LED (the tracker tells the main LED from the other by its size: LedPairKey::kSize).
+  double led_diameter_mm = 0.0;
+  double second_led_diameter_mm = 3.0;  ///< the second LED's emitting disc, mm (smaller than the main one)
+
+  bool HasSecondLed() const { return second_led_offset_m.size() == 2; }
 };
 
 /// Driven wheels: what the firmware assumes (nominal) and how the real ones differ (UMBmark E_d, E_b).
@@ -179,6 +190,14 @@ void RobotFields(Visitor& v, Config& config) {
     n.Number("led_offset_y_m", c.led_offset_y_m, -1.0, 1.0);
     n.Number("led_height_m", c.led_height_m, 0.0, 2.0);
     n.Number("wheel_load_share", c.wheel_load_share, 0.05, 0.5);
+    n.Numbers("second_led_offset_m", c.second_led_offset_m, 0, -1.0, 1.0);
+    n.Require(c.second_led_offset_m.empty() || c.second_led_offset_m.size() == 2, "second_led_offset_m",
+              "expected [x, y] (metres) or [] (one LED)");
+    n.Require(!c.HasSecondLed() || std::hypot(c.second_led_offset_m[0] - c.led_offset_x_m,
+                                              c.second_led_offset_m[1] - c.led_offset_y_m) >= 0.01,
+              "second_led_offset_m", "must be at least 10 mm from the main LED");
+    n.Number("led_diameter_mm", c.led_diameter_mm, 0.0, 100.0);
+    n.Number("second_led_diameter_mm", c.second_led_diameter_mm, 0.1, 100.0);
   });
   v.Section("wheels", [&](auto& n) {
     auto& c = config.wheels;

@@ -47,7 +47,10 @@ struct DriveConfig {
   double route_speed_m_s = 0.3;          ///< pure pursuit cruise speed, m/s
   double operator_distance_m = 30.0;     ///< length of the operator drive after the route; 0: none
   double operator_max_speed_m_s = 0.35;  ///< m/s
-  double tail_s = 1.0;                   ///< recording continues this long after the last driver, seconds
+  /// The rectangle the operator drive's random waypoints lie in: [x_min, y_min, x_max, y_max],
+  /// floor mm (robots of a group may each get their own part of the field).
+  std::vector<double> operator_area_mm = {250.0, 250.0, 1980.0, 1380.0};
+  double tail_s = 1.0;  ///< recording continues this long after the last driver, seconds
 
   /// Throws core::InputError naming the first bad field ("drive.FIELD: ...").
   void Validate() const;
@@ -64,6 +67,10 @@ void DriveFields(Visitor& v, Config& c) {
   v.Number("route_speed_m_s", c.route_speed_m_s, 0.01, 3.0);
   v.Number("operator_distance_m", c.operator_distance_m, 0.0, 10000.0);
   v.Number("operator_max_speed_m_s", c.operator_max_speed_m_s, 0.05, 3.0);
+  v.Numbers("operator_area_mm", c.operator_area_mm, 4, -1e5, 1e5);
+  v.Require(c.operator_area_mm.size() == 4 && c.operator_area_mm[2] >= c.operator_area_mm[0] + 300.0 &&
+                c.operator_area_mm[3] >= c.operator_area_mm[1] + 300.0,
+            "operator_area_mm", "expected [x_min, y_min, x_max, y_max] with sides of at least 300 mm");
   v.Number("tail_s", c.tail_s, 0.0, 60.0);
 }
 

@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "core/detection/marker_detector.hpp"
+#include "core/detection/marker_tracker.hpp"
 #include "sim/camera/camera_config.hpp"
 #include "sim/robot/robot_config.hpp"
 #include "sim/scenario/experiment_config.hpp"
@@ -22,6 +23,20 @@ struct PaperFigures {
   std::vector<double> control_rms_mm;
 };
 
+/// One robot of a group (`robots:`): its radio id and its own robot and drive, each the
+/// top-level section with the entry's overrides merged over it.
+struct RobotEntry {
+  int id = 1;         ///< radio robot id, 0..999, unique in the scenario (= robot.telemetry.robot_id)
+  RobotConfig robot;  ///< `robot:` with the entry's keys merged over it
+  DriveConfig drive;  ///< `drive:` with the entry's `drive:` keys merged over it
+};
+
+/// How the robots' telemetry reaches the host (`radio_link:`).
+enum class RadioLinkMode {
+  kShared,    ///< one link for all (robots[0]'s radio settings): lines queue behind each other at one baud rate
+  kPerRobot,  ///< each robot its own link with its own radio settings
+};
+
 struct Scenario {
   std::string name = "unnamed";  ///< shown in reports
   std::uint64_t seed = 1;        ///< master seed: every noise source derives its own stream from it
@@ -32,11 +47,23 @@ struct Scenario {
   core::MarkerDetectorConfig detector;
   CalibrationProcedureConfig calibration;
   DriveConfig drive;
+  /// Every robot, scenario order; at least one after loading. robots[0] mirrors `robot` and
+  /// `drive` (which are robot 0's: every single-robot caller keeps working). Without `robots:` in
+  /// the file, the one robot of `robot:` with id robot.telemetry.robot_id.
+  std::vector<RobotEntry> robots;
+  RadioLinkMode radio_link = RadioLinkMode::kPerRobot;  ///< `radio_link: shared | per_robot`
+  /// The marker tracker (`tracker:`: max_markers, pair); max_markers defaults to the number of robots.
+  core::MarkerTrackerConfig tracker;
   PaperFigures paper;  ///< only a scenario that reproduces a publication declares these
   /// `navcal run` keeps the recording's lossless video (as --keep-video; --no-keep-video overrides):
   /// for a short scenario whose video a hardware-path rehearsal replays (quick.yaml).
   bool keep_video = false;
 };
+
+/// The robots a session simulates, scenario order: robot 0 is `robot` and `drive` as they are now
+/// (so code that edits them after loading is heard) with robots[0]'s id (or
+/// robot.telemetry.robot_id when `robots` is empty: a Scenario built in code), then robots[1..].
+std::vector<RobotEntry> SessionRobots(const Scenario& scenario);
 
 /// Loads and checks a scenario file. Unknown keys, bad values and syntax errors are
 /// core::InputError naming the file, line and key.

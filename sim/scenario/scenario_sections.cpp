@@ -116,4 +116,23 @@ void ReadDetectorConfig(ConfigNode& node, core::MarkerDetectorConfig& config) {
   }
 }
 
+void ReadTrackerConfig(ConfigNode& node, core::MarkerTrackerConfig& config) {
+  node.Integer("max_markers", config.max_markers, 1, 64);
+  node.Section("pair", [&](ConfigNode& n) {
+    core::LedPairConfig& pair = config.pair;
+    n.Bool("enabled", pair.enabled);
+    std::string key = pair.key == core::LedPairKey::kSize ? "size" : "brightness";
+    n.Choice("key", key, {"size", "brightness"});
+    pair.key = key == "size" ? core::LedPairKey::kSize : core::LedPairKey::kBrightness;
+    n.Number("min_distance_px", pair.min_distance_px, 0.0, 1e4);
+    n.Number("max_distance_px", pair.max_distance_px, 0.0, 1e4);
+    n.Require(pair.max_distance_px > pair.min_distance_px, "max_distance_px", "must be greater than min_distance_px");
+  });
+  try {
+    config.Validate();
+  } catch (const core::InputError& e) {
+    node.Fail("max_markers", e.what());
+  }
+}
+
 }  // namespace navcal::sim

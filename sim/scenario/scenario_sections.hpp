@@ -1,6 +1,7 @@
 #pragma once
 
 #include "core/detection/marker_detector.hpp"
+#include "core/detection/marker_tracker.hpp"
 #include "sim/camera/camera_config.hpp"
 #include "sim/robot/robot_config.hpp"
 #include "sim/scenario/config_reader.hpp"
@@ -19,5 +20,7 @@ void ReadSensorConfig(ConfigNode& node, SensorConfig& config);
 void ReadCalibrationProcedureConfig(ConfigNode& node, CalibrationProcedureConfig& config);
 void ReadDriveConfig(ConfigNode& node, DriveConfig& config);
 void ReadDetectorConfig(ConfigNode& node, core::MarkerDetectorConfig& config);
+/// `tracker:` max_markers and pair {enabled, key: size | brightness, min_distance_px, max_distance_px}.
+void ReadTrackerConfig(ConfigNode& node, core::MarkerTrackerConfig& config);
 
 }  // namespace navcal::sim
