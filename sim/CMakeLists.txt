@@ -18,6 +18,7 @@ target_sources(navcal_sim PRIVATE
   robot/radio.cpp
   robot/drivers.cpp
   robot/robot_simulation.cpp
+  robot/robot_group.cpp
 )
 target_sources(navcal_sim PRIVATE
   # camera: lens, renderer, scene, sensor

@@ -31,6 +31,11 @@ std::uint64_t CounterHash(std::uint64_t key, std::uint64_t index) {
   return SplitMix64(state);
 }
 
+std::uint64_t RobotSeed(std::uint64_t master_seed, int robot_index) {
+  if (robot_index == 0) return master_seed;
+  return CounterHash(master_seed ^ StableHash("robot"), static_cast<std::uint64_t>(robot_index));
+}
+
 RandomStream::RandomStream(std::uint64_t master_seed, std::string_view name) {
   std::uint64_t state = master_seed ^ StableHash(name);
   for (auto& word : s_) word = SplitMix64(state);

@@ -38,4 +38,9 @@ std::uint64_t StableHash(std::string_view text);
 /// must not depend on the order in which it is drawn, e.g. frames rendered on several threads.
 std::uint64_t CounterHash(std::uint64_t key, std::uint64_t index);
 
+/// The master seed of robot `robot_index` of a group: the scenario's own seed for robot 0 (a
+/// single robot keeps its streams exactly), a seed derived from it and the index for the others,
+/// so that every robot's named streams ("imu.gyro_z", "radio.loss", ...) differ from robot 0's.
+std::uint64_t RobotSeed(std::uint64_t master_seed, int robot_index);
+
 }  // namespace navcal::sim

@@ -9,13 +9,23 @@
 namespace navcal::sim {
 
 RobotSimulation::RobotSimulation(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start_in_floor)
+    : RobotSimulation(config, master_seed, start_in_floor, nullptr, nullptr) {}
+
+RobotSimulation::RobotSimulation(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start_in_floor,
+                                 PhysicsSpace& space, RadioLink* shared_radio)
+    : RobotSimulation(config, master_seed, start_in_floor, &space, shared_radio) {}
+
+RobotSimulation::RobotSimulation(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start_in_floor,
+                                 PhysicsSpace* space, RadioLink* shared_radio)
     : config_(core::Validated(config)),
-      world_(std::make_unique<World>(config, master_seed, start_in_floor)),
+      world_(space ? std::make_unique<World>(*space, config, master_seed, start_in_floor)
+                   : std::make_unique<World>(config, master_seed, start_in_floor)),
       motor_(config.motor),
       encoder_(config.encoder),
       imu_(config.imu, master_seed),
       firmware_(config),
       radio_(config.radio, master_seed),
+      link_(shared_radio ? shared_radio : &radio_),
       clock_(config.clock),
       floor_from_odom_(start_in_floor),
       last_pose_(start_in_floor) {
@@ -38,9 +48,19 @@ std::array<std::int64_t, 2> RobotSimulation::Counts() const {
 }
 
 void RobotSimulation::Step() {
+  BeginStep();
+  world_->space().Step(config_.step_s);
+  EndStep();
+}
+
+void RobotSimulation::BeginStep() {
   std::array<double, 2> torque{};
   for (int i = 0; i < 2; ++i) torque[i] = motor_.WheelTorque(volts_[i], world_->wheel(i).rate_rad_s);
-  world_->Step(torque);
+  world_->ApplyDriveTrain(torque);
+}
+
+void RobotSimulation::EndStep() {
+  world_->FinishStep();
   ++step_count_;
   time_s_ = static_cast<double>(step_count_) * config_.step_s;  // no accumulated rounding
   const core::Pose2 pose = world_->AxlePose();
@@ -113,7 +133,7 @@ void RobotSimulation::EmitTelemetry() {
   const auto counts = Counts();
   const double robot_now = clock_.RobotTime(time_s_);
   const core::TelemetrySample sample = firmware_.MakeTelemetry(robot_now, counts[0], counts[1]);
-  radio_.Send(core::FormatTelemetryLine(sample), time_s_);
+  link_->Send(core::FormatTelemetryLine(sample), time_s_);
   TruthSample t;
   t.seq = sample.seq;
   t.host_time_s = time_s_;
@@ -139,7 +159,7 @@ FloorPoint3 RobotSimulation::LedPositionInFloor() const {
   return {led.x_m, led.y_m, config_.body.led_height_m};
 }
 
-std::vector<core::ReceivedLine> RobotSimulation::TakeArrivedLines() { return radio_.TakeArrived(time_s_); }
+std::vector<core::ReceivedLine> RobotSimulation::TakeArrivedLines() { return link_->TakeArrived(time_s_); }
 
 std::optional<std::size_t> RobotSimulation::HoldingPoint() const {
   return driver_ ? driver_->HoldingPoint() : std::nullopt;

@@ -51,12 +51,23 @@ struct FloorPoint3 {
 class RobotSimulation {
  public:
   RobotSimulation(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start_in_floor);
+  /// A robot of a group (sim/robot/robot_group.hpp): its chassis in `space`, which the group steps
+  /// (BeginStep of every robot, the space's Step, EndStep of every robot); its lines go through
+  /// `shared_radio` when given (one link for the group, whose owner takes the arrived lines), else
+  /// through its own link. Both must outlive the robot.
+  RobotSimulation(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start_in_floor, PhysicsSpace& space,
+                  RadioLink* shared_radio = nullptr);
   ~RobotSimulation();
 
   /// The driver that commands the robot from now on (nullptr: stand still).
   void SetDriver(std::unique_ptr<Driver> driver);
-  /// One physics step (config.step_s, default 1 ms); firmware, IMU, radio advance inside.
+  /// One physics step (config.step_s, default 1 ms); firmware, IMU, radio advance inside. For a
+  /// robot alone on its floor: BeginStep, the space's Step, EndStep.
   void Step();
+  /// The part of a step before the Box2D step: motor torques and the drive-train impulses.
+  void BeginStep();
+  /// The part after it: time, path length, IMU, control and telemetry at their robot-clock ticks.
+  void EndStep();
   /// Steps until time_s() has advanced by `duration_s` (or the driver is done, if `until_done`).
   void Run(double duration_s, bool until_done = false);
 
@@ -68,7 +79,8 @@ class RobotSimulation {
   core::Pose2 TrueLedPose() const;
   /// Where the LED is in the floor frame, with its height above the floor (default 0.15 m).
   FloorPoint3 LedPositionInFloor() const;
-  /// Lines that have reached the host so far (each with its host receive time), oldest first.
+  /// Lines that have reached the host so far (each with its host receive time), oldest first. On
+  /// a shared link: every robot's lines (the group takes them from the link).
   std::vector<core::ReceivedLine> TakeArrivedLines();
   bool DriverDone() const { return !driver_ || driver_->Done(); }
   /// The point the driver holds the robot at, settled (calibration procedure), if any.
@@ -84,7 +96,8 @@ class RobotSimulation {
   std::vector<TruthSample> TakeTruth();
   /// True path length of the axle midpoint, metres (teleports excluded).
   double path_length_m() const { return path_length_m_; }
-  const RadioStats& radio_stats() const { return radio_.stats(); }
+  /// The link's counters (on a shared link: the whole link's).
+  const RadioStats& radio_stats() const { return link_->stats(); }
   const Firmware& firmware() const { return firmware_; }
   const World& world() const { return *world_; }
   const RobotClock& clock() const { return clock_; }
@@ -92,6 +105,8 @@ class RobotSimulation {
   std::array<std::int64_t, 2> Counts() const;
 
  private:
+  RobotSimulation(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start_in_floor, PhysicsSpace* space,
+                  RadioLink* shared_radio);
   void SampleImu();
   void RunControl();
   void EmitTelemetry();
@@ -102,7 +117,8 @@ class RobotSimulation {
   QuadratureEncoder encoder_;
   Imu imu_;
   Firmware firmware_;
-  RadioLink radio_;
+  RadioLink radio_;  // its own link
+  RadioLink* link_;  // the link its lines go through: &radio_ or the group's shared one
   RobotClock clock_;
   std::unique_ptr<Driver> driver_;
 

@@ -17,33 +17,18 @@ b2Vec2 Vec(double x, double y) { return {static_cast<float>(x), static_cast<floa
 
 }  // namespace
 
-struct World::Impl {
-  Impl(std::uint64_t seed)
-      : world(b2Vec2(0.0f, 0.0f)),
-        slip_left(seed, "floor.micro_slip_left"),
-        slip_right(seed, "floor.micro_slip_right") {}
+struct PhysicsSpace::Impl {
+  Impl() : world(b2Vec2(0.0f, 0.0f)) {}
   b2World world;
   b2Body* ground = nullptr;
-  b2Body* chassis = nullptr;
-  RandomStream slip_left;
-  RandomStream slip_right;
 };
 
-World::World(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start)
-    : impl_(std::make_unique<Impl>(master_seed)), config_(config), step_s_(config.step_s) {
-  const WheelsConfig& w = config.wheels;
-  const double mean_radius = w.radius_m * w.radius_scale;
-  // E_d = D_R / D_L with the mean kept: r_L = 2 r / (E_d + 1), r_R = E_d r_L.
-  wheels_[0].true_radius_m = 2.0 * mean_radius / (w.e_d + 1.0);
-  wheels_[1].true_radius_m = wheels_[0].true_radius_m * w.e_d;
-  inertia_wheel_ =
-      w.inertia_kg_m2 + config.motor.rotor_inertia_kg_m2 * config.motor.gear_ratio * config.motor.gear_ratio;
-
+PhysicsSpace::PhysicsSpace(const FloorConfig& floor) : impl_(std::make_unique<Impl>()) {
   b2BodyDef ground_def;
   impl_->ground = impl_->world.CreateBody(&ground_def);
-  if (config.floor.walls) {
+  if (floor.walls) {
     // Four boxes 5 cm thick just outside the field [0, field_x] x [0, field_y].
-    const double fx = config.floor.field_x_m, fy = config.floor.field_y_m, t = 0.05;
+    const double fx = floor.field_x_m, fy = floor.field_y_m, t = 0.05;
     const double boxes[4][4] = {{fx / 2, -t / 2, fx / 2 + t, t / 2},
                                 {fx / 2, fy + t / 2, fx / 2 + t, t / 2},
                                 {-t / 2, fy / 2, t / 2, fy / 2 + t},
@@ -54,13 +39,51 @@ World::World(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 s
       impl_->ground->CreateFixture(&shape, 0.0f);
     }
   }
+}
+
+PhysicsSpace::~PhysicsSpace() = default;
+
+void PhysicsSpace::Step(double step_s) { impl_->world.Step(static_cast<float>(step_s), 8, 3); }
+
+struct World::Impl {
+  explicit Impl(std::uint64_t seed)
+      : slip_left(seed, "floor.micro_slip_left"), slip_right(seed, "floor.micro_slip_right") {}
+  b2World* world = nullptr;
+  b2Body* chassis = nullptr;
+  RandomStream slip_left;
+  RandomStream slip_right;
+  std::array<b2Vec2, 2> before{};  // the wheel contact points before the Box2D step
+  b2Vec2 forward{1.0f, 0.0f};      // the heading before it
+};
+
+World::World(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start)
+    : World(std::make_unique<PhysicsSpace>(config.floor), nullptr, config, master_seed, start) {}
+
+World::World(PhysicsSpace& space, const RobotConfig& config, std::uint64_t master_seed, core::Pose2 start)
+    : World(nullptr, &space, config, master_seed, start) {}
+
+World::World(std::unique_ptr<PhysicsSpace> own_space, PhysicsSpace* space, const RobotConfig& config,
+             std::uint64_t master_seed, core::Pose2 start)
+    : own_space_(std::move(own_space)),
+      space_(own_space_ ? own_space_.get() : space),
+      impl_(std::make_unique<Impl>(master_seed)),
+      config_(config),
+      step_s_(config.step_s) {
+  impl_->world = &space_->impl_->world;
+  const WheelsConfig& w = config.wheels;
+  const double mean_radius = w.radius_m * w.radius_scale;
+  // E_d = D_R / D_L with the mean kept: r_L = 2 r / (E_d + 1), r_R = E_d r_L.
+  wheels_[0].true_radius_m = 2.0 * mean_radius / (w.e_d + 1.0);
+  wheels_[1].true_radius_m = wheels_[0].true_radius_m * w.e_d;
+  inertia_wheel_ =
+      w.inertia_kg_m2 + config.motor.rotor_inertia_kg_m2 * config.motor.gear_ratio * config.motor.gear_ratio;
 
   b2BodyDef body_def;
   body_def.type = b2_dynamicBody;
   body_def.position = Vec(start.x_m, start.y_m);
   body_def.angle = static_cast<float>(start.theta_rad);
   body_def.allowSleep = false;
-  impl_->chassis = impl_->world.CreateBody(&body_def);
+  impl_->chassis = impl_->world->CreateBody(&body_def);
   b2PolygonShape box;
   const BodyConfig& b = config.body;
   // The body origin is the axle midpoint; the box centre sits axle_offset_x_m behind it.
@@ -79,7 +102,12 @@ World::World(const RobotConfig& config, std::uint64_t master_seed, core::Pose2 s
   last_box2d_angle_ = impl_->chassis->GetAngle();
 }
 
-World::~World() = default;
+// The chassis leaves the shared floor with its robot; the floor of a robot alone goes with it.
+World::~World() {
+  impl_->world->DestroyBody(impl_->chassis);
+  impl_.reset();
+  own_space_.reset();
+}
 
 double World::MuAt(double x_m, double y_m) const {
   double mu = config_.floor.mu;
@@ -103,6 +131,12 @@ double World::MuAt(double x_m, double y_m) const {
 // r_eff = r_true (1 + micro_slip): a Gauss-Markov process per wheel that stands for the tyre's
 // random creep, the non-systematic error of odometry.
 void World::Step(const std::array<double, 2>& wheel_torque_nm) {
+  ApplyDriveTrain(wheel_torque_nm);
+  space_->Step(step_s_);
+  FinishStep();
+}
+
+void World::ApplyDriveTrain(const std::array<double, 2>& wheel_torque_nm) {
   b2Body* chassis = impl_->chassis;
   const double dt = step_s_;
   const double mass = chassis->GetMass();
@@ -188,15 +222,19 @@ void World::Step(const std::array<double, 2>& wheel_torque_nm) {
     }
   }
 
-  std::array<b2Vec2, 2> before{};
-  for (int i = 0; i < 2; ++i) before[i] = contact[i];
-  impl_->world.Step(static_cast<float>(dt), 8, 3);
+  for (int i = 0; i < 2; ++i) impl_->before[i] = contact[i];
+  impl_->forward = forward;
+}
 
+void World::FinishStep() {
+  const b2Body* chassis = impl_->chassis;
+  const double dt = step_s_;
+  const double half_track = config_.wheels.track_m * config_.wheels.e_b / 2.0;
   for (int i = 0; i < 2; ++i) {
     wheels_[i].angle_rad += wheels_[i].rate_rad_s * dt;
     const double side = (i == 0) ? half_track : -half_track;
     const b2Vec2 after = chassis->GetWorldPoint(Vec(0.0, side));
-    wheels_[i].travel_m += b2Dot(after - before[i], forward);
+    wheels_[i].travel_m += b2Dot(after - impl_->before[i], impl_->forward);
   }
   const float angle = chassis->GetAngle();
   heading_unwrapped_ += core::WrapAngle(static_cast<double>(angle) - static_cast<double>(last_box2d_angle_));
