@@ -27,8 +27,9 @@ cv::Point2d R2Offset(int s) {
 }  // namespace
 
 struct SimulatedCamera::RobotSamples {
-  std::vector<RobotPlacement> at;  ///< one per sub-frame sample, in time order
-  cv::Rect footprint;              ///< pixels the box may cover during the exposure
+  const RobotAppearance* look = nullptr;  ///< how this robot is drawn
+  std::vector<RobotPlacement> at;         ///< one per sub-frame sample, in time order
+  cv::Rect footprint;                     ///< pixels the box may cover during the exposure
 };
 
 SimulatedCamera::~SimulatedCamera() = default;
@@ -46,7 +47,6 @@ SimulatedCamera::SimulatedCamera(const CameraConfig& camera, const SceneConfig& 
       sensor_config_(core::Validated(sensor)),
       sensor_(sensor, camera.width_px, camera.height_px, camera.lens.cx_px, camera.lens.cy_px, seed),
       clock_(sensor, seed),
-      robot_(scene, model_.centre_in_floor()),
       renderer_name_(rendered.renderer_name),
       rays_(rendered.rays),
       static_radiance_(rendered.radiance),
@@ -56,6 +56,19 @@ SimulatedCamera::SimulatedCamera(const CameraConfig& camera, const SceneConfig& 
       static_radiance_.type() != CV_32FC1 || static_electrons_.size() != size || static_electrons_.type() != CV_32FC1)
     throw std::runtime_error("camera: the static render does not fit this camera's image");
   static_sigma_ = sensor_.NoiseSigma(static_electrons_);
+  BuildAppearances();
+}
+
+// One appearance per listed look, plus the scalar look when some robot has none listed.
+void SimulatedCamera::BuildAppearances() {
+  for (const RobotLook& look : scene_.robot_looks) appearances_.emplace_back(scene_, look, model_.centre_in_floor());
+  if (appearances_.empty() || scene_.robots > static_cast<int>(scene_.robot_looks.size()))
+    appearances_.emplace_back(scene_, model_.centre_in_floor());
+}
+
+const RobotAppearance& SimulatedCamera::Appearance(int robot_index) const {
+  const std::size_t k = static_cast<std::size_t>(std::max(robot_index, 0));
+  return k < scene_.robot_looks.size() ? appearances_[k] : appearances_.back();
 }
 
 // The static scene through the lens: for every output pixel, four sub-pixel samples are
@@ -68,8 +81,8 @@ SimulatedCamera::SimulatedCamera(const CameraConfig& camera, const SceneConfig& 
       scene_(core::Validated(scene)),
       sensor_config_(core::Validated(sensor)),
       sensor_(sensor, camera.width_px, camera.height_px, camera.lens.cx_px, camera.lens.cy_px, seed),
-      clock_(sensor, seed),
-      robot_(scene, model_.centre_in_floor()) {
+      clock_(sensor, seed) {
+  BuildAppearances();
   const int w = camera.width_px, h = camera.height_px;
   const Lens& lens = model_.lens();
   const cv::Matx33d& r = model_.floor_from_camera();
@@ -201,9 +214,15 @@ cv::Vec3d SimulatedCamera::RayAt(double u, double v) const {
   return out;
 }
 
-std::optional<cv::Point2d> SimulatedCamera::LedPixel(const core::Pose2& pose) const {
-  const RobotPlacement at = robot_.Place(pose);
+std::optional<cv::Point2d> SimulatedCamera::LedPixel(int robot_index, const core::Pose2& pose) const {
+  const RobotPlacement at = Appearance(robot_index).Place(pose);
   return model_.ProjectToImage({at.led_m[0], at.led_m[1]}, at.led_m[2]);
+}
+
+std::optional<cv::Point2d> SimulatedCamera::SecondLedPixel(int robot_index, const core::Pose2& pose) const {
+  const RobotPlacement at = Appearance(robot_index).Place(pose);
+  if (!at.has_second_led) return std::nullopt;
+  return model_.ProjectToImage({at.second_led_m[0], at.second_led_m[1]}, at.second_led_m[2]);
 }
 
 cv::Mat SimulatedCamera::Render(std::int64_t frame_key, double t_start_s, const PoseAt& pose_at,
@@ -221,12 +240,13 @@ cv::Mat SimulatedCamera::Render(std::int64_t frame_key, double t_start_s, const 
   const cv::Rect frame(0, 0, model_.width(), model_.height());
   std::vector<RobotSamples> robots;
   for (int i = 0; i < scene_.robots; ++i) {
-    const RobotPlacement a = robot_.Place(recorded(i, t_start_s));
-    const RobotPlacement b = robot_.Place(recorded(i, t_start_s + exposure));
+    const RobotAppearance& look = Appearance(i);
+    const RobotPlacement a = look.Place(recorded(i, t_start_s));
+    const RobotPlacement b = look.Place(recorded(i, t_start_s + exposure));
     // Enough samples that the box corners and the LED move at most kMotionStepPx between them.
     cv::Vec3d ca[8], cb[8];
-    robot_.Corners(a, ca);
-    robot_.Corners(b, cb);
+    look.Corners(a, ca);
+    look.Corners(b, cb);
     double motion_px = 0.0;
     for (int k = 0; k < 8; ++k) {
       const auto pa = model_.ProjectPoint(ca[k]), pb = model_.ProjectPoint(cb[k]);
@@ -236,12 +256,13 @@ cv::Mat SimulatedCamera::Render(std::int64_t frame_key, double t_start_s, const 
                                    : std::clamp(static_cast<int>(std::ceil(motion_px / kMotionStepPx)) + 1, 2,
                                                 sensor_config_.max_motion_samples);
     RobotSamples rs;
+    rs.look = &look;
     double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
     bool visible = true;
     for (int k = 0; k < n; ++k) {
-      rs.at.push_back(robot_.Place(recorded(i, t_start_s + (k + 0.5) / n * exposure)));
+      rs.at.push_back(look.Place(recorded(i, t_start_s + (k + 0.5) / n * exposure)));
       cv::Vec3d corners[8];
-      robot_.Corners(rs.at.back(), corners);
+      look.Corners(rs.at.back(), corners);
       for (const cv::Vec3d& c : corners) {
         const auto p = model_.ProjectPoint(c);
         if (!p) {
@@ -310,11 +331,11 @@ cv::Mat SimulatedCamera::Render(std::int64_t frame_key, double t_start_s, const 
 // interpolation and rounding), measured at the floor where a pixel covers most.
 double SimulatedCamera::BodyMarginM(const RobotSamples& r, const RobotPlacement& mid) const {
   cv::Vec3d mid_corners[8];
-  robot_.Corners(mid, mid_corners);
+  r.look->Corners(mid, mid_corners);
   double motion = 0.0;
   for (const RobotPlacement& at : r.at) {
     cv::Vec3d corners[8];
-    robot_.Corners(at, corners);
+    r.look->Corners(at, corners);
     for (int k = 0; k < 8; ++k)
       motion = std::max(motion, std::hypot(corners[k][0] - mid_corners[k][0], corners[k][1] - mid_corners[k][1]));
   }
@@ -359,7 +380,7 @@ ElectronPatch SimulatedCamera::CompositeGroup(const std::vector<RobotSamples>& r
         const float background = row[u - compute.x];
         if (margin_m >= 0.0) {
           float top = 0.0f;
-          const auto cover = robot_.Classify(RayAt(u, v), mid, margin_m, top);
+          const auto cover = r.look->Classify(RayAt(u, v), mid, margin_m, top);
           if (cover == RobotAppearance::RayCover::kMiss) continue;
           if (cover == RobotAppearance::RayCover::kTop) {
             row[u - compute.x] = top;
@@ -372,7 +393,7 @@ ElectronPatch SimulatedCamera::CompositeGroup(const std::vector<RobotSamples>& r
           const cv::Point2d& o = offsets[static_cast<std::size_t>(s)];
           const cv::Vec3d ray = RayAt(u + o.x, v + o.y);
           float radiance = 0.0f;
-          if (robot_.ShadeBody(ray, r.at[static_cast<std::size_t>(s * nt / ns)], radiance)) {
+          if (r.look->ShadeBody(ray, r.at[static_cast<std::size_t>(s * nt / ns)], radiance)) {
             sum += radiance;
             ++hits;
           } else {
@@ -391,48 +412,52 @@ ElectronPatch SimulatedCamera::CompositeGroup(const std::vector<RobotSamples>& r
   // each pixel on a q x q grid and normalised so the flux is conserved.
   const double sigma_d = sensor_config_.defocus_sigma_px;
   const double to_electrons = sensor_.electrons_per_radiance();
+  const auto add_led = [&](const cv::Vec3d& led_m, double rad, double extra_radiance, double weight_t) {
+    const auto c = model_.ProjectPoint(led_m);
+    const auto cx = model_.ProjectPoint(led_m + cv::Vec3d(rad, 0, 0));
+    const auto cy = model_.ProjectPoint(led_m + cv::Vec3d(0, rad, 0));
+    if (!c || !cx || !cy) return;
+    const cv::Point2d jx = *cx - *c, jy = *cy - *c;  // J * r
+    const double area_px = std::numbers::pi * std::abs(jx.x * jy.y - jx.y * jy.x);
+    const double sxx = sigma_d * sigma_d + (jx.x * jx.x + jy.x * jy.x) / 4.0;
+    const double syy = sigma_d * sigma_d + (jx.y * jx.y + jy.y * jy.y) / 4.0;
+    const double sxy = (jx.x * jx.y + jy.x * jy.y) / 4.0;
+    const double det = sxx * syy - sxy * sxy;
+    const double ixx = syy / det, iyy = sxx / det, ixy = -sxy / det;
+    const double sigma_max = std::sqrt(std::max(sxx, syy));
+    const double extra = extra_radiance * area_px * to_electrons * weight_t;
+    const int q = std::clamp(static_cast<int>(std::ceil(2.0 / std::sqrt(std::min(sxx, syy)))), 4, 16);
+    const int reach = static_cast<int>(std::ceil(4.0 * sigma_max)) + 1;
+    const int u0 = std::max(compute.x, int(std::lround(c->x)) - reach);
+    const int u1 = std::min(compute.br().x - 1, int(std::lround(c->x)) + reach);
+    const int v0 = std::max(compute.y, int(std::lround(c->y)) - reach);
+    const int v1 = std::min(compute.br().y - 1, int(std::lround(c->y)) + reach);
+    if (u0 > u1 || v0 > v1) return;
+    cv::Mat weights(v1 - v0 + 1, u1 - u0 + 1, CV_64FC1);
+    double total = 0.0;
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        double sum = 0.0;
+        for (int a = 0; a < q; ++a)
+          for (int b = 0; b < q; ++b) {
+            const double dx = u + (b + 0.5) / q - 0.5 - c->x, dy = v + (a + 0.5) / q - 0.5 - c->y;
+            sum += std::exp(-0.5 * (ixx * dx * dx + 2.0 * ixy * dx * dy + iyy * dy * dy));
+          }
+        weights.at<double>(v - v0, u - u0) = sum;
+        total += sum;
+      }
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        patch.at<float>(v - compute.y, u - compute.x) += static_cast<float>(
+            extra * weights.at<double>(v - v0, u - u0) / total * sensor_.vignetting().at<float>(v, u));
+      }
+  };
   for (const RobotSamples& r : robots) {
     const double weight_t = 1.0 / static_cast<double>(r.at.size());
     for (const RobotPlacement& at : r.at) {
-      const auto c = model_.ProjectPoint(at.led_m);
-      const double rad = robot_.led_radius_m();
-      const auto cx = model_.ProjectPoint(at.led_m + cv::Vec3d(rad, 0, 0));
-      const auto cy = model_.ProjectPoint(at.led_m + cv::Vec3d(0, rad, 0));
-      if (!c || !cx || !cy) continue;
-      const cv::Point2d jx = *cx - *c, jy = *cy - *c;  // J * r
-      const double area_px = std::numbers::pi * std::abs(jx.x * jy.y - jx.y * jy.x);
-      const double sxx = sigma_d * sigma_d + (jx.x * jx.x + jy.x * jy.x) / 4.0;
-      const double syy = sigma_d * sigma_d + (jx.y * jx.y + jy.y * jy.y) / 4.0;
-      const double sxy = (jx.x * jx.y + jy.x * jy.y) / 4.0;
-      const double det = sxx * syy - sxy * sxy;
-      const double ixx = syy / det, iyy = sxx / det, ixy = -sxy / det;
-      const double sigma_max = std::sqrt(std::max(sxx, syy));
-      const double extra = robot_.LedExtraRadiance(at) * area_px * to_electrons * weight_t;
-      const int q = std::clamp(static_cast<int>(std::ceil(2.0 / std::sqrt(std::min(sxx, syy)))), 4, 16);
-      const int reach = static_cast<int>(std::ceil(4.0 * sigma_max)) + 1;
-      const int u0 = std::max(compute.x, int(std::lround(c->x)) - reach);
-      const int u1 = std::min(compute.br().x - 1, int(std::lround(c->x)) + reach);
-      const int v0 = std::max(compute.y, int(std::lround(c->y)) - reach);
-      const int v1 = std::min(compute.br().y - 1, int(std::lround(c->y)) + reach);
-      if (u0 > u1 || v0 > v1) continue;
-      cv::Mat weights(v1 - v0 + 1, u1 - u0 + 1, CV_64FC1);
-      double total = 0.0;
-      for (int v = v0; v <= v1; ++v)
-        for (int u = u0; u <= u1; ++u) {
-          double sum = 0.0;
-          for (int a = 0; a < q; ++a)
-            for (int b = 0; b < q; ++b) {
-              const double dx = u + (b + 0.5) / q - 0.5 - c->x, dy = v + (a + 0.5) / q - 0.5 - c->y;
-              sum += std::exp(-0.5 * (ixx * dx * dx + 2.0 * ixy * dx * dy + iyy * dy * dy));
-            }
-          weights.at<double>(v - v0, u - u0) = sum;
-          total += sum;
-        }
-      for (int v = v0; v <= v1; ++v)
-        for (int u = u0; u <= u1; ++u) {
-          patch.at<float>(v - compute.y, u - compute.x) += static_cast<float>(
-              extra * weights.at<double>(v - v0, u - u0) / total * sensor_.vignetting().at<float>(v, u));
-        }
+      add_led(at.led_m, r.look->led_radius_m(), r.look->LedExtraRadiance(at), weight_t);
+      if (at.has_second_led)
+        add_led(at.second_led_m, r.look->second_led_radius_m(), r.look->LedExtraRadiance(at.second_led_m), weight_t);
     }
   }
   sensor_.Bloom(patch);

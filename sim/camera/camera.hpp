@@ -78,8 +78,14 @@ class SimulatedCamera {
   std::optional<cv::Point2d> ProjectToImage(const cv::Point2d& point_in_floor_m, double height_m) const {
     return model_.ProjectToImage(point_in_floor_m, height_m);
   }
-  /// Exact pixel of the LED of a robot at `pose_in_floor` (use the pose at mid-exposure for truth).
-  std::optional<cv::Point2d> LedPixel(const core::Pose2& pose_in_floor) const;
+  /// Exact pixel of the LED of robot 0 at `pose_in_floor` (use the pose at mid-exposure for truth).
+  std::optional<cv::Point2d> LedPixel(const core::Pose2& pose_in_floor) const { return LedPixel(0, pose_in_floor); }
+  /// Exact pixel of the (main) LED of robot `robot_index` (its own look: LED offset and height).
+  std::optional<cv::Point2d> LedPixel(int robot_index, const core::Pose2& pose_in_floor) const;
+  /// Exact pixel of the second LED of robot `robot_index`; nullopt without one (or outside the image).
+  std::optional<cv::Point2d> SecondLedPixel(int robot_index, const core::Pose2& pose_in_floor) const;
+  /// How robot `robot_index` is drawn (SceneConfig::Look).
+  const RobotAppearance& Appearance(int robot_index) const;
 
   const CameraModel& model() const { return model_; }
   /// Tests: with false, every pixel of a robot's footprint is sampled ns times (the reference
@@ -96,6 +102,7 @@ class SimulatedCamera {
   struct RobotSamples;
   cv::Vec3d RayAt(double u, double v) const;
   double BodyMarginM(const RobotSamples& r, const RobotPlacement& mid) const;
+  void BuildAppearances();
   ElectronPatch CompositeGroup(const std::vector<RobotSamples>& robots, cv::Rect compute, cv::Rect write) const;
 
   CameraModel model_;
@@ -103,7 +110,9 @@ class SimulatedCamera {
   SensorConfig sensor_config_;
   Sensor sensor_;
   FrameClock clock_;
-  RobotAppearance robot_;
+  /// appearances_[k] draws robot k < scene_.robot_looks.size(); the last one (the scalar look)
+  /// every robot beyond those.
+  std::vector<RobotAppearance> appearances_;
   std::string renderer_name_;
   cv::Mat rays_;               ///< CV_32FC3: ray direction (floor frame) of each pixel centre
   cv::Mat static_radiance_;    ///< CV_32FC1, sharp

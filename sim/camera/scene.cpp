@@ -122,12 +122,17 @@ cv::Mat MakeFloorTexture(const SceneConfig& scene, double x0, double y0, int col
 }
 
 RobotAppearance::RobotAppearance(const SceneConfig& scene, const cv::Vec3d& eye_m)
+    : RobotAppearance(scene, scene.Look(static_cast<int>(scene.robot_looks.size())), eye_m) {}
+
+RobotAppearance::RobotAppearance(const SceneConfig& scene, const RobotLook& look, const cv::Vec3d& eye_m)
     : scene_(scene),
+      look_(look),
       eye_m_(eye_m),
-      half_length_m_(scene.body_length_m / 2),
-      half_width_m_(scene.body_width_m / 2),
-      height_m_(scene.body_height_m),
-      led_radius_m_(scene.led_diameter_mm / 2000.0) {
+      half_length_m_(look.body_length_m / 2),
+      half_width_m_(look.body_width_m / 2),
+      height_m_(look.body_height_m),
+      led_radius_m_(look.led_diameter_mm / 2000.0),
+      second_led_radius_m_(look.second_led_diameter_mm / 2000.0) {
   const double half_beam = scene.led_beam_deg / 2.0 * std::numbers::pi / 180.0;
   beam_exponent_ = std::log(0.5) / std::log(std::cos(half_beam));
   top_x0_m_ = -kTopMarginM;
@@ -163,11 +168,17 @@ RobotPlacement RobotAppearance::Place(const core::Pose2& pose) const {
   RobotPlacement at;
   at.cos_theta = std::cos(pose.theta_rad);
   at.sin_theta = std::sin(pose.theta_rad);
-  at.box_x_m = pose.x_m - scene_.axle_offset_x_m * at.cos_theta;
-  at.box_y_m = pose.y_m - scene_.axle_offset_x_m * at.sin_theta;
-  const double lx = scene_.led_offset_x_m, ly = scene_.led_offset_y_m;
+  at.box_x_m = pose.x_m - look_.axle_offset_x_m * at.cos_theta;
+  at.box_y_m = pose.y_m - look_.axle_offset_x_m * at.sin_theta;
+  const double lx = look_.led_offset_x_m, ly = look_.led_offset_y_m;
   at.led_m = {pose.x_m + at.cos_theta * lx - at.sin_theta * ly, pose.y_m + at.sin_theta * lx + at.cos_theta * ly,
-              scene_.led_height_m};
+              look_.led_height_m};
+  if (look_.HasSecondLed()) {
+    const double sx = look_.second_led_offset_m[0], sy = look_.second_led_offset_m[1];
+    at.has_second_led = true;
+    at.second_led_m = {pose.x_m + at.cos_theta * sx - at.sin_theta * sy,
+                       pose.y_m + at.sin_theta * sx + at.cos_theta * sy, look_.led_height_m};
+  }
   const double ox = eye_m_[0] - at.box_x_m, oy = eye_m_[1] - at.box_y_m;
   at.eye_in_box_m[0] = at.cos_theta * ox + at.sin_theta * oy;
   at.eye_in_box_m[1] = -at.sin_theta * ox + at.cos_theta * oy;
@@ -265,12 +276,12 @@ RobotAppearance::RayCover RobotAppearance::Classify(const cv::Vec3d& dir, const 
   return RayCover::kEdge;
 }
 
-double RobotAppearance::LedExtraRadiance(const RobotPlacement& at) const {
-  const cv::Vec3d view = eye_m_ - at.led_m;
+double RobotAppearance::LedExtraRadiance(const cv::Vec3d& led_m) const {
+  const cv::Vec3d view = eye_m_ - led_m;
   const double cos_view = view[2] / cv::norm(view);
   if (cos_view <= 0.0) return 0.0;
   const double led = scene_.led_radiance * std::pow(cos_view, beam_exponent_ - 1.0);
-  return led - TopRadiance(at.led_m[0], at.led_m[1]);
+  return led - TopRadiance(led_m[0], led_m[1]);
 }
 
 }  // namespace navcal::sim
