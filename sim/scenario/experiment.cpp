@@ -10,6 +10,7 @@
 #include "sim/base/random.hpp"
 #include "sim/camera/frame_render_queue.hpp"
 #include "sim/robot/drivers.hpp"
+#include "sim/robot/robot_group.hpp"
 
 namespace navcal::sim {
 namespace {
@@ -53,11 +54,16 @@ std::optional<core::Marker> Brightest(const core::DetectionResult& result) {
   return best;
 }
 
+// Where the robots other than robot 0 wait during the calibration procedure: a kilometre off the
+// field, far outside the camera's view. Their boxes do not project (outside the lens' valid
+// field), so the camera skips them and renders exactly the frames of robot 0 alone.
+core::Pose2 ParkedPose(int robot_index) { return {-1000.0 - 10.0 * robot_index, -1000.0, 0.0}; }
+
 PointObservation Observe(const Scenario& s, SimulatedCamera& camera, core::MarkerDetector& detector,
                          const std::string& id, const Eigen::Vector2d& led_m, double heading_rad,
                          const Eigen::Vector2d& measured_m, std::int64_t& frames, double& t_s) {
   const core::Pose2 pose = PoseForLed(s, led_m, heading_rad);
-  const PoseAt still = [&pose](int, double) { return pose; };
+  const PoseAt still = [&pose](int robot, double) { return robot == 0 ? pose : ParkedPose(robot); };
   const std::optional<cv::Point2d> led = camera.LedPixel(pose);
   std::vector<Eigen::Vector2d> centres;
   PointObservation o;
@@ -146,11 +152,10 @@ CalibrationSession RunCalibrationSession(const Scenario& s, SimulatedCamera& cam
   return session;
 }
 
-DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const DriveSink& sink, int render_threads) {
-  const DriveConfig& d = core::Validated(s.drive);
-  const core::Pose2 start{d.start_mm[0] / 1000.0, d.start_mm[1] / 1000.0,
-                          d.start_heading_deg * std::numbers::pi / 180.0};
-  RobotSimulation robot(s.robot, s.seed, start);
+namespace {
+
+// One robot's drivers: its route by pure pursuit, then its operator drive (its own stream).
+std::unique_ptr<SequenceDriver> MakeDrivers(const DriveConfig& d, std::uint64_t robot_seed) {
   std::vector<std::unique_ptr<Driver>> drivers;
   std::vector<Waypoint> route;
   for (std::size_t i = 0; i < d.route_x_mm.size(); ++i)
@@ -162,18 +167,47 @@ DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const D
   }
   if (d.operator_distance_m > 0.0) {
     OperatorConfig op;
+    op.x_min_m = d.operator_area_mm[0] / 1000.0;
+    op.y_min_m = d.operator_area_mm[1] / 1000.0;
+    op.x_max_m = d.operator_area_mm[2] / 1000.0;
+    op.y_max_m = d.operator_area_mm[3] / 1000.0;
     op.distance_m = d.operator_distance_m;
     op.max_speed_m_s = d.operator_max_speed_m_s;
     op.min_speed_m_s = std::min(op.min_speed_m_s, op.max_speed_m_s);
-    drivers.push_back(std::make_unique<OperatorDriver>(op, s.seed));
+    drivers.push_back(std::make_unique<OperatorDriver>(op, robot_seed));
   }
-  auto sequence = std::make_unique<SequenceDriver>(std::move(drivers));
-  const SequenceDriver* plan = sequence.get();
-  robot.SetDriver(std::move(sequence));
+  return std::make_unique<SequenceDriver>(std::move(drivers));
+}
 
-  // Poses of the last few hundred milliseconds for motion blur at sub-frame times.
+}  // namespace
+
+DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const DriveSink& sink, int render_threads) {
+  const std::vector<RobotEntry> entries = SessionRobots(s);
+  const std::size_t n = entries.size();
+  std::vector<GroupRobot> members;
+  for (const RobotEntry& e : entries) {
+    const DriveConfig& d = core::Validated(e.drive);
+    members.push_back({e.robot, core::Pose2{d.start_mm[0] / 1000.0, d.start_mm[1] / 1000.0,
+                                            d.start_heading_deg * std::numbers::pi / 180.0}});
+  }
+  RobotGroup group(members, s.seed, s.radio_link == RadioLinkMode::kShared);
+  std::vector<const SequenceDriver*> plans;
+  for (std::size_t k = 0; k < n; ++k) {
+    auto sequence = MakeDrivers(entries[k].drive, RobotSeed(s.seed, static_cast<int>(k)));
+    plans.push_back(sequence.get());
+    group.robot(static_cast<int>(k)).SetDriver(std::move(sequence));
+  }
+  const auto all_done = [&group] {
+    for (int k = 0; k < group.size(); ++k)
+      if (!group.robot(k).DriverDone()) return false;
+    return true;
+  };
+
+  // Poses of the last few hundred milliseconds of each robot for motion blur at sub-frame times.
   using PoseSamples = std::vector<std::pair<double, core::Pose2>>;
-  std::deque<std::pair<double, core::Pose2>> history{{robot.time_s(), robot.TruePose()}};
+  std::vector<std::deque<std::pair<double, core::Pose2>>> history(n);
+  for (std::size_t k = 0; k < n; ++k)
+    history[k].emplace_back(group.time_s(), group.robot(static_cast<int>(k)).TruePose());
 
   // The frames are rendered on worker threads; the physics runs ahead of them by up to
   // `lookahead` frames, and the sink gets each frame, then the lines that arrived after it.
@@ -195,37 +229,66 @@ DriveSession RunDriveSession(const Scenario& s, SimulatedCamera& camera, const D
   DriveSession session;
   constexpr double kMaxDriveS = 4 * 3600.0;  // a driver that never ends is a scenario bug, not a hang
   std::optional<double> done_s;
-  while (robot.time_s() < kMaxDriveS) {
+  while (group.time_s() < kMaxDriveS) {
     const auto tick = camera.NextFrameTime();
     const double t_end = tick.t_s + tick.exposure_s;
-    while (robot.time_s() < t_end) {
-      robot.Step();
-      history.emplace_back(robot.time_s(), robot.TruePose());
-      while (history.size() > 2 && history[1].first < tick.t_s - 0.05) history.pop_front();
+    while (group.time_s() < t_end) {
+      group.Step();
+      for (std::size_t k = 0; k < n; ++k) {
+        auto& h = history[k];
+        h.emplace_back(group.time_s(), group.robot(static_cast<int>(k)).TruePose());
+        while (h.size() > 2 && h[1].first < tick.t_s - 0.05) h.pop_front();
+      }
     }
-    // What this exposure needs of the history, by value: the worker reads it later.
-    auto poses = std::make_shared<const PoseSamples>(history.begin(), history.end());
-    const PoseAt pose_at = [poses](int, double t) { return InterpolatePose(*poses, t); };
+    // What this exposure needs of the histories, by value: the worker reads them later. A scene
+    // that draws more robots than the session drives shows robot 0 for the others.
+    auto poses = std::make_shared<std::vector<PoseSamples>>();
+    for (const auto& h : history) poses->emplace_back(h.begin(), h.end());
+    const PoseAt pose_at = [poses](int robot, double t) {
+      const std::size_t k = static_cast<std::size_t>(robot) < poses->size() ? static_cast<std::size_t>(robot) : 0;
+      return InterpolatePose((*poses)[k], t);
+    };
     Pending p;
     p.frame.index = session.frames++;
     p.frame.exposure_s = tick.exposure_s;
     // Microsecond stamps, as frames.csv stores them: in-process and read-back analyses agree exactly.
     p.frame.t_s = std::round((tick.t_s + 0.5 * tick.exposure_s) * 1e6) / 1e6;
-    p.frame.true_pose = pose_at(0, p.frame.t_s);
-    p.frame.led_pixel = camera.LedPixel(p.frame.true_pose);
+    for (std::size_t k = 0; k < n; ++k) {
+      const int i = static_cast<int>(k);
+      RobotFrameTruth truth;
+      truth.robot_id = entries[k].id;
+      truth.true_pose = pose_at(i, p.frame.t_s);
+      truth.led_pixel = camera.LedPixel(i, truth.true_pose);
+      truth.second_led_pixel = camera.SecondLedPixel(i, truth.true_pose);
+      truth.led_height_m = entries[k].robot.body.led_height_m;
+      p.frame.robots.push_back(truth);
+    }
+    p.frame.true_pose = p.frame.robots.front().true_pose;
+    p.frame.led_pixel = p.frame.robots.front().led_pixel;
     renders.Submit(p.frame.index, tick.t_s, pose_at);
-    p.lines = robot.TakeArrivedLines();
+    p.lines = group.TakeArrivedLines();
     pending.push_back(std::move(p));
     if (pending.size() > lookahead) deliver();
-    if (robot.DriverDone() && !done_s) done_s = robot.time_s();
-    if (done_s && robot.time_s() >= *done_s + d.tail_s) break;
+    if (!done_s && all_done()) done_s = group.time_s();
+    if (done_s && group.time_s() >= *done_s + s.drive.tail_s) break;
   }
   while (!pending.empty()) deliver();
-  session.route_end_s = plan->ends_s().empty() ? robot.time_s() : plan->ends_s().front();
-  session.simulated_s = robot.time_s();
-  session.path_length_m = robot.path_length_m();
-  session.truth = robot.TakeTruth();
-  session.radio = robot.radio_stats();
+  session.simulated_s = group.time_s();
+  for (std::size_t k = 0; k < n; ++k) {
+    RobotSimulation& robot = group.robot(static_cast<int>(k));
+    RobotDrive drive;
+    drive.robot_id = entries[k].id;
+    drive.route_end_s = plans[k]->ends_s().empty() ? robot.time_s() : plans[k]->ends_s().front();
+    drive.path_length_m = robot.path_length_m();
+    drive.truth = robot.TakeTruth();
+    drive.radio = robot.radio_stats();
+    session.robots.push_back(std::move(drive));
+  }
+  const RobotDrive& first = session.robots.front();
+  session.route_end_s = first.route_end_s;
+  session.path_length_m = first.path_length_m;
+  session.truth = first.truth;
+  session.radio = first.radio;
   return session;
 }
 

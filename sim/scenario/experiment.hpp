@@ -45,8 +45,18 @@ struct CalibrationSession {
 /// Places the robot at every reference point of the grid and at the control points (drawn from
 /// the stream "calibration.control"), renders `frames` frames at each, detects the marker with
 /// the scenario's detector and averages its pixel. The floor coordinates get the tape error
-/// (stream "calibration.tape").
+/// (stream "calibration.tape"). With several robots, robot 0 is the calibration robot (its LED
+/// height is the calibration height) and the others are parked far outside the camera's view.
 CalibrationSession RunCalibrationSession(const Scenario& scenario, SimulatedCamera& camera);
+
+/// One robot at one frame of a drive: the exact truth the camera is compared with.
+struct RobotFrameTruth {
+  int robot_id = 1;                             ///< its radio id
+  core::Pose2 true_pose;                        ///< exact axle-midpoint pose at the frame's t_s
+  std::optional<cv::Point2d> led_pixel;         ///< exact (main) LED pixel at t_s; nullopt outside the image
+  std::optional<cv::Point2d> second_led_pixel;  ///< the second LED's, for a two-LED marker
+  double led_height_m = 0.15;                   ///< its LEDs above the floor, metres
+};
 
 /// One frame of a drive as the simulator saw it.
 struct DriveFrame {
@@ -56,6 +66,7 @@ struct DriveFrame {
   cv::Mat image;                         ///< CV_8UC1
   core::Pose2 true_pose;                 ///< exact axle-midpoint pose at t_s
   std::optional<cv::Point2d> led_pixel;  ///< exact LED pixel at t_s
+  std::vector<RobotFrameTruth> robots;   ///< every robot, scenario order (robots[0]: true_pose, led_pixel above)
 };
 
 /// Where a drive's output goes: frames and telemetry lines as they happen.
@@ -64,20 +75,33 @@ struct DriveSink {
   std::function<void(const std::vector<core::ReceivedLine>&)> lines;
 };
 
-/// What a drive leaves besides its recording.
-struct DriveSession {
-  std::vector<TruthSample> truth;  ///< exact state at every telemetry stamp
-  double simulated_s = 0.0;
-  std::int64_t frames = 0;
-  double route_end_s = 0.0;    ///< host time at which the route ended and the operator drive began
-  double path_length_m = 0.0;  ///< true path length of the whole drive
+/// What one robot of a drive leaves besides the recording.
+struct RobotDrive {
+  int robot_id = 1;                ///< its radio id (in every line it sent)
+  std::vector<TruthSample> truth;  ///< exact state at every telemetry stamp of this robot
+  double path_length_m = 0.0;      ///< true path length of its whole drive, metres
+  double route_end_s = 0.0;        ///< host time at which its route ended and its operator drive began
+  /// Its link's counters; with `radio_link: shared` every robot has the shared link's counters.
   RadioStats radio;
 };
 
-/// Drives the scenario's route and then its operator drive in one odometry run, rendering
-/// every camera frame and handing frames and received telemetry lines to `sink`, in order, on
-/// the calling thread. The frames are rendered on `render_threads` worker threads while the
-/// physics runs ahead (FrameRenderQueue); the result is the same for any number of threads.
+/// What a drive leaves besides its recording.
+struct DriveSession {
+  std::vector<TruthSample> truth;  ///< exact state at every telemetry stamp (robot 0)
+  double simulated_s = 0.0;
+  std::int64_t frames = 0;
+  double route_end_s = 0.0;        ///< host time at which the route ended and the operator drive began (robot 0)
+  double path_length_m = 0.0;      ///< true path length of the whole drive (robot 0)
+  RadioStats radio;                ///< robot 0's link (with a shared link: the link's)
+  std::vector<RobotDrive> robots;  ///< every robot, scenario order (robots[0] repeats the fields above)
+};
+
+/// Drives every robot of the scenario (SessionRobots) at once on one floor: each its route and
+/// then its operator drive in one odometry run; the session ends when every robot is done, plus
+/// the tail. Renders every camera frame and hands frames and received telemetry lines (every
+/// robot's, one stream in arrival order) to `sink`, in order, on the calling thread. The frames
+/// are rendered on `render_threads` worker threads while the physics runs ahead
+/// (FrameRenderQueue); the result is the same for any number of threads.
 DriveSession RunDriveSession(const Scenario& scenario, SimulatedCamera& camera, const DriveSink& sink,
                              int render_threads = 1);
 
