@@ -27,6 +27,7 @@ navcal_add_test(core_calibration_test
   LIBS navcal_core)
 navcal_add_test(sim_scenario_test
   SOURCES sim/scenario_test.cpp sim/random_test.cpp sim/scenario_sweep_keys_test.cpp sim/config_validate_test.cpp
+          sim/scenario_robots_test.cpp
   LIBS navcal_sim)
 navcal_add_test(core_telemetry_log_test
   SOURCES core/telemetry_log_test.cpp
@@ -69,7 +70,7 @@ navcal_add_test(sim_lens_test
   SOURCES sim/lens_test.cpp
   LIBS navcal_sim opencv_calib3d)
 navcal_add_test(sim_camera_test
-  SOURCES sim/camera_test.cpp sim/frame_render_test.cpp
+  SOURCES sim/camera_test.cpp sim/frame_render_test.cpp sim/group_camera_test.cpp
   LIBS navcal_sim)
 navcal_add_test(core_evaluation_test
   SOURCES core/trajectory_test.cpp core/clock_sync_test.cpp core/alignment_test.cpp core/drift_test.cpp
@@ -81,7 +82,7 @@ navcal_add_test(core_trajectory_files_test
   LIBS navcal_core PkgConfig::Zstd PkgConfig::Lz4)
 navcal_add_test(sim_robot_test
   SOURCES sim/robot_simulation_test.cpp sim/imu_test.cpp sim/radio_test.cpp sim/firmware_test.cpp
-          sim/robot_config_test.cpp sim/motor_test.cpp sim/drivers_test.cpp
+          sim/robot_config_test.cpp sim/motor_test.cpp sim/drivers_test.cpp sim/robot_group_test.cpp
   LIBS navcal_sim)
 navcal_add_test(tools_telemetry_sources_test
   SOURCES tools/telemetry_sources_test.cpp
