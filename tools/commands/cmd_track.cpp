@@ -131,7 +131,7 @@ void AddTrackCommand(CLI::App& app, CommandRun* run) {
   cmd->add_option("--calibration-height-mm", group->calibration_height_mm,
                   "LED height of the robot the floor was calibrated with, mm (default 150)");
   cmd->add_option("--led-height-mm", group->led_heights_mm, "each robot's LED height, ID=MM,ID=MM (default: as calibrated)");
-  cmd->callback([options, run] {
+  cmd->callback([options, group, run] {
     if (options->frames.camera.empty() && options->frames.video.empty())
       throw CLI::ValidationError("track", "give --camera N or --video F");
     if (options->realtime && options->frames.video.empty()) throw CLI::ValidationError("--realtime", "needs --video");
