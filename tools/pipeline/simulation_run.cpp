@@ -141,7 +141,7 @@ ControlFigures ControlPointFigures(const core::ModelFit& fit, const std::vector<
 }
 
 double PairHeadingOffset(const sim::Scenario& s) {
-  const sim::BodyConfig& body = sim::SessionRobots(s).front().robot.body;
+  const sim::BodyConfig body = sim::SessionRobots(s).front().robot.body;
   if (body.second_led_offset_m.size() != 2) return 0.0;
   return std::atan2(body.second_led_offset_m[1] - body.led_offset_y_m, body.second_led_offset_m[0] - body.led_offset_x_m);
 }
