@@ -119,6 +119,10 @@ navcal_add_test(tools_run_test
   SOURCES tools/run_test.cpp
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(tools_run_test navcal)
+navcal_add_test(tools_group_run_test
+  SOURCES tools/group_run_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(tools_group_run_test navcal)
 navcal_add_test(tools_evaluate_files_test
   SOURCES tools/evaluate_files_test.cpp
   LIBS nlohmann_json::nlohmann_json)

@@ -155,7 +155,7 @@ RunReport SimulatedRunReport(const sim::PaperFigures& paper) {
   const auto exact = sim::ExactDrift(drive.truth, {}, known_start);
   const DriftReport e = MakeDriftReport(*exact, 0.0);
   report.truth = TruthReport{
-      e.rate_mm_per_m, e.max_error_mm, e.final_error_mm, e.heading_rate_deg_per_m, exact->distance_m, 0.0, 0.0};
+      e.rate_mm_per_m, e.max_error_mm, e.final_error_mm, e.heading_rate_deg_per_m, exact->distance_m, 0.0, 0.0, std::nullopt, std::nullopt};
   report.timing = TimingReport{20.0, 0.5, 500};
   return report;
 }
@@ -363,7 +363,7 @@ TEST(ReportHtmlTest, GroupPageHasARowPerRobotAndOnePlotOfEveryRobot) {
 TEST(ReportHtmlTest, ASingleRobotPageHasNoRobotsSection) {
   TempDir dir("single");
   RunReport report = WriteRun(dir.path(), PaperTable3());
-  report.robots = std::vector<RobotReport>{MakeRobotReport(1, report.evaluation, AssociationReport{"single"})};
+  report.robots = std::vector<RobotReport>{MakeRobotReport(1, report.evaluation, AssociationReport{"single", std::nullopt, {}, std::nullopt})};
   WriteReportHtml(dir.path().string(), report);
   EXPECT_EQ(ReadAll(dir.path() / "report.html").find("id=\"robots\""), std::string::npos);
 }
