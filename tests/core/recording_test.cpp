@@ -324,7 +324,9 @@ TEST(Recording, DetectionsOnlyRecordingReadsBackTheTrackersOutputExactly) {
       EXPECT_EQ(a.led.area_px, b.led.area_px);
       EXPECT_EQ(a.led.peak, b.led.peak);
       ASSERT_EQ(a.heading_rad.has_value(), b.heading_rad.has_value());
-      if (b.heading_rad) EXPECT_NEAR(*a.heading_rad, *b.heading_rad, 1e-12);  // stored in degrees
+      if (b.heading_rad) {
+        EXPECT_NEAR(*a.heading_rad, *b.heading_rad, 1e-12);  // stored in degrees
+      }
     }
     ASSERT_EQ(f.tracked.events.size(), expected.events.size()) << "frame " << k;
     for (std::size_t i = 0; i < expected.events.size(); ++i) {

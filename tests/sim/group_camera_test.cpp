@@ -66,8 +66,9 @@ TEST(GroupCamera, ThreeRobotsAtTheirLedHeightsWithTwoLedsEach) {
     const RobotPlacement at = camera.Appearance(i).Place(poses[static_cast<std::size_t>(i)]);
     const auto at_calibration_height = camera.ProjectToImage({at.led_m[0], at.led_m[1]}, 0.15);
     ASSERT_TRUE(at_calibration_height);
-    if (i != 1)
+    if (i != 1) {
       EXPECT_GT(std::hypot(at_calibration_height->x - main_px->x, at_calibration_height->y - main_px->y), 1.0);
+    }
   }
   // Robot 0 of the old interface is robot 0 of the new one.
   EXPECT_EQ(*camera.LedPixel(poses[0]), *camera.LedPixel(0, poses[0]));

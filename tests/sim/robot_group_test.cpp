@@ -157,7 +157,7 @@ TEST(RobotGroup, SharedLinkQueuesTheRobotsLinesBehindEachOther) {
       const double gap = lines[i].host_time_s - lines[i - 1].host_time_s;
       EXPECT_GE(gap, 0.0) << "lines out of arrival order";
       // The bytes of line i (with CR LF) at 10 bits each.
-      min_gap = std::min(min_gap, gap / ((lines[i].text.size() + 2) * 10.0 / config.radio.baud));
+      min_gap = std::min(min_gap, gap / (static_cast<double>(lines[i].text.size() + 2) * 10.0 / config.radio.baud));
     }
     EXPECT_EQ(ids, (std::set<int>{1, 2}));
     EXPECT_GT(switches, 150);  // 2 s at 50 Hz each: the streams alternate
