@@ -146,4 +146,23 @@ std::optional<LatencyEstimate> EstimateLag(const std::vector<double>& t_a_s, con
   return est;
 }
 
+std::vector<TimedSample> InRobotTimeOrder(std::vector<TimedSample> samples) {
+  std::stable_sort(samples.begin(), samples.end(), [](const TimedSample& a, const TimedSample& b) {
+    return a.sample.robot_time_us < b.sample.robot_time_us;
+  });
+  samples.erase(std::unique(samples.begin(), samples.end(),
+                            [](const TimedSample& a, const TimedSample& b) {
+                              return a.sample.robot_time_us == b.sample.robot_time_us;
+                            }),
+                samples.end());
+  return samples;
+}
+
+std::vector<ClockPair> ClockPairs(const std::vector<TimedSample>& samples) {
+  std::vector<ClockPair> pairs;
+  pairs.reserve(samples.size());
+  for (const auto& r : samples) pairs.push_back({static_cast<double>(r.sample.robot_time_us) * 1e-6, r.host_time_s});
+  return pairs;
+}
+
 }  // namespace navcal::core

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/telemetry/telemetry_log.hpp"
+
 namespace navcal::core {
 
 /// One telemetry line: when the robot stamped it and when the host received it.
@@ -32,6 +34,13 @@ struct ClockFit {
 /// 1999): the line below every pair that minimises the summed delay, i.e. the hull edge over the
 /// mean robot time. Needs at least 2 pairs with distinct robot times; otherwise nullopt and `why`.
 std::optional<ClockFit> FitClockLowerHull(const std::vector<ClockPair>& pairs, std::string* why = nullptr);
+
+/// Received samples in robot-clock order, one per robot time (of samples with the same stamp,
+/// the first received stays): what a clock fit and the odometry are built from.
+std::vector<TimedSample> InRobotTimeOrder(std::vector<TimedSample> samples);
+
+/// (robot time, host receive time) of each sample, seconds.
+std::vector<ClockPair> ClockPairs(const std::vector<TimedSample>& samples);
 
 /// Cross-correlation settings for the remaining latency between two timed signals.
 struct LatencyConfig {

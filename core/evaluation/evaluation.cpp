@@ -580,20 +580,9 @@ EvaluationResult EvaluateRecording(const Trajectory& reference, const std::vecto
   out.estimate_samples = telemetry.size();
 
   // Robot clock order, duplicates (same robot time) dropped.
-  std::vector<TelemetryRecord> tel = telemetry;
-  std::stable_sort(tel.begin(), tel.end(), [](const TelemetryRecord& a, const TelemetryRecord& b) {
-    return a.sample.robot_time_us < b.sample.robot_time_us;
-  });
-  tel.erase(std::unique(tel.begin(), tel.end(),
-                        [](const TelemetryRecord& a, const TelemetryRecord& b) {
-                          return a.sample.robot_time_us == b.sample.robot_time_us;
-                        }),
-            tel.end());
+  const std::vector<TelemetryRecord> tel = InRobotTimeOrder(telemetry);
   if (tel.size() < 2) throw InputError("telemetry: fewer than 2 samples with distinct robot times");
-
-  std::vector<ClockPair> pairs;
-  for (const auto& r : tel) pairs.push_back({static_cast<double>(r.sample.robot_time_us) * 1e-6, r.host_time_s});
-  out.sync.clock = FitClockLowerHull(pairs, &out.sync.clock_note);
+  out.sync.clock = FitClockLowerHull(ClockPairs(tel), &out.sync.clock_note);
 
   Series est;
   std::vector<EncoderSample> enc;

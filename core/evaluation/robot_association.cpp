@@ -54,20 +54,10 @@ struct StreamMotion {
 };
 
 StreamMotion MotionOfStream(const TelemetryStream& stream, const AssociationConfig& c) {
-  std::vector<TelemetryRecord> tel = stream.records;
-  std::stable_sort(tel.begin(), tel.end(), [](const TelemetryRecord& a, const TelemetryRecord& b) {
-    return a.sample.robot_time_us < b.sample.robot_time_us;
-  });
-  tel.erase(std::unique(tel.begin(), tel.end(),
-                        [](const TelemetryRecord& a, const TelemetryRecord& b) {
-                          return a.sample.robot_time_us == b.sample.robot_time_us;
-                        }),
-            tel.end());
+  const std::vector<TelemetryRecord> tel = InRobotTimeOrder(stream.records);
   StreamMotion out;
   if (tel.size() < 3) return out;
-  std::vector<ClockPair> pairs;
-  for (const auto& r : tel) pairs.push_back({static_cast<double>(r.sample.robot_time_us) * 1e-6, r.host_time_s});
-  const auto clock = FitClockLowerHull(pairs);
+  const auto clock = FitClockLowerHull(ClockPairs(tel));
   Signal x, y, heading, gyro;  // heading unwrapped to a continuous function
   bool has_gyro = false;
   for (std::size_t i = 0; i < tel.size(); ++i) {

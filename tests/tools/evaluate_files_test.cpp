@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/tools/navcal_cli.hpp"
 #include "tests/tools/temp_root.hpp"
 
 namespace navcal::tools {
@@ -17,22 +18,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kNavcal = std::string(NAVCAL_BINARY_DIR) + "/tools/navcal";
-
 fs::path Root() {
   static const fs::path root = test::FreshProcessDir("navcal_evaluate_files_test");
   return root;
 }
 
-int Navcal(const std::string& args) {
-  const int status = std::system((kNavcal + " " + args + " >>" + (Root() / "log.txt").string() + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int Navcal(const std::string& args) { return test::RunNavcal(args, Root() / "log.txt"); }
 
-nlohmann::json Json(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+nlohmann::json Json(const fs::path& path) { return test::ReadJson(path); }
 
 class OwnFiles : public ::testing::Test {
  protected:

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/tools/navcal_cli.hpp"
 #include "tests/tools/temp_root.hpp"
 
 namespace navcal::tools {
@@ -20,22 +21,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kNavcal = std::string(NAVCAL_BINARY_DIR) + "/tools/navcal";
-
 fs::path Root() {
   static const fs::path root = test::FreshProcessDir("navcal_group_run_test");
   return root;
 }
 
 int Navcal(const std::string& args, const std::string& log) {
-  const int status = std::system((kNavcal + " " + args + " >" + (Root() / log).string() + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::filesystem::remove(Root() / log);
+  return test::RunNavcal(args, Root() / log);
 }
 
-nlohmann::json Json(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+nlohmann::json Json(const fs::path& path) { return test::ReadJson(path); }
 
 // What scenarios/group_3.yaml gives each robot: start position (mm), LED height (mm), wheel errors.
 struct Robot {

@@ -17,6 +17,7 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/tools/navcal_cli.hpp"
 #include "tests/tools/temp_root.hpp"
 
 namespace navcal::tools {
@@ -24,22 +25,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kNavcal = std::string(NAVCAL_BINARY_DIR) + "/tools/navcal";
-
 fs::path Root() {
   static const fs::path root = test::FreshProcessDir("navcal_run_test");
   return root;
 }
 
 int Navcal(const std::string& args, const std::string& log) {
-  const int status = std::system((kNavcal + " " + args + " >" + (Root() / log).string() + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::filesystem::remove(Root() / log);
+  return test::RunNavcal(args, Root() / log);
 }
 
-nlohmann::json Json(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+nlohmann::json Json(const fs::path& path) { return test::ReadJson(path); }
 
 class QuickRun : public ::testing::Test {
  protected:
