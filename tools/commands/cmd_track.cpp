@@ -48,6 +48,7 @@ class StopSignals {
 
 /// The group flags: as many markers as robots, two-LED markers, the geometry for LED heights.
 struct GroupFlags {
+  std::vector<std::string> telemetry;  ///< every --telemetry, in order
   int robots = 1;
   bool led_pairs = false;
   std::string camera_centre_mm;  ///< "x,y,z"
@@ -63,6 +64,10 @@ double ParseNumber(const std::string& flag, const std::string& text, double lo, 
 }
 
 void ApplyGroupFlags(const GroupFlags& g, LiveTrackingConfig& config) {
+  if (!g.telemetry.empty()) {
+    config.telemetry_uri = g.telemetry.front();
+    config.more_telemetry_uris.assign(g.telemetry.begin() + 1, g.telemetry.end());
+  }
   config.track.tracker.max_markers = g.robots;
   config.track.tracker.pair.enabled = g.led_pairs;
   config.group.calibration_height_m = g.calibration_height_mm / 1000.0;
@@ -117,7 +122,9 @@ void AddTrackCommand(CLI::App& app, CommandRun* run) {
   cmd->add_flag("--realtime", options->realtime,
                 "video: play at its recorded rate and stamp frames with the host clock, as a camera would");
   cmd->add_option("--calib", options->calib_path, "floor calibration (CALIB.yaml)")->required();
-  cmd->add_option("--telemetry", options->telemetry_uri, "serial:PATH:BAUD, udp:[HOST:]PORT or file:telemetry.log")
+  cmd->add_option("--telemetry", group->telemetry,
+                  "serial:PATH:BAUD, udp:[HOST:]PORT or file:telemetry.log; give it once a link when the robots "
+                  "have a link each")
       ->required();
   cmd->add_option("--out", options->out_dir, "output folder: report.json, report.html, recording/")->required();
   cmd->add_option("--duration", options->duration_s, "stop after this many seconds of frames (0: until the end)");

@@ -113,4 +113,42 @@ std::unique_ptr<TelemetryFeed> OpenTelemetryFeed(const std::string& uri, bool is
   return std::make_unique<LinkFeed>(uri);
 }
 
+namespace {
+
+// Several feeds as one (one link per robot): each poll's lines of every feed, in arrival order.
+class MergedFeed : public TelemetryFeed {
+ public:
+  explicit MergedFeed(std::vector<std::unique_ptr<TelemetryFeed>> feeds) : feeds_(std::move(feeds)) {}
+  void Poll(double now_s, std::vector<core::ReceivedLine>& out) override {
+    const std::size_t first = out.size();
+    for (auto& f : feeds_) f->Poll(now_s, out);
+    Order(out, first);
+  }
+  void Start(double first_frame_t_s, std::optional<double> recorded_first_frame_t_s) override {
+    for (auto& f : feeds_) f->Start(first_frame_t_s, recorded_first_frame_t_s);
+  }
+  void Rest(std::vector<core::ReceivedLine>& out) override {
+    const std::size_t first = out.size();
+    for (auto& f : feeds_) f->Rest(out);
+    Order(out, first);
+  }
+  bool live() const override {
+    return std::any_of(feeds_.begin(), feeds_.end(), [](const auto& f) { return f->live(); });
+  }
+
+ private:
+  static void Order(std::vector<core::ReceivedLine>& out, std::size_t first) {
+    std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+                     [](const core::ReceivedLine& a, const core::ReceivedLine& b) { return a.host_time_s < b.host_time_s; });
+  }
+  std::vector<std::unique_ptr<TelemetryFeed>> feeds_;
+};
+
+}  // namespace
+
+std::unique_ptr<TelemetryFeed> MergeTelemetryFeeds(std::vector<std::unique_ptr<TelemetryFeed>> feeds) {
+  if (feeds.size() == 1) return std::move(feeds.front());
+  return std::make_unique<MergedFeed>(std::move(feeds));
+}
+
 }  // namespace navcal::tools

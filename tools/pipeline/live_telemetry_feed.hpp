@@ -25,6 +25,10 @@ class TelemetryFeed {
 /// else on the recording's clock), or a serial/UDP link read on a thread of its own.
 std::unique_ptr<TelemetryFeed> OpenTelemetryFeed(const std::string& uri, bool is_file, bool host_clock);
 
+/// Several feeds as one (a link per robot): what each poll brings of every feed, ordered by
+/// arrival time (stable: a feed's own order is kept for equal times). One feed is returned as is.
+std::unique_ptr<TelemetryFeed> MergeTelemetryFeeds(std::vector<std::unique_ptr<TelemetryFeed>> feeds);
+
 /// Times as recordings store them (6 decimals), so that the in-memory analysis and `navcal
 /// evaluate` on the written recording see the same numbers.
 double Microseconds(double t_s);

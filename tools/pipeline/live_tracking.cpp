@@ -20,6 +20,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 #include <Eigen/LU>
 #include <opencv2/highgui.hpp>
@@ -151,17 +152,23 @@ class LiveRun {
 };
 
 void LiveRun::OpenSources() {
-  const TelemetryUri uri = ParseTelemetryUri(config_.telemetry_uri);
-  const bool file = uri.kind == TelemetryUri::Kind::kFile;
   video_ = !config_.frames.video.empty();
-  if (video_ && !config_.realtime && !file) {
-    throw core::InputError("--video with a live telemetry link (" + uri.text +
-                           ") needs --realtime: the frames must be stamped with the host clock");
+  std::vector<TelemetryUri> uris;
+  for (const std::string& text : TelemetryUris(config_)) {
+    uris.push_back(ParseTelemetryUri(text));
+    const bool file = uris.back().kind == TelemetryUri::Kind::kFile;
+    if (video_ && !config_.realtime && !file) {
+      throw core::InputError("--video with a live telemetry link (" + uris.back().text +
+                             ") needs --realtime: the frames must be stamped with the host clock");
+    }
   }
   frames_ = OpenFrameSource(config_.frames, "track");
   if (video_) meta_text_ = ReadText((std::filesystem::path(config_.frames.video).parent_path() / "meta.yaml").string());
   // A file is replayed on the host clock whenever the frames are (camera, --realtime).
-  telemetry_ = OpenTelemetryFeed(uri.text, file, !video_ || config_.realtime);
+  std::vector<std::unique_ptr<TelemetryFeed>> feeds;
+  for (const TelemetryUri& uri : uris)
+    feeds.push_back(OpenTelemetryFeed(uri.text, uri.kind == TelemetryUri::Kind::kFile, !video_ || config_.realtime));
+  telemetry_ = MergeTelemetryFeeds(std::move(feeds));
 }
 
 void LiveRun::HandleLines(std::vector<core::ReceivedLine>& lines) {
@@ -204,7 +211,7 @@ void LiveRun::HandleFrame(core::Frame& frame) {
     meta.height_px = frame.image.rows;
     if (auto* video = dynamic_cast<core::VideoFileSource*>(frames_.get())) meta.fps = video->fps();
     meta.extra = OdometryKeys(meta_text_);
-    meta.extra.emplace_back("telemetry", config_.telemetry_uri);
+    meta.extra.emplace_back("telemetry", fmt::format("{}", fmt::join(TelemetryUris(config_), " ")));
     meta.detections = true;  // the tracker's output beside the video: `evaluate --camera-source detections`
     writer_ = std::make_unique<core::RecordingWriter>(config_.out_dir + "/recording", meta);
     for (const auto& line : early_lines_) writer_->AddTelemetry(line);
@@ -311,7 +318,8 @@ LiveTrackingResult LiveRun::Run() {
   // start it (the lines before are kept and counted all the same).
   if (video_ && config_.realtime && telemetry_->live()) {
     // Said once the link is open, so that whoever feeds it knows nothing sent from now is lost.
-    std::cerr << "navcal track: waiting for telemetry on " << config_.telemetry_uri << std::endl;
+    std::cerr << "navcal track: waiting for telemetry on " << fmt::format("{}", fmt::join(TelemetryUris(config_), ", "))
+              << std::endl;
     const double deadline = SteadyClockSeconds() + config_.first_line_wait_s;
     bool started = false;
     std::size_t checked = 0;
@@ -439,7 +447,7 @@ LiveTrackingResult LiveRun::Run() {
   }
   run_report.camera->source = "live";
   nlohmann::json report = run_report;
-  report["inputs"] = {{"recording", recording}, {"calib", config_.calib_path}, {"telemetry", config_.telemetry_uri}};
+  report["inputs"] = {{"recording", recording}, {"calib", config_.calib_path}, {"telemetry", fmt::format("{}", fmt::join(TelemetryUris(config_), " "))}};
   if (video_) {
     report["inputs"]["video"] = config_.frames.video;
   } else {
@@ -462,6 +470,12 @@ LiveTrackingResult LiveRun::Run() {
 }
 
 }  // namespace
+
+std::vector<std::string> TelemetryUris(const LiveTrackingConfig& config) {
+  std::vector<std::string> uris{config.telemetry_uri};
+  uris.insert(uris.end(), config.more_telemetry_uris.begin(), config.more_telemetry_uris.end());
+  return uris;
+}
 
 LiveTrackingResult RunLiveTracking(const LiveTrackingConfig& config, const CalibrationFile& calibration,
                                    const std::atomic<bool>& stop) {

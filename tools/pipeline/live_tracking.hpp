@@ -20,6 +20,7 @@ struct LiveTrackingConfig {
   FrameSourceOptions frames;          ///< --camera or --video (frame times from frames.csv beside it)
   bool realtime = false;              ///< video: pace at its recorded rate, stamp with host time
   std::string telemetry_uri;          ///< serial:PATH:BAUD, udp:[HOST:]PORT or file:PATH
+  std::vector<std::string> more_telemetry_uris;  ///< further links (one per robot), merged by arrival time
   std::string out_dir;                ///< DIR: report.json, report.html, DIR/recording/
   std::string calib_path;             ///< the calibration's file, for the report's `inputs`
   double duration_s = 0.0;            ///< stop after this much frame time, seconds; 0: until the end
@@ -35,6 +36,9 @@ struct LiveTrackingConfig {
   /// meta.yaml supplies them when this has no camera centre).
   GroupGeometry group;
 };
+
+/// Every telemetry source of a run: telemetry_uri, then more_telemetry_uris.
+std::vector<std::string> TelemetryUris(const LiveTrackingConfig& config);
 
 /// How a live run ended and what it measured.
 struct LiveTrackingResult {
