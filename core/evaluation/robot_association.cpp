@@ -57,7 +57,8 @@ StreamMotion MotionOfStream(const TelemetryStream& stream, const AssociationConf
   const std::vector<TelemetryRecord> tel = InRobotTimeOrder(stream.records);
   StreamMotion out;
   if (tel.size() < 3) return out;
-  const auto clock = FitClockLowerHull(ClockPairs(tel));
+  const std::vector<ClockPair> pairs = ClockPairs(tel);
+  const auto clock = FitClockLowerHull(pairs);
   Signal x, y, heading, gyro;  // heading unwrapped to a continuous function
   bool has_gyro = false;
   for (std::size_t i = 0; i < tel.size(); ++i) {

@@ -158,6 +158,7 @@ nlohmann::json Comparable(nlohmann::json j) {
   for (const char* key : {"calibration", "truth", "timing", "radio", "field", "scenario_name", "seed", "inputs"})
     j.erase(key);
   j["camera"].erase("source");
+  for (auto& robot : j["robots"]) robot.erase("truth");  // the run's exact figures, which a recording has not
   return j;
 }
 
@@ -263,7 +264,7 @@ std::string WithLine(const std::string& text, std::size_t line, const std::strin
 TEST_F(QuickRun, ADamagedDetectionsFileIsOneLineNamingFileAndLineAndExit2) {
   const fs::path damaged = CopyOfRecording("damaged_detections");
   const std::string text = Text(damaged / "detections.csv");
-  std::ofstream(damaged / "detections.csv", std::ios::trunc) << WithLine(text, 10, "9,0.35,1,32O.5,240,5,5,21,255,");
+  std::ofstream(damaged / "detections.csv", std::ios::trunc) << WithLine(text, 10, "9,0.35,1,32O.5,240,5,5,21,255,,,");
   EXPECT_EQ(Navcal(EvaluateArgs(damaged, "damaged_detections_eval"), "damaged_detections.log"), 2);
   const std::string log = Text(Root() / "damaged_detections.log");
   EXPECT_NE(log.find((damaged / "detections.csv").string() + ":10: column 'px': '32O.5' is not a finite number"),
