@@ -145,6 +145,33 @@ std::vector<SegmentError> KittiSegmentErrors(const std::vector<Eigen::Isometry3d
   return per_length;
 }
 
+namespace {
+
+// The drift slope from path lengths and errors: through the origin, once the path is long enough.
+std::optional<double> RateOfErrors(const std::vector<double>& s, const std::vector<double>& e,
+                                   const DriftConfig& config, std::string* why) {
+  if (s.empty() || s.back() < config.min_distance_m) {
+    if (why)
+      *why = "path of " + std::to_string(s.empty() ? 0.0 : s.back()) + " m is shorter than " +
+             std::to_string(config.min_distance_m) + " m";
+    return std::nullopt;
+  }
+  return SlopeThroughOrigin(s, e);
+}
+
+}  // namespace
+
+std::optional<double> DriftRate(const std::vector<Pose2>& reference, const std::vector<Pose2>& estimate,
+                                const DriftConfig& config, std::string* why) {
+  const std::size_t n = std::min(reference.size(), estimate.size());
+  const std::vector<double> s = ChordPathLengths(
+      std::vector<Pose2>(reference.begin(), reference.begin() + static_cast<long>(n)), config.path_step_m);
+  std::vector<double> e(n);
+  for (std::size_t i = 0; i < n; ++i)
+    e[i] = std::hypot(estimate[i].x_m - reference[i].x_m, estimate[i].y_m - reference[i].y_m);
+  return RateOfErrors(s, e, config, why);
+}
+
 DriftResult EvaluateDrift(const std::vector<double>& t_s, const std::vector<Pose2>& reference,
                           const std::vector<Pose2>& estimate, bool has_heading, const DriftConfig& config) {
   DriftResult out;
@@ -172,11 +199,8 @@ DriftResult EvaluateDrift(const std::vector<double>& t_s, const std::vector<Pose
   out.final_heading_error_rad = h[n - 1];
   out.rms_error_m = std::sqrt(sum_e2 / static_cast<double>(n));
 
-  if (out.distance_m < config.min_distance_m) {
-    out.rate_note = "path of " + std::to_string(out.distance_m) + " m is shorter than " +
-                    std::to_string(config.min_distance_m) + " m";
-  } else {
-    out.rate = SlopeThroughOrigin(s, e);
+  out.rate = RateOfErrors(s, e, config, &out.rate_note);
+  if (out.rate) {
     const auto [lo, hi] =
         BootstrapSlopeInterval(s, e, config.bootstrap_replicates, config.bootstrap_blocks, config.bootstrap_seed);
     out.rate_ci_lo = out.rate_bootstrap_ci_lo = lo;

@@ -123,6 +123,11 @@ std::vector<double> ChordPathLengths(const std::vector<Pose2>& path, double step
 std::vector<SegmentError> KittiSegmentErrors(const std::vector<Eigen::Isometry3d>& reference,
                                              const std::vector<Eigen::Isometry3d>& estimate, SegmentsSummary& summary);
 
+/// EvaluateDrift's `rate` alone (the same path chords, errors and slope through the origin), for
+/// callers that remeasure it many times; nullopt, with `why`, below config.min_distance_m.
+std::optional<double> DriftRate(const std::vector<Pose2>& reference, const std::vector<Pose2>& estimate,
+                                const DriftConfig& config, std::string* why = nullptr);
+
 /// All drift figures for sample-paired reference and (already aligned) estimate poses.
 /// Headings are used only when `has_heading`.
 DriftResult EvaluateDrift(const std::vector<double>& t_s, const std::vector<Pose2>& reference,

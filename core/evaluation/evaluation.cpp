@@ -657,9 +657,13 @@ std::optional<double> RemeasureDriftRate(const EvaluationResult& base, const Tra
   if (pairing.t.size() < 2) return std::nullopt;
   std::vector<Pose2> poses;
   for (const auto i : pairing.index) poses.push_back(est.pose[i]);
-  EvaluationConfig quick = config;
-  quick.drift.bootstrap_replicates = 0;
-  return AlignAndMeasure(pairing, poses, false, quick).drift.rate;
+  // The alignment and the slope as AlignAndMeasure makes them, without its diagnostics (whole-path
+  // fit, jackknife, segments, bootstrap): the same rate, at a fraction of the cost per draw.
+  const auto alignment =
+      AlignOdometry(pairing.t, poses, pairing.reference_position, pairing.reference_heading, config.alignment);
+  if (!alignment) return std::nullopt;
+  for (auto& p : poses) p = alignment->floor_from_odom * p;
+  return DriftRate(pairing.reference, poses, config.drift);
 }
 
 void AddCalibrationUncertainty(EvaluationResult& result, double rate_std) {

@@ -55,15 +55,16 @@ VideoFileSource::VideoFileSource(VideoFileConfig config) : config_(std::move(con
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file(config_.path, ec)) throw InputError("video " + config_.path + ": no such file");
-  // FFmpeg's own log (the library OpenCV's backend decodes with) would print lines such as
-  // "[matroska,webm @ 0x…] File ended prematurely" on a cut video beside navcal's one-line error;
-  // what it says, navcal counts and reports itself (corrupt_frames, the short read).
-  av_log_set_level(AV_LOG_QUIET);
   // FFmpeg only: the same decoder everywhere (recordings are FFV1 or FFVHUFF), and no GStreamer fallback,
   // which probes an unreadable file with pipelines that leak.
   if (!capture_.open(config_.path, cv::CAP_FFMPEG) || !capture_.isOpened()) {
     throw InputError("video " + config_.path + ": cannot open (not a video, or no decoder for it)");
   }
+  // FFmpeg's own log (the library OpenCV's backend decodes with) would print lines such as
+  // "[matroska,webm @ 0x…] File ended prematurely" on a cut video beside navcal's one-line error;
+  // what it says, navcal counts and reports itself (corrupt_frames, the short read). After the
+  // open: OpenCV sets FFmpeg's level (AV_LOG_ERROR) when its backend starts.
+  av_log_set_level(AV_LOG_QUIET);
   const double file_fps = capture_.get(cv::CAP_PROP_FPS);
   fps_ = config_.fps > 0 ? config_.fps : (std::isfinite(file_fps) && file_fps > 0 ? file_fps : 25.0);
   const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);

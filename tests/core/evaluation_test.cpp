@@ -206,6 +206,35 @@ TEST(Evaluation, SingleMarkerRecordingUsesMotionHeading) {
               cal.calibration->parameters.track_m * 1e3, *result.odometry.after->rate * 1e3);
 }
 
+TEST(Evaluation, RemeasuringTheRateAgainstTheSameReferenceGivesTheRate) {
+  // RemeasureDriftRate (the floor model's share of the interval, 40 times a run) redoes only the
+  // alignment and the slope: against the evaluation's own reference it gives the evaluation's
+  // rate. The estimate it starts from is already aligned, so the second fit is the identity up to
+  // rounding (1e-12 of a metre in a 10 m path), and the slope with it.
+  const auto rec = MakeRecording();
+  std::vector<TimedPose> positions = rec.camera.poses();
+  for (auto& p : positions) p.theta_rad = 0.0;
+  const Trajectory reference(positions, false);
+  const EvaluationConfig config;
+  const auto result = EvaluateRecording(reference, rec.telemetry, config);
+  ASSERT_TRUE(result.drift.rate);
+  const auto again = RemeasureDriftRate(result, reference, config);
+  ASSERT_TRUE(again);
+  EXPECT_NEAR(*again, *result.drift.rate, 1e-9 * std::abs(*result.drift.rate) + 1e-12);
+  // And it follows the reference: a reference pushed sideways by 2 mm per metre of its own path
+  // adds that much error growth, which the initial-segment fit cannot absorb: the slope moves by
+  // the order of 2 mm/m (a loop turns the push against and along the odometry's own error).
+  std::vector<TimedPose> pushed = positions;
+  double path_m = 0.0;
+  for (std::size_t i = 1; i < pushed.size(); ++i) {
+    path_m += std::hypot(positions[i].x_m - positions[i - 1].x_m, positions[i].y_m - positions[i - 1].y_m);
+    pushed[i].y_m += 0.002 * path_m;
+  }
+  const auto moved = RemeasureDriftRate(result, Trajectory(pushed, false), config);
+  ASSERT_TRUE(moved);
+  EXPECT_GT(std::abs(*moved - *result.drift.rate), 5e-4);
+}
+
 TEST(Evaluation, TrajectoriesWithAnOffsetAndNoHeading) {
   // Truth at 100 Hz, estimate at 30 Hz, 80 ms late, in the same frame, with 3 mm/m sideways drift.
   std::vector<TimedPose> truth, est;
