@@ -98,6 +98,33 @@ inline int RowMax(const std::uint8_t* row, int x0, int x1) {
   return peak;
 }
 
+// Sum and brightest grey level of columns [x0, x1] of a row `cols` pixels long: 16 columns a step,
+// the columns past x1 masked off; where 16 bytes would run past the row, one pixel at a time.
+inline void RunSumPeak(const std::uint8_t* row, int x0, int x1, int cols, std::int64_t& sum, int& peak) {
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  __m128i s = zero;
+  __m128i m = zero;
+  int x = x0;
+  for (; x <= x1 && x + 16 <= cols; x += 16) {
+    const __m128i valid = _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(std::min(16, x1 - x + 1))));
+    const __m128i v = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)), valid);
+    s = _mm_add_epi64(s, _mm_sad_epu8(v, zero));
+    m = _mm_max_epu8(m, v);
+  }
+  m = _mm_max_epu8(m, _mm_srli_si128(m, 8));
+  m = _mm_max_epu8(m, _mm_srli_si128(m, 4));
+  m = _mm_max_epu8(m, _mm_srli_si128(m, 2));
+  m = _mm_max_epu8(m, _mm_srli_si128(m, 1));
+  peak = _mm_cvtsi128_si32(m) & 0xff;
+  sum = static_cast<std::int64_t>(_mm_cvtsi128_si64(s)) +
+        static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(s, 8)));
+  for (; x <= x1; ++x) {
+    sum += row[x];
+    peak = std::max(peak, static_cast<int>(row[x]));
+  }
+}
+
 // Statistics of the centre window (MakeMarker): the sums of grey level v, v x column and v x row,
 // and how many pixels are at or above three levels.
 struct WindowSums {
@@ -195,6 +222,15 @@ inline int RowMax(const std::uint8_t* row, int x0, int x1) {
   int peak = 0;
   for (int x = x0; x <= x1; ++x) peak = std::max(peak, static_cast<int>(row[x]));
   return peak;
+}
+
+inline void RunSumPeak(const std::uint8_t* row, int x0, int x1, int /*cols*/, std::int64_t& sum, int& peak) {
+  sum = 0;
+  peak = 0;
+  for (int x = x0; x <= x1; ++x) {
+    sum += row[x];
+    peak = std::max(peak, static_cast<int>(row[x]));
+  }
 }
 
 struct WindowSums {
@@ -359,8 +395,6 @@ void MarkerDetector::Union(int into, int from) {
   a.sum_x += b.sum_x;
   a.sum_y += b.sum_y;
   a.sum_i += b.sum_i;
-  a.sum_ix += b.sum_ix;
-  a.sum_iy += b.sum_iy;
   a.x0 = std::min(a.x0, b.x0);
   a.x1 = std::max(a.x1, b.x1);
   a.y0 = std::min(a.y0, b.y0);
@@ -375,8 +409,7 @@ void MarkerDetector::Union(int into, int from) {
 
 // Joins run [x0, x1] of row y to the runs of the previous row it touches (8-connectivity: the
 // column ranges overlap after widening by one pixel), merging their blobs, or starts a new blob.
-void MarkerDetector::AddRun(const std::uint8_t* row, int x0, int x1, int y, std::int64_t sum_i, std::int64_t sum_ix,
-                            int peak) {
+void MarkerDetector::AddRun(const std::uint8_t* row, int x0, int x1, int y, std::int64_t sum_i, int peak) {
   int label = -1;
   // Runs arrive left to right, so previous-row runs that end left of this one are done for good.
   while (prev_cursor_ < prev_runs_.size() && prev_runs_[prev_cursor_].x1 < x0 - 1) ++prev_cursor_;
@@ -408,8 +441,6 @@ void MarkerDetector::AddRun(const std::uint8_t* row, int x0, int x1, int y, std:
   b.sum_x += (static_cast<std::int64_t>(x0) + x1) * len / 2;
   b.sum_y += static_cast<std::int64_t>(y) * len;
   b.sum_i += sum_i;
-  b.sum_ix += sum_ix;
-  b.sum_iy += static_cast<std::int64_t>(y) * sum_i;
   b.x0 = std::min(b.x0, x0);
   b.x1 = std::max(b.x1, x1);
   b.y1 = y;
@@ -439,16 +470,14 @@ void MarkerDetector::ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, i
     if (x >= w) break;
     const int start = x;
     std::int64_t sum_i = 0;
-    std::int64_t sum_ix = 0;
     int peak = 0;
     if (masked == nullptr || masked->empty()) {
       for (; x < w && row[x] >= threshold; ++x) {
         const int v = row[x];
         sum_i += v;
-        sum_ix += static_cast<std::int64_t>(v) * (x + ox);
         peak = std::max(peak, v);
       }
-      AddRun(row - ox, start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
+      AddRun(row - ox, start + ox, x - 1 + ox, y, sum_i, peak);
       continue;
     }
     // A glare mask in this row: masked pixels end a run as dark pixels do.
@@ -456,21 +485,20 @@ void MarkerDetector::ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, i
     for (; x < w && row[x] >= threshold; ++x) {
       const bool is_masked = mask_->Contains(x + ox, y);
       if (is_masked) {
-        if (run_start >= 0) AddRun(row - ox, run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
+        if (run_start >= 0) AddRun(row - ox, run_start + ox, x - 1 + ox, y, sum_i, peak);
         run_start = -1;
         continue;
       }
       if (run_start < 0) {
         run_start = x;
-        sum_i = sum_ix = 0;
+        sum_i = 0;
         peak = 0;
       }
       const int v = row[x];
       sum_i += v;
-      sum_ix += static_cast<std::int64_t>(v) * (x + ox);
       peak = std::max(peak, v);
     }
-    if (run_start >= 0) AddRun(row - ox, run_start + ox, x - 1 + ox, y, sum_i, sum_ix, peak);
+    if (run_start >= 0) AddRun(row - ox, run_start + ox, x - 1 + ox, y, sum_i, peak);
   }
   std::swap(prev_runs_, cur_runs_);
 }
@@ -509,6 +537,146 @@ bool MarkerDetector::Visited(int x, int y) const {
   return (visited_[word] >> (cx % 64) & 1u) != 0;
 }
 
+// Marks region columns [x0, x1] of frame row y visited.
+inline void MarkerDetector::MarkVisited(int y, int x0, int x1) {
+  std::uint64_t* bits = visited_.data() + static_cast<std::ptrdiff_t>((y - flood_region_.y) * flood_words_);
+  if (x0 / 64 == x1 / 64) {  // the common run, within one word
+    std::uint64_t& word = bits[x0 / 64];
+    if (word == 0) dirty_.push_back(static_cast<std::size_t>(&word - visited_.data()));
+    word |= (~std::uint64_t{0} >> (63 - (x1 - x0))) << (x0 % 64);
+    return;
+  }
+  for (int word = x0 / 64; word <= x1 / 64; ++word) {
+    const int lo = std::max(x0, word * 64) - word * 64;
+    const int hi = std::min(x1, word * 64 + 63) - word * 64;
+    if (bits[word] == 0) dirty_.push_back(static_cast<std::size_t>(bits + word - visited_.data()));
+    bits[word] |= (~std::uint64_t{0} >> (63 - (hi - lo))) << lo;
+  }
+}
+
+namespace {
+
+// Bit i set when column x + i of `row` is at or above `threshold`, for the columns x + i < cols.
+inline std::uint64_t BrightBits64(const std::uint8_t* row, int x, int cols, int threshold) {
+  std::uint64_t bits = 0;
+  for (int k = 0; k < 4; ++k) {
+    const int c = x + 16 * k;
+    unsigned chunk = 0;
+    if (c + 16 <= cols) {
+      chunk = BrightBits16(row + c, threshold);
+    } else {
+      for (int i = 0; i < 16 && c + i < cols; ++i) chunk |= static_cast<unsigned>(row[c + i] >= threshold) << i;
+    }
+    bits |= static_cast<std::uint64_t>(chunk) << (16 * k);
+  }
+  return bits;
+}
+
+// A row's bits and their 8-connected reach into the next row: the bit itself and both neighbours.
+inline std::uint64_t Reach(std::uint64_t bits) { return bits | bits << 1 | bits >> 1; }
+
+// The run of `bright` that holds every bit of `touch` (nonzero, a subset of bright); 0 when they lie
+// in more than one run.
+inline std::uint64_t OneRun(std::uint64_t bright, std::uint64_t touch) {
+  const int lo = __builtin_ctzll(touch);
+  const int hi = 63 - __builtin_clzll(touch);
+  const std::uint64_t dark_below = lo == 0 ? 0 : ~bright & (~std::uint64_t{0} >> (64 - lo));
+  const std::uint64_t dark_above = hi == 63 ? 0 : ~bright & (~std::uint64_t{0} << (hi + 1));
+  const int first = dark_below == 0 ? 0 : 64 - __builtin_clzll(dark_below);
+  const int last = dark_above == 0 ? 63 : __builtin_ctzll(dark_above) - 1;
+  const std::uint64_t run = (~std::uint64_t{0} >> (63 - (last - first))) << first;
+  return (bright & run) == run ? run : 0;
+}
+
+}  // namespace
+
+// Flood's blob for the common case of a tracking window: a compact blob, one run in each of its
+// rows, inside a 64-column strip around the seed run. The rows are read as 64-bit masks of bright
+// pixels (four SIMD compares a row), grown outward from the seed row (a row's run is the one its
+// neighbour towards the seed reaches) and checked closed: no row reaches a second run of the row
+// next to it, and the strip's sides are not touched where the region goes on. The sums, the box
+// and the peak (taken in Flood's order: the seed row, then outward by distance, the row above
+// first) are Flood's. Returns false, having changed nothing, where any of this does not hold.
+bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed, int x0_seed, int x1_seed, Blob& b) {
+  const cv::Rect& region = flood_region_;
+  const int end = region.x + region.width;  // past the region's last column
+  if (x1_seed - x0_seed + 1 > 48) return false;
+  const int base = std::clamp((x0_seed + x1_seed) / 2 - 32, region.x, std::max(region.x, end - 64));
+  const std::uint64_t valid = end - base >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << (end - base)) - 1;
+  // Strip sides where the region goes on: a blob touching them may reach beyond the strip.
+  const std::uint64_t open = (base > region.x ? std::uint64_t{1} : 0) | (base + 64 < end ? std::uint64_t{1} << 63 : 0);
+  constexpr int kReach = 24;  // rows either side of the seed row
+  std::array<std::uint64_t, 2 * kReach + 1> bright;
+  std::array<std::uint64_t, 2 * kReach + 1> blob;
+  const auto bits_of = [&](int y) {
+    return BrightBits64(grey.ptr<std::uint8_t>(y), base, grey.cols, threshold) & valid;
+  };
+  constexpr int kSeed = kReach;
+  bright[kSeed] = bits_of(y_seed);
+  blob[kSeed] = OneRun(bright[kSeed], std::uint64_t{1} << (x0_seed - base));
+  if ((blob[kSeed] & open) != 0) return false;
+  int lo = kSeed;
+  int hi = kSeed;
+  for (const int dir : {1, -1}) {
+    for (int i = kSeed + dir;; i += dir) {
+      const int y = y_seed + i - kSeed;
+      if (y < region.y || y >= region.y + region.height) break;
+      if (i < 0 || i > 2 * kReach) return false;
+      bright[static_cast<std::size_t>(i)] = bits_of(y);
+      const std::uint64_t touch = bright[static_cast<std::size_t>(i)] & Reach(blob[static_cast<std::size_t>(i - dir)]);
+      if (touch == 0) break;
+      const std::uint64_t run = OneRun(bright[static_cast<std::size_t>(i)], touch);
+      if (run == 0 || (run & open) != 0) return false;
+      blob[static_cast<std::size_t>(i)] = run;
+      (dir > 0 ? hi : lo) = i;
+    }
+  }
+  for (int i = lo; i <= hi; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const std::uint64_t reach = (i > lo ? Reach(blob[k - 1]) : 0) | (i < hi ? Reach(blob[k + 1]) : 0);
+    if ((bright[k] & reach & ~blob[k]) != 0) return false;  // a second run in this row
+  }
+  b = Blob{};
+  b.parent = static_cast<int>(blobs_.size());
+  b.seed_x = x0_seed;
+  b.seed_y = y_seed;
+  b.y0 = y_seed + lo - kSeed;
+  b.y1 = y_seed + hi - kSeed;
+  int x0 = 63;
+  int x1 = 0;
+  const auto take = [&](int i) {
+    const std::uint64_t run = blob[static_cast<std::size_t>(i)];
+    const int first = __builtin_ctzll(run);
+    const int last = 63 - __builtin_clzll(run);
+    x0 = std::min(x0, first);
+    x1 = std::max(x1, last);
+    const int y = y_seed + i - kSeed;
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y) + base;
+    std::int64_t sum_i = 0;
+    int peak = 0;
+    RunSumPeak(row, first, last, grey.cols - base, sum_i, peak);
+    const std::int64_t len = last - first + 1;
+    b.n += len;
+    b.sum_x += (2 * static_cast<std::int64_t>(base) + first + last) * len / 2;
+    b.sum_y += static_cast<std::int64_t>(y) * len;
+    b.sum_i += sum_i;
+    if (peak > b.peak) {  // where: the run's first pixel at its peak
+      b.peak = peak;
+      b.peak_x = base + static_cast<int>(std::find(row + first, row + last + 1, static_cast<std::uint8_t>(peak)) - row);
+      b.peak_y = y;
+    }
+    MarkVisited(y, base + first - region.x, base + last - region.x);
+  };
+  take(kSeed);
+  for (int d = 1; kSeed - d >= lo || kSeed + d <= hi; ++d) {
+    if (kSeed - d >= lo) take(kSeed - d);
+    if (kSeed + d <= hi) take(kSeed + d);
+  }
+  b.x0 = base + x0;
+  b.x1 = base + x1;
+  return true;
+}
+
 // The blob of run [x0, x1] of row y (frame columns; bright at `threshold`, not visited), grown
 // 8-connected inside flood_region_, run by run into the rows above and below: the same sums as
 // Scan gives it. The rows next to a run are looked at 16 columns at a time: a bright bit not yet
@@ -529,21 +697,7 @@ MarkerDetector::Blob MarkerDetector::Flood(const cv::Mat& grey, int threshold, i
     if (shift > 48 && word + 1 < words) v |= bits[word + 1] << (64 - shift);
     return static_cast<unsigned>(v & 0xffffu);
   };
-  const auto mark = [&](int y, int x0, int x1) {
-    std::uint64_t* bits = row_bits(y);
-    if (x0 / 64 == x1 / 64) {  // the common run, within one word
-      std::uint64_t& word = bits[x0 / 64];
-      if (word == 0) dirty_.push_back(static_cast<std::size_t>(&word - visited_.data()));
-      word |= (~std::uint64_t{0} >> (63 - (x1 - x0))) << (x0 % 64);
-      return;
-    }
-    for (int word = x0 / 64; word <= x1 / 64; ++word) {
-      const int lo = std::max(x0, word * 64) - word * 64;
-      const int hi = std::min(x1, word * 64 + 63) - word * 64;
-      if (bits[word] == 0) dirty_.push_back(static_cast<std::size_t>(bits + word - visited_.data()));
-      bits[word] |= (~std::uint64_t{0} >> (63 - (hi - lo))) << lo;
-    }
-  };
+  const auto mark = [&](int y, int x0, int x1) { MarkVisited(y, x0, x1); };
   Blob b;
   b.x0 = b.y0 = std::numeric_limits<int>::max();
   b.x1 = b.y1 = std::numeric_limits<int>::min();
@@ -559,18 +713,14 @@ MarkerDetector::Blob MarkerDetector::Flood(const cv::Mat& grey, int threshold, i
     int peak = 0;
     if (sums) {
       std::int64_t sum_i = 0;
-      std::int64_t sum_ix = 0;
       for (int x = x0; x <= x1; ++x) {
         const int v = row[x];
         sum_i += v;
-        sum_ix += static_cast<std::int64_t>(v) * (x + ox);
         peak = std::max(peak, v);
       }
       b.sum_x += (static_cast<std::int64_t>(x0 + ox) + x1 + ox) * len / 2;
       b.sum_y += static_cast<std::int64_t>(y) * len;
       b.sum_i += sum_i;
-      b.sum_ix += sum_ix;
-      b.sum_iy += static_cast<std::int64_t>(y) * sum_i;
     } else {
       peak = RowMax(row, x0, x1);
     }
@@ -651,6 +801,26 @@ MarkerDetector::Blob MarkerDetector::FloodFrom(const cv::Mat& grey, int threshol
   return b;
 }
 
+namespace {
+
+// Starts loading columns [x0, x1] of rows [y0, y1] (inside the frame) into the cache.
+void PrefetchRows(const cv::Mat& grey, int x0, int x1, int y0, int y1) {
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
+    for (int x = x0; x <= x1; x += 64) __builtin_prefetch(row + x);
+    __builtin_prefetch(row + x1);
+  }
+}
+
+}  // namespace
+
+void MarkerDetector::PrefetchTestRows(const cv::Mat& grey, cv::Rect region) const {
+  const int stride = std::max(1, config_.min_height_px);
+  for (int test = region.y + stride - 1; test < region.y + region.height; test += stride) {
+    PrefetchRows(grey, region.x, region.x + region.width - 1, test, test);
+  }
+}
+
 // A blob of the size rule spans at least s = min_height_px rows, so it crosses one of every s rows
 // of the region. Only those test rows are read in full; each bright run found there that no blob
 // holds yet is grown into its blob (Flood). Every blob at least s rows high is found whole, with
@@ -662,11 +832,21 @@ void MarkerDetector::FloodScan(const cv::Mat& grey, cv::Rect region, int thresho
   const int w = region.width;
   const int ox = region.x;
   const int stride = std::max(1, config_.min_height_px);
+  PrefetchTestRows(grey, region);
   for (int test = region.y + stride - 1; test < region.y + region.height; test += stride) {
     const std::uint8_t* row = grey.ptr<std::uint8_t>(test) + ox;
     for (int x = NextBright(row, 0, w, threshold); x < w; x = NextBright(row, x + 1, w, threshold)) {
       const int x1 = NextDark(row, x + 1, w, threshold) - 1;
-      if (!Visited(x + ox, test)) blobs_.push_back(Flood(grey, threshold, test, x + ox, x1 + ox, true));
+      if (!Visited(x + ox, test)) {
+        // The rows around it, which the blob's growth reads one after the other, asked for at once.
+        constexpr int kAheadRows = 8;
+        PrefetchRows(grey, std::max(ox, x + ox - kAheadRows), std::min(ox + w - 1, x1 + ox + kAheadRows),
+                     std::max(region.y, test - kAheadRows), std::min(region.y + region.height - 1, test + kAheadRows));
+        Blob b;
+        if (!FloodCompact(grey, threshold, test, x + ox, x1 + ox, b))
+          b = Flood(grey, threshold, test, x + ox, x1 + ox, true);
+        blobs_.push_back(b);
+      }
       x = x1;
     }
   }

@@ -116,9 +116,9 @@ class MarkerDetector {
   // Auto mode: the background of `region`; whole frames reuse the last one's while its check holds.
   Background AutoBackground(const cv::Mat& grey, cv::Rect region, bool& sampled);
   // Per-blob accumulators, exact integers: a run [x0, x1] of row y with grey levels v adds
-  // n += len, sum_x += sum of x, sum_y += y len, sum_i += sum v, sum_ix += sum v x, sum_iy += y sum v.
+  // n += len, sum_x += sum of x, sum_y += y len, sum_i += sum v.
   struct Blob {
-    std::int64_t n = 0, sum_x = 0, sum_y = 0, sum_i = 0, sum_ix = 0, sum_iy = 0;
+    std::int64_t n = 0, sum_x = 0, sum_y = 0, sum_i = 0;
     int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
     int peak = 0;
     int shape_peak = 0;  // auto mode: robust peak the LED score's shape counts from; 0: the peak
@@ -137,16 +137,19 @@ class MarkerDetector {
   void ScanEveryRow(const cv::Mat& grey, cv::Rect region, int threshold);
   void ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, int threshold);
   void FloodScan(const cv::Mat& grey, cv::Rect region, int threshold);
+  void PrefetchTestRows(const cv::Mat& grey, cv::Rect region) const;
   void ResetVisited(cv::Rect region);
   bool Visited(int x, int y) const;
   Blob Flood(const cv::Mat& grey, int threshold, int y, int x0, int x1, bool sums);
+  bool FloodCompact(const cv::Mat& grey, int threshold, int y, int x0, int x1, Blob& out);
+  void MarkVisited(int y, int x0, int x1);
   Blob FloodFrom(const cv::Mat& grey, int threshold, int x, int y, bool sums);
   void CollectRoots(std::vector<Blob>& out) const;
   int LowBlobs(const cv::Mat& grey, cv::Rect region, int low, int seed_level, int pixels);
   int RobustPeak(const cv::Mat& grey, const Blob& b, int floor, int rank) const;
   bool HasPart(const cv::Mat& grey, const Blob& b, int level, int low, int pixels);
   void AutoCandidates(const cv::Mat& grey, cv::Rect region, bool whole, DetectionResult& result);
-  void AddRun(const std::uint8_t* row, int x0, int x1, int y, std::int64_t sum_i, std::int64_t sum_ix, int peak);
+  void AddRun(const std::uint8_t* row, int x0, int x1, int y, std::int64_t sum_i, int peak);
   int Find(int blob);
   void Union(int into, int from);
   // `floor_level`: the grey level the score's contrast counts from; nullopt: the window's border.

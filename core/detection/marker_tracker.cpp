@@ -195,8 +195,11 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
         if (std::abs(units[u].led.px - predicted[k].px) > gate || std::abs(units[u].led.py - predicted[k].py) > gate) {
           return std::nullopt;
         }
-        const double d = distance_to(u, predicted[k].px, predicted[k].py);
-        if (d <= gate) return d;
+        // Squared distances: the order and the gate of the distances (to rounding), without a hypot per pair.
+        const double dx = units[u].led.px - predicted[k].px;
+        const double dy = units[u].led.py - predicted[k].py;
+        const double d2 = dx * dx + dy * dy;
+        if (d2 <= gate * gate) return d2;
         return std::nullopt;
       },
       unit_of_track, unit_taken, pairs_);
@@ -219,6 +222,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
 
   auto& kept = kept_;
   kept.clear();
+  result.markers.reserve(tracks_.size() + units.size());  // one allocation a frame, not one per doubling
   for (std::size_t k = 0; k < tracks_.size(); ++k) {
     Track t = tracks_[k];
     if (unit_of_track[k] >= 0) {
