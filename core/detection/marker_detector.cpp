@@ -146,6 +146,39 @@ WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const 
   const __m128i offset_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
   __m128i level_v[3];
   for (int k = 0; k < 3; ++k) level_v[k] = _mm_set1_epi8(static_cast<char>(levels[k]));
+  const auto total = [](__m128i v) {
+    return static_cast<std::int64_t>(_mm_cvtsi128_si64(v)) +
+           static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(v, 8)));
+  };
+  if (x1 - x0 < 16 && x0 + 16 <= grey.cols && y1 - y0 < 255) {
+    // A window of at most 16 columns (an LED's): one step a row, the same mask every row, and the
+    // sums kept in registers across the rows (byte counts: at most 255 rows; v x column: at most
+    // 4 x 255 x 15 a lane a row, far below 2^31 over 255 rows).
+    const __m128i valid = _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(x1 - x0 + 1)));
+    __m128i sum = zero;
+    __m128i sum_y = zero;
+    __m128i moment = zero;
+    __m128i count[3] = {zero, zero, zero};
+    for (int y = y0; y <= y1; ++y) {
+      const __m128i v =
+          _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(grey.ptr<std::uint8_t>(y) + x0)), valid);
+      const __m128i row_sum = _mm_sad_epu8(v, zero);
+      sum = _mm_add_epi64(sum, row_sum);
+      sum_y = _mm_add_epi64(sum_y, _mm_mul_epu32(row_sum, _mm_set1_epi32(y)));
+      moment = _mm_add_epi32(moment, _mm_madd_epi16(_mm_unpacklo_epi8(v, zero), offset_lo));
+      moment = _mm_add_epi32(moment, _mm_madd_epi16(_mm_unpackhi_epi8(v, zero), offset_hi));
+      for (int k = 0; k < 3; ++k) {
+        count[k] = _mm_sub_epi8(count[k], _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(v, level_v[k]), v), valid));
+      }
+    }
+    moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 8));
+    moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 4));
+    s.sum = total(sum);
+    s.sum_y = total(sum_y);
+    for (int k = 0; k < 3; ++k) s.at_least[k] = total(_mm_sad_epu8(count[k], zero));
+    s.sum_x = _mm_cvtsi128_si32(moment) + s.sum * x0;
+    return s;
+  }
   __m128i sum = zero;    // two 64-bit lanes
   __m128i sum_y = zero;  // two 64-bit lanes
   __m128i count[3] = {zero, zero, zero};
@@ -188,10 +221,6 @@ WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const 
       for (int k = 0; k < 3; ++k) s.at_least[k] += v >= levels[k];
     }
   }
-  const auto total = [](__m128i v) {
-    return static_cast<std::int64_t>(_mm_cvtsi128_si64(v)) +
-           static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(v, 8)));
-  };
   s.sum += total(sum);
   s.sum_y += total(sum_y);
   for (int k = 0; k < 3; ++k) s.at_least[k] += total(count[k]);
@@ -556,19 +585,17 @@ inline void MarkerDetector::MarkVisited(int y, int x0, int x1) {
 
 namespace {
 
-// Bit i set when column x + i of `row` is at or above `threshold`, for the columns x + i < cols.
-inline std::uint64_t BrightBits64(const std::uint8_t* row, int x, int cols, int threshold) {
-  std::uint64_t bits = 0;
-  for (int k = 0; k < 4; ++k) {
-    const int c = x + 16 * k;
-    unsigned chunk = 0;
-    if (c + 16 <= cols) {
-      chunk = BrightBits16(row + c, threshold);
-    } else {
-      for (int i = 0; i < 16 && c + i < cols; ++i) chunk |= static_cast<unsigned>(row[c + i] >= threshold) << i;
-    }
-    bits |= static_cast<std::uint64_t>(chunk) << (16 * k);
+// Bit i set when column i of `row` (64 columns, of a row `cols` long from there) is at or above `threshold`; 0
+// past the row's end.
+inline std::uint64_t BrightBits64(const std::uint8_t* row, int cols, int threshold) {
+  if (cols >= 64) {
+    return static_cast<std::uint64_t>(BrightBits16(row, threshold)) |
+           static_cast<std::uint64_t>(BrightBits16(row + 16, threshold)) << 16 |
+           static_cast<std::uint64_t>(BrightBits16(row + 32, threshold)) << 32 |
+           static_cast<std::uint64_t>(BrightBits16(row + 48, threshold)) << 48;
   }
+  std::uint64_t bits = 0;
+  for (int x = 0; x < cols; ++x) bits |= static_cast<std::uint64_t>(row[x] >= threshold) << x;
   return bits;
 }
 
@@ -606,15 +633,25 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   // Strip sides where the region goes on: a blob touching them may reach beyond the strip.
   const std::uint64_t open = (base > region.x ? std::uint64_t{1} : 0) | (base + 64 < end ? std::uint64_t{1} << 63 : 0);
   constexpr int kReach = 24;  // rows either side of the seed row
+  constexpr int kSeed = kReach;
   std::array<std::uint64_t, 2 * kReach + 1> bright;
   std::array<std::uint64_t, 2 * kReach + 1> blob;
-  const auto bits_of = [&](int y) {
-    return BrightBits64(grey.ptr<std::uint8_t>(y), base, grey.cols, threshold) & valid;
+  std::array<std::int64_t, 2 * kReach + 1> row_sum;
+  std::array<int, 2 * kReach + 1> row_peak;
+  const int cols = grey.cols - base;  // the row's length from the strip's first column
+  // Row i's run of the blob: the run of its bright pixels that `touch` (bits of it) is in.
+  const auto take = [&](int i, std::uint64_t touch) {
+    const auto k = static_cast<std::size_t>(i);
+    const std::uint64_t run = OneRun(bright[k], touch);
+    if (run == 0 || (run & open) != 0) return false;
+    blob[k] = run;
+    RunSumPeak(grey.ptr<std::uint8_t>(y_seed + i - kSeed) + base, __builtin_ctzll(run), 63 - __builtin_clzll(run), cols,
+               row_sum[k], row_peak[k]);
+    return true;
   };
-  constexpr int kSeed = kReach;
+  const auto bits_of = [&](int y) { return BrightBits64(grey.ptr<std::uint8_t>(y) + base, cols, threshold) & valid; };
   bright[kSeed] = bits_of(y_seed);
-  blob[kSeed] = OneRun(bright[kSeed], std::uint64_t{1} << (x0_seed - base));
-  if ((blob[kSeed] & open) != 0) return false;
+  if (!take(kSeed, std::uint64_t{1} << (x0_seed - base))) return false;
   int lo = kSeed;
   int hi = kSeed;
   for (const int dir : {1, -1}) {
@@ -622,12 +659,11 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
       const int y = y_seed + i - kSeed;
       if (y < region.y || y >= region.y + region.height) break;
       if (i < 0 || i > 2 * kReach) return false;
-      bright[static_cast<std::size_t>(i)] = bits_of(y);
-      const std::uint64_t touch = bright[static_cast<std::size_t>(i)] & Reach(blob[static_cast<std::size_t>(i - dir)]);
+      const auto k = static_cast<std::size_t>(i);
+      bright[k] = bits_of(y);
+      const std::uint64_t touch = bright[k] & Reach(blob[static_cast<std::size_t>(i - dir)]);
       if (touch == 0) break;
-      const std::uint64_t run = OneRun(bright[static_cast<std::size_t>(i)], touch);
-      if (run == 0 || (run & open) != 0) return false;
-      blob[static_cast<std::size_t>(i)] = run;
+      if (!take(i, touch)) return false;
       (dir > 0 ? hi : lo) = i;
     }
   }
@@ -642,38 +678,41 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   b.seed_y = y_seed;
   b.y0 = y_seed + lo - kSeed;
   b.y1 = y_seed + hi - kSeed;
-  int x0 = 63;
-  int x1 = 0;
-  const auto take = [&](int i) {
-    const std::uint64_t run = blob[static_cast<std::size_t>(i)];
-    const int first = __builtin_ctzll(run);
-    const int last = 63 - __builtin_clzll(run);
-    x0 = std::min(x0, first);
-    x1 = std::max(x1, last);
-    const int y = y_seed + i - kSeed;
-    const std::uint8_t* row = grey.ptr<std::uint8_t>(y) + base;
-    std::int64_t sum_i = 0;
-    int peak = 0;
-    RunSumPeak(row, first, last, grey.cols - base, sum_i, peak);
+  std::uint64_t columns = 0;
+  const int stride = std::max(1, config_.min_height_px);
+  for (int i = lo; i <= hi; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const int first = __builtin_ctzll(blob[k]);
+    const int last = 63 - __builtin_clzll(blob[k]);
     const std::int64_t len = last - first + 1;
+    const int y = y_seed + i - kSeed;
+    columns |= blob[k];
     b.n += len;
     b.sum_x += (2 * static_cast<std::int64_t>(base) + first + last) * len / 2;
     b.sum_y += static_cast<std::int64_t>(y) * len;
-    b.sum_i += sum_i;
-    if (peak > b.peak) {  // where: the run's first pixel at its peak
-      b.peak = peak;
-      b.peak_x = base + static_cast<int>(std::find(row + first, row + last + 1, static_cast<std::uint8_t>(peak)) - row);
-      b.peak_y = y;
-    }
-    MarkVisited(y, base + first - region.x, base + last - region.x);
-  };
-  take(kSeed);
-  for (int d = 1; kSeed - d >= lo || kSeed + d <= hi; ++d) {
-    if (kSeed - d >= lo) take(kSeed - d);
-    if (kSeed + d <= hi) take(kSeed + d);
+    b.sum_i += row_sum[k];
+    // Only test rows are ever asked whether they are visited (FloodScan); no other blob touches this one.
+    if ((y - region.y) % stride == stride - 1) MarkVisited(y, base + first - region.x, base + last - region.x);
   }
-  b.x0 = base + x0;
-  b.x1 = base + x1;
+  b.x0 = base + __builtin_ctzll(columns);
+  b.x1 = base + 63 - __builtin_clzll(columns);
+  // The peak where Flood meets it first: the seed row, then outward by distance, the row above first.
+  int at = kSeed;
+  for (int d = 1; kSeed - d >= lo || kSeed + d <= hi; ++d) {
+    if (kSeed - d >= lo && row_peak[static_cast<std::size_t>(kSeed - d)] > row_peak[static_cast<std::size_t>(at)]) {
+      at = kSeed - d;
+    }
+    if (kSeed + d <= hi && row_peak[static_cast<std::size_t>(kSeed + d)] > row_peak[static_cast<std::size_t>(at)]) {
+      at = kSeed + d;
+    }
+  }
+  const auto k = static_cast<std::size_t>(at);
+  const std::uint8_t* row = grey.ptr<std::uint8_t>(y_seed + at - kSeed) + base;
+  const int first = __builtin_ctzll(blob[k]);
+  b.peak = row_peak[k];
+  const int last = 63 - __builtin_clzll(blob[k]);
+  b.peak_x = base + static_cast<int>(std::find(row + first, row + last + 1, static_cast<std::uint8_t>(b.peak)) - row);
+  b.peak_y = y_seed + at - kSeed;
   return true;
 }
 
