@@ -51,20 +51,22 @@ std::unordered_map<std::int64_t, double> ReadFrameTimes(const std::string& path)
   return times;
 }
 
+bool OpenVideoCapture(cv::VideoCapture& capture, const std::string& path) {
+  const bool opened = capture.open(path, cv::CAP_FFMPEG) && capture.isOpened();
+  // After the open: OpenCV sets FFmpeg's log level (AV_LOG_ERROR) when its backend starts, and
+  // its log callback honours the level.
+  av_log_set_level(AV_LOG_QUIET);
+  return opened;
+}
+
 VideoFileSource::VideoFileSource(VideoFileConfig config) : config_(std::move(config)) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file(config_.path, ec)) throw InputError("video " + config_.path + ": no such file");
-  // FFmpeg only: the same decoder everywhere (recordings are FFV1 or FFVHUFF), and no GStreamer fallback,
-  // which probes an unreadable file with pipelines that leak.
-  if (!capture_.open(config_.path, cv::CAP_FFMPEG) || !capture_.isOpened()) {
+  // FFmpeg only: the same decoder everywhere (recordings are FFV1 or FFVHUFF).
+  if (!OpenVideoCapture(capture_, config_.path)) {
     throw InputError("video " + config_.path + ": cannot open (not a video, or no decoder for it)");
   }
-  // FFmpeg's own log (the library OpenCV's backend decodes with) would print lines such as
-  // "[matroska,webm @ 0x…] File ended prematurely" on a cut video beside navcal's one-line error;
-  // what it says, navcal counts and reports itself (corrupt_frames, the short read). After the
-  // open: OpenCV sets FFmpeg's level (AV_LOG_ERROR) when its backend starts.
-  av_log_set_level(AV_LOG_QUIET);
   const double file_fps = capture_.get(cv::CAP_PROP_FPS);
   fps_ = config_.fps > 0 ? config_.fps : (std::isfinite(file_fps) && file_fps > 0 ? file_fps : 25.0);
   const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);

@@ -22,6 +22,12 @@ struct VideoFileConfig {
   int max_failed_reads = 25;  ///< consecutive undecodable frames before the rest of the file counts as gone
 };
 
+/// Opens `path` with OpenCV's FFmpeg backend only (no GStreamer fallback, which probes an
+/// unreadable file with pipelines that leak) and silences FFmpeg's own log, whose lines ("File
+/// ended prematurely" on a cut video) would stand beside navcal's one-line errors: what they say,
+/// navcal counts and reports itself. False when it cannot be opened.
+bool OpenVideoCapture(cv::VideoCapture& capture, const std::string& path);
+
 /// Frames of a video file. t_s comes from frames.csv when there is one, otherwise index / fps.
 /// A frame that fails to decode before the file's frame count is skipped and counted.
 class VideoFileSource : public FrameSource {

@@ -1,5 +1,7 @@
 #include "core/io/recording.hpp"
 
+#include "core/io/frame_sources.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -48,8 +50,8 @@ std::string Quote(const std::string& s) {
 class RecordingFrames final : public FrameSource {
  public:
   RecordingFrames(const std::string& video, std::vector<FrameTiming> frames)
-      : capture_(video, cv::CAP_FFMPEG), frames_(std::move(frames)), name_(video) {
-    if (!capture_.isOpened()) throw InputError(video + ": cannot open the video");
+      : frames_(std::move(frames)), name_(video) {
+    if (!OpenVideoCapture(capture_, video)) throw InputError(video + ": cannot open the video");
   }
   std::optional<Frame> Next() override {
     while (next_ < frames_.size()) {
