@@ -22,14 +22,6 @@ namespace navcal::core {
 
 namespace {
 
-// Set bits of a 16-bit mask (x86-64 without -mpopcnt has no popcount instruction).
-inline int PopCount16(unsigned v) {
-  v = v - ((v >> 1) & 0x5555u);
-  v = (v & 0x3333u) + ((v >> 2) & 0x3333u);
-  v = (v + (v >> 4)) & 0x0f0fu;
-  return static_cast<int>((v + (v >> 8)) & 0x1fu);
-}
-
 #if defined(__SSE2__) && !defined(NAVCAL_SCALAR_SCAN)
 constexpr bool kSimdScan = true;
 
@@ -1103,22 +1095,6 @@ void MarkerDetector::CollectRoots(std::vector<Blob>& out) const {
 }
 
 namespace {
-
-// Pixels of `box` at or above `level` (1..255).
-int CountAtLeast(const cv::Mat& grey, cv::Rect box, int level) {
-  int count = 0;
-  const int simd_end = grey.cols - 16 - box.x;  // 16-byte reads from columns up to this stay in the row
-  for (int y = box.y; y < box.y + box.height; ++y) {
-    const std::uint8_t* row = grey.ptr<std::uint8_t>(y) + box.x;
-    int x = 0;
-    for (; x < box.width && x <= simd_end; x += 16) {
-      const int n = std::min(16, box.width - x);
-      count += PopCount16(BrightBits16(row + x, level) & (n == 16 ? 0xffffu : (1u << n) - 1u));
-    }
-    for (; x < box.width; ++x) count += row[x] >= level;
-  }
-  return count;
-}
 
 // The k-th brightest pixel of `box` (ties counted, k >= 1), from the pixels at or above `floor`:
 // -1 when fewer than k of them are. A histogram of those pixels, read from the top.

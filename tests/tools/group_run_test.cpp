@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/tools/navcal_cli.hpp"
+#include "tests/tools/navcal_process.hpp"
 #include "tests/tools/temp_root.hpp"
 
 namespace navcal::tools {
@@ -40,17 +41,32 @@ struct Robot {
 const std::map<int, Robot> kRobots = {
     {1, {630, 865, 150, 1.0012}}, {2, {1915, 1161, 100, 0.9985}}, {3, {1115, 575, 200, 1.0005}}};
 
+// The group run, made once for every test process of this build (CTest runs each test in a
+// process of its own; under the sanitizers a run takes a minute): cached beside the build,
+// stamped with the navcal binary and, in its name, the scenario file's time.
+fs::path GroupRunDir() {
+  static const fs::path dir = [] {
+    const std::string scenario = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/group_3.yaml";
+    const auto stamp = fs::last_write_time(scenario).time_since_epoch().count();
+    fs::path out;
+    const bool ok = test::CachedOutput(
+        "group_run_test_cache", "run_" + std::to_string(stamp),
+        [&](const fs::path& d) { return test::RunNavcal("run " + scenario + " --out " + d.string(), Root() / "run.log") == 0; },
+        &out);
+    if (!ok) ADD_FAILURE() << "navcal run scenarios/group_3.yaml failed:\n" << test::ReadText(Root() / "run.log");
+    return out;
+  }();
+  return dir;
+}
+
 class GroupRun : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    const std::string scenario = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/group_3.yaml";
-    ASSERT_EQ(Navcal("run " + scenario + " --out " + (Root() / "run").string(), "run.log"), 0);
-  }
+  static void SetUpTestSuite() { ASSERT_TRUE(fs::exists(GroupRunDir() / "report.json")); }
   static void TearDownTestSuite() { fs::remove_all(Root()); }
 };
 
 TEST_F(GroupRun, EveryRobotIsFoundAndItsCameraTrackIsItsOwnLed) {
-  const auto j = Json(Root() / "run/report.json");
+  const auto j = Json(GroupRunDir() / "report.json");
   ASSERT_EQ(j["robots"].size(), 3u);
   std::set<int> ids, tracks;
   for (const auto& r : j["robots"]) {
@@ -66,7 +82,7 @@ TEST_F(GroupRun, EveryRobotIsFoundAndItsCameraTrackIsItsOwnLed) {
     const double camera_rms = r["truth"]["camera_rms_mm"].get<double>();
     EXPECT_LT(camera_rms, 3.0) << "robot " << id;
     EXPECT_DOUBLE_EQ(r["truth"]["led_height_mm"].get<double>(), kRobots.at(id).led_height_mm);
-    EXPECT_TRUE(fs::exists(Root() / "run/robots" / ("robot_" + std::to_string(id)) / "report.html")) << id;
+    EXPECT_TRUE(fs::exists(GroupRunDir() / "robots" / ("robot_" + std::to_string(id)) / "report.html")) << id;
   }
   EXPECT_EQ(ids, (std::set<int>{1, 2, 3}));
   // The top level is the first robot's, as a single robot's report would be.
@@ -74,10 +90,10 @@ TEST_F(GroupRun, EveryRobotIsFoundAndItsCameraTrackIsItsOwnLed) {
 }
 
 TEST_F(GroupRun, EachRobotsDriftAndHeadingDriftAgreeWithItsExactOnes) {
-  const auto j = Json(Root() / "run/report.json");
+  const auto j = Json(GroupRunDir() / "report.json");
   for (const auto& r : j["robots"]) {
     const int id = r["robot_id"].get<int>();
-    const auto own = Json(Root() / "run/robots" / ("robot_" + std::to_string(id)) / "report.json");
+    const auto own = Json(GroupRunDir() / "robots" / ("robot_" + std::to_string(id)) / "report.json");
     // The single-robot bound (tests/tools/run_test.cpp, QuickRun.HeadlineFiguresAgreeWithTheExactOnes):
     // the measured and exact slopes differ by the alignment's departure from the exact start, a
     // rotation d_theta (at most d_theta in m/m) and a position error d (at most 1.5 d / L), with d
@@ -104,7 +120,7 @@ TEST_F(GroupRun, EachRobotsDriftAndHeadingDriftAgreeWithItsExactOnes) {
 }
 
 TEST_F(GroupRun, EachRobotsOdometryIsCalibratedFromItsOwnTelemetry) {
-  const auto j = Json(Root() / "run/report.json");
+  const auto j = Json(GroupRunDir() / "report.json");
   for (const auto& r : j["robots"]) {
     const int id = r["robot_id"].get<int>();
     const auto& c = r["odometry_calibration"];
@@ -119,10 +135,10 @@ TEST_F(GroupRun, EachRobotsOdometryIsCalibratedFromItsOwnTelemetry) {
 TEST_F(GroupRun, EvaluatingTheGroupRecordingGivesTheSameRobots) {
   // No video (keep_video: false): evaluate maps the markers the run's tracker recorded, and tells
   // the robots apart again from the telemetry log alone.
-  const std::string args = "evaluate --recording " + (Root() / "run/recording").string() + " --calib " +
-                           (Root() / "run/calib.yaml").string() + " --out " + (Root() / "again").string();
+  const std::string args = "evaluate --recording " + (GroupRunDir() / "recording").string() + " --calib " +
+                           (GroupRunDir() / "calib.yaml").string() + " --out " + (Root() / "again").string();
   ASSERT_EQ(Navcal(args, "again.log"), 0);
-  const auto run = Json(Root() / "run/report.json");
+  const auto run = Json(GroupRunDir() / "report.json");
   const auto again = Json(Root() / "again/report.json");
   ASSERT_EQ(again["robots"].size(), run["robots"].size());
   for (std::size_t i = 0; i < run["robots"].size(); ++i) {
