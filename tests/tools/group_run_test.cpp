@@ -51,7 +51,9 @@ fs::path GroupRunDir() {
     fs::path out;
     const bool ok = test::CachedOutput(
         "group_run_test_cache", "run_" + std::to_string(stamp),
-        [&](const fs::path& d) { return test::RunNavcal("run " + scenario + " --out " + d.string(), Root() / "run.log") == 0; },
+        [&](const fs::path& d) {
+          return test::RunNavcal("run " + scenario + " --out " + d.string(), Root() / "run.log") == 0;
+        },
         &out);
     if (!ok) ADD_FAILURE() << "navcal run scenarios/group_3.yaml failed:\n" << test::ReadText(Root() / "run.log");
     return out;
@@ -113,8 +115,8 @@ TEST_F(GroupRun, EachRobotsDriftAndHeadingDriftAgreeWithItsExactOnes) {
     // moves the slope through the origin by 1.5 * 0.07 / L (L ~ 14 m): 0.008 deg/m; 0.05 deg/m is
     // six times that.
     ASSERT_EQ(r["heading_source"], "reference") << id;
-    EXPECT_NEAR(r["drift"]["heading_rate_deg_per_m"].get<double>(),
-                r["truth"]["heading_rate_deg_per_m"].get<double>(), 0.05)
+    EXPECT_NEAR(r["drift"]["heading_rate_deg_per_m"].get<double>(), r["truth"]["heading_rate_deg_per_m"].get<double>(),
+                0.05)
         << "robot " << id;
   }
 }

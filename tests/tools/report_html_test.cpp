@@ -155,7 +155,8 @@ RunReport SimulatedRunReport(const sim::PaperFigures& paper) {
   const auto exact = sim::ExactDrift(drive.truth, {}, known_start);
   const DriftReport e = MakeDriftReport(*exact, 0.0);
   report.truth = TruthReport{
-      e.rate_mm_per_m, e.max_error_mm, e.final_error_mm, e.heading_rate_deg_per_m, exact->distance_m, 0.0, 0.0, std::nullopt, std::nullopt};
+      e.rate_mm_per_m, e.max_error_mm, e.final_error_mm, e.heading_rate_deg_per_m, exact->distance_m, 0.0, 0.0,
+      std::nullopt,    std::nullopt};
   report.timing = TimingReport{20.0, 0.5, 500};
   return report;
 }
@@ -352,10 +353,10 @@ TEST(ReportHtmlTest, GroupPageHasARowPerRobotAndOnePlotOfEveryRobot) {
   EXPECT_NE(svg.find("robot 12"), std::string::npos);
   // report.json keeps every robot's keys (issue 15's contract) and reads back the same.
   const nlohmann::json j = report;
-  for (const char* key : {"/robots/1/robot_id", "/robots/1/track_id", "/robots/1/association/method",
-                          "/robots/1/association/confidence", "/robots/1/drift/rate_mm_per_m",
-                          "/robots/1/truth/drift_rate_mm_per_m", "/robots/1/truth/max_error_mm",
-                          "/robots/1/truth/camera_rms_mm", "/robots/1/odometry_calibration/e_d"})
+  for (const char* key :
+       {"/robots/1/robot_id", "/robots/1/track_id", "/robots/1/association/method", "/robots/1/association/confidence",
+        "/robots/1/drift/rate_mm_per_m", "/robots/1/truth/drift_rate_mm_per_m", "/robots/1/truth/max_error_mm",
+        "/robots/1/truth/camera_rms_mm", "/robots/1/odometry_calibration/e_d"})
     EXPECT_TRUE(j.contains(nlohmann::json::json_pointer(key))) << key;
   EXPECT_EQ(nlohmann::json(j.get<RunReport>()).dump(), j.dump());
 }
@@ -363,7 +364,8 @@ TEST(ReportHtmlTest, GroupPageHasARowPerRobotAndOnePlotOfEveryRobot) {
 TEST(ReportHtmlTest, ASingleRobotPageHasNoRobotsSection) {
   TempDir dir("single");
   RunReport report = WriteRun(dir.path(), PaperTable3());
-  report.robots = std::vector<RobotReport>{MakeRobotReport(1, report.evaluation, AssociationReport{"single", std::nullopt, {}, std::nullopt})};
+  report.robots = std::vector<RobotReport>{
+      MakeRobotReport(1, report.evaluation, AssociationReport{"single", std::nullopt, {}, std::nullopt})};
   WriteReportHtml(dir.path().string(), report);
   EXPECT_EQ(ReadAll(dir.path() / "report.html").find("id=\"robots\""), std::string::npos);
 }

@@ -10,8 +10,8 @@
 
 #include <fmt/format.h>
 
-#include "core/base/error.hpp"
 #include "core/base/csv.hpp"
+#include "core/base/error.hpp"
 #include "tools/commands/command.hpp"
 #include "tools/commands/frame_source_flags.hpp"
 #include "tools/pipeline/live_tracking.hpp"
@@ -132,12 +132,14 @@ void AddTrackCommand(CLI::App& app, CommandRun* run) {
   cmd->add_option("--view-out", options->view_out, "write the final overlay to this PNG");
   cmd->add_option("--robots", group->robots, "robots in view: markers the tracker follows (default 1)")
       ->check(CLI::Range(1, 64));
-  cmd->add_flag("--led-pairs", group->led_pairs, "each robot carries a two-LED marker (the larger LED is the main one)");
+  cmd->add_flag("--led-pairs", group->led_pairs,
+                "each robot carries a two-LED marker (the larger LED is the main one)");
   cmd->add_option("--camera-centre-mm", group->camera_centre_mm,
                   "the camera's optical centre X,Y,Z on the floor frame, mm: corrects LED heights");
   cmd->add_option("--calibration-height-mm", group->calibration_height_mm,
                   "LED height of the robot the floor was calibrated with, mm (default 150)");
-  cmd->add_option("--led-height-mm", group->led_heights_mm, "each robot's LED height, ID=MM,ID=MM (default: as calibrated)");
+  cmd->add_option("--led-height-mm", group->led_heights_mm,
+                  "each robot's LED height, ID=MM,ID=MM (default: as calibrated)");
   cmd->callback([options, group, run] {
     if (options->frames.camera.empty() && options->frames.video.empty())
       throw CLI::ValidationError("track", "give --camera N or --video F");

@@ -88,7 +88,8 @@ GroupEvaluation EvaluateGroup(const core::CameraTrack& camera, const core::Telem
         robot.note = e.what();
       }
     }
-    if (!robot.evaluation) failures += (failures.empty() ? "" : "; ") + std::to_string(robot.robot_id) + ": " + robot.note;
+    if (!robot.evaluation)
+      failures += (failures.empty() ? "" : "; ") + std::to_string(robot.robot_id) + ": " + robot.note;
     group.robots.push_back(std::move(robot));
   }
   std::sort(group.robots.begin(), group.robots.end(),

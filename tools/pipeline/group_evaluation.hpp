@@ -21,7 +21,7 @@ namespace navcal::tools {
 struct GroupGeometry {
   std::optional<Eigen::Vector3d> camera_centre_m;  ///< floor frame, metres; none: no height correction
   double calibration_height_m = 0.15;              ///< LED height of the robot the floor was calibrated with
-  std::map<int, double> led_height_m;              ///< robot id -> its LED height; a robot not listed: calibration height
+  std::map<int, double> led_height_m;  ///< robot id -> its LED height; a robot not listed: calibration height
 };
 
 /// One robot of a group: the tracks matched to it and its own evaluation.

@@ -138,8 +138,9 @@ class MergedFeed : public TelemetryFeed {
 
  private:
   static void Order(std::vector<core::ReceivedLine>& out, std::size_t first) {
-    std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
-                     [](const core::ReceivedLine& a, const core::ReceivedLine& b) { return a.host_time_s < b.host_time_s; });
+    std::stable_sort(
+        out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+        [](const core::ReceivedLine& a, const core::ReceivedLine& b) { return a.host_time_s < b.host_time_s; });
   }
   std::vector<std::unique_ptr<TelemetryFeed>> feeds_;
 };

@@ -9,13 +9,13 @@
 #include <cstdlib>
 #include <deque>
 #include <filesystem>
-#include <map>
-#include <set>
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -245,9 +245,9 @@ void LiveRun::UpdateLabels(double t_s) {
   labels_.clear();
   for (const auto& m : tracker_.last().markers) {
     const auto robot = track_robot_.find(m.id);
-    labels_.emplace_back(Eigen::Vector2d(m.led.px, m.led.py),
-                         robot != track_robot_.end() ? "robot " + std::to_string(robot->second)
-                                                     : "track " + std::to_string(m.id));
+    labels_.emplace_back(Eigen::Vector2d(m.led.px, m.led.py), robot != track_robot_.end()
+                                                                  ? "robot " + std::to_string(robot->second)
+                                                                  : "track " + std::to_string(m.id));
   }
 }
 
@@ -447,7 +447,9 @@ LiveTrackingResult LiveRun::Run() {
   }
   run_report.camera->source = "live";
   nlohmann::json report = run_report;
-  report["inputs"] = {{"recording", recording}, {"calib", config_.calib_path}, {"telemetry", fmt::format("{}", fmt::join(TelemetryUris(config_), " "))}};
+  report["inputs"] = {{"recording", recording},
+                      {"calib", config_.calib_path},
+                      {"telemetry", fmt::format("{}", fmt::join(TelemetryUris(config_), " "))}};
   if (video_) {
     report["inputs"]["video"] = config_.frames.video;
   } else {

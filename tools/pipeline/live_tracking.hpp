@@ -17,16 +17,16 @@ namespace navcal::tools {
 
 /// Where `navcal track` takes its data from and what it writes.
 struct LiveTrackingConfig {
-  FrameSourceOptions frames;          ///< --camera or --video (frame times from frames.csv beside it)
-  bool realtime = false;              ///< video: pace at its recorded rate, stamp with host time
-  std::string telemetry_uri;          ///< serial:PATH:BAUD, udp:[HOST:]PORT or file:PATH
+  FrameSourceOptions frames;                     ///< --camera or --video (frame times from frames.csv beside it)
+  bool realtime = false;                         ///< video: pace at its recorded rate, stamp with host time
+  std::string telemetry_uri;                     ///< serial:PATH:BAUD, udp:[HOST:]PORT or file:PATH
   std::vector<std::string> more_telemetry_uris;  ///< further links (one per robot), merged by arrival time
-  std::string out_dir;                ///< DIR: report.json, report.html, DIR/recording/
-  std::string calib_path;             ///< the calibration's file, for the report's `inputs`
-  double duration_s = 0.0;            ///< stop after this much frame time, seconds; 0: until the end
-  bool view = false;                  ///< an OpenCV window with the overlay
-  std::string view_out;               ///< write the final overlay to this PNG; empty: none
-  double first_line_wait_s = 10.0;    ///< realtime video + live link: wait this long for telemetry, s
+  std::string out_dir;                           ///< DIR: report.json, report.html, DIR/recording/
+  std::string calib_path;                        ///< the calibration's file, for the report's `inputs`
+  double duration_s = 0.0;                       ///< stop after this much frame time, seconds; 0: until the end
+  bool view = false;                             ///< an OpenCV window with the overlay
+  std::string view_out;                          ///< write the final overlay to this PNG; empty: none
+  double first_line_wait_s = 10.0;               ///< realtime video + live link: wait this long for telemetry, s
   double drain_quiet_s = 1.0;         ///< after a video ends, read a live link until it is quiet this long, s
   double drain_max_s = 3.0;           ///< ...but at most this long, seconds
   core::CameraTrackConfig track;      ///< detector and tracker

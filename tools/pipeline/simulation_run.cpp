@@ -80,7 +80,8 @@ std::optional<double> CameraRmsMm(const std::vector<core::TrackPoint>& points,
                                   const std::map<std::int64_t, Eigen::Vector2d>& true_led_m) {
   std::vector<Eigen::Vector2d> errors;
   for (const auto& p : points)
-    if (const auto it = true_led_m.find(p.frame); it != true_led_m.end()) errors.push_back(p.point_in_floor_m - it->second);
+    if (const auto it = true_led_m.find(p.frame); it != true_led_m.end())
+      errors.push_back(p.point_in_floor_m - it->second);
   if (errors.empty()) return std::nullopt;
   return Finite(RmsMm(errors));
 }
@@ -143,7 +144,8 @@ ControlFigures ControlPointFigures(const core::ModelFit& fit, const std::vector<
 double PairHeadingOffset(const sim::Scenario& s) {
   const sim::BodyConfig body = sim::SessionRobots(s).front().robot.body;
   if (body.second_led_offset_m.size() != 2) return 0.0;
-  return std::atan2(body.second_led_offset_m[1] - body.led_offset_y_m, body.second_led_offset_m[0] - body.led_offset_x_m);
+  return std::atan2(body.second_led_offset_m[1] - body.led_offset_y_m,
+                    body.second_led_offset_m[0] - body.led_offset_x_m);
 }
 
 GroupGeometry SimulatedGroupGeometry(const sim::Scenario& s) {
@@ -287,8 +289,9 @@ sim::DriveSession SimulateRecording(const sim::Scenario& s, sim::SimulatedCamera
   if (sim::SessionRobots(s).size() > 1) {
     // What `evaluate --recording` needs to tell the robots apart and put their LEDs at their heights.
     const GroupGeometry g = SimulatedGroupGeometry(s);
-    meta.extra.emplace_back("camera_centre_mm", fmt::format("{},{},{}", 1000 * g.camera_centre_m->x(),
-                                                            1000 * g.camera_centre_m->y(), 1000 * g.camera_centre_m->z()));
+    meta.extra.emplace_back("camera_centre_mm",
+                            fmt::format("{},{},{}", 1000 * g.camera_centre_m->x(), 1000 * g.camera_centre_m->y(),
+                                        1000 * g.camera_centre_m->z()));
     meta.extra.emplace_back("calibration_led_height_m", fmt::format("{}", g.calibration_height_m));
     for (const auto& [id, h] : g.led_height_m)
       meta.extra.emplace_back("led_height_m_" + std::to_string(id), fmt::format("{}", h));

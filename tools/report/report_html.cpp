@@ -680,7 +680,8 @@ std::string RobotsSection(PlotMaker& maker, const fs::path& dir, const RunReport
       "group\") and evaluated on its own: its page holds every figure.</p>\n"
       "<table class=\"list\"><tr><th>robot</th><th>tracks</th><th>association</th><th>confidence</th>"
       "<th>drift (mm/m)</th><th>exact (mm/m)</th><th>heading drift (deg/m)</th><th>exact (deg/m)</th>"
-      "<th>camera vs truth RMS (mm)</th><th>LED height (mm)</th><th>fitted E_d</th><th>fitted E_b</th><th>note</th></tr>\n";
+      "<th>camera vs truth RMS (mm)</th><th>LED height (mm)</th><th>fitted E_d</th><th>fitted "
+      "E_b</th><th>note</th></tr>\n";
   RobotTracksPlot plot;
   if (report.field && report.field->width_mm > 0 && report.field->height_mm > 0)
     plot.field_size_mm = PlotPoint{report.field->width_mm, report.field->height_mm};
@@ -712,9 +713,9 @@ std::string RobotsSection(PlotMaker& maker, const fs::path& dir, const RunReport
   const std::string caption = "Camera tracks of every robot on the floor";
   bool any = false;
   for (const auto& robot : plot.robots) any = any || !robot.second.empty();
-  const Figure tracks = any ? maker.Make("robots", caption,
-                                         [&](const std::string& plots) { PlotRobotTracks(plots, "robots", plot); })
-                            : maker.Skip("robots", caption, "no robot's errors.csv has positions");
+  const Figure tracks =
+      any ? maker.Make("robots", caption, [&](const std::string& plots) { PlotRobotTracks(plots, "robots", plot); })
+          : maker.Skip("robots", caption, "no robot's errors.csv has positions");
   return out + FigureHtml(tracks);
 }
 
@@ -780,7 +781,8 @@ void WriteReportHtml(const std::string& dir, const RunReport& report, const Repo
   std::string body;
   body += Section("summary", "Summary", Summary(report));
   const bool group = report.robots && report.robots->size() > 1;
-  if (group) body += Section("robots", "Robots in the group", RobotsSection(maker, root, report, config.max_plot_points));
+  if (group)
+    body += Section("robots", "Robots in the group", RobotsSection(maker, root, report, config.max_plot_points));
 
   std::string calib = Table3(report);
   if (report.calibration) {

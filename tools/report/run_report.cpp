@@ -9,8 +9,8 @@ namespace navcal::tools {
 namespace {
 
 // The top-level keys RunReport's own sections write (beside the evaluation's).
-constexpr const char* kSectionKeys[] = {"telemetry",   "camera", "inputs", "scenario_name", "seed",
-                                        "calibration", "field",  "truth",  "radio",         "timing", "robots"};
+constexpr const char* kSectionKeys[] = {"telemetry", "camera", "inputs", "scenario_name", "seed",  "calibration",
+                                        "field",     "truth",  "radio",  "timing",        "robots"};
 
 template <typename T>
 void Put(nlohmann::json& j, const char* key, const std::optional<T>& section) {

@@ -36,9 +36,9 @@ struct TruthReport {
 
 /// `robots[].association`: how a robot's camera track was told from the others.
 struct AssociationReport {
-  std::string method;               ///< "motion" (tracks matched to telemetry by their motion), "single"
+  std::string method;                ///< "motion" (tracks matched to telemetry by their motion), "single"
   std::optional<double> confidence;  ///< posterior of the chosen match, 0..1 (docs/evaluation.md)
-  std::vector<int> track_ids;       ///< the tracker ids joined into the robot's track
+  std::vector<int> track_ids;        ///< the tracker ids joined into the robot's track
   std::optional<std::string> note;
 };
 
