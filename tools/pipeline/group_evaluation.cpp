@@ -6,10 +6,9 @@
 #include <set>
 #include <sstream>
 
-#include <yaml-cpp/yaml.h>
-
 #include "core/base/error.hpp"
 #include "core/evaluation/led_height.hpp"
+#include "tools/pipeline/meta_yaml.hpp"
 
 namespace navcal::tools {
 
@@ -179,13 +178,7 @@ std::optional<GroupRecordingEvaluation> EvaluateGroupRecordingDir(const std::str
 
 GroupGeometry GroupGeometryFromMeta(const std::string& meta_text) {
   GroupGeometry g;
-  YAML::Node meta;
-  try {
-    meta = YAML::Load(meta_text);
-  } catch (const YAML::Exception&) {
-    return g;
-  }
-  if (!meta.IsMap()) return g;
+  const YAML::Node meta = MetaMap(meta_text);
   const auto number = [](const YAML::Node& node, const std::string& key) {
     double v = 0.0;
     if (!node.IsScalar() || !YAML::convert<double>::decode(node, v) || !std::isfinite(v) || v < 0.0 || v > 100.0)

@@ -1,11 +1,7 @@
 #include "tools/pipeline/recording_evaluation.hpp"
 
-#include "core/evaluation/calibration_share.hpp"
-
 #include <cmath>
 #include <filesystem>
-
-#include <yaml-cpp/yaml.h>
 
 #include "core/base/atomic_file.hpp"
 #include "core/base/error.hpp"
@@ -13,6 +9,7 @@
 #include "core/io/recording.hpp"
 #include "core/trajectory/csv_format.hpp"
 #include "core/trajectory/tum_format.hpp"
+#include "tools/pipeline/meta_yaml.hpp"
 #include "tools/report/evaluation_outputs.hpp"
 #include "tools/report/report_html.hpp"
 
@@ -30,13 +27,7 @@ void WriteTrajectoryFiles(const std::string& stem, const core::PoseTrack& track)
 
 core::OdometryParameters OdometryFromMeta(const std::string& meta_text) {
   core::OdometryParameters p;
-  YAML::Node meta;
-  try {
-    meta = YAML::Load(meta_text);
-  } catch (const YAML::Exception&) {
-    return p;
-  }
-  if (!meta.IsMap()) return p;
+  const YAML::Node meta = MetaMap(meta_text);
   // A stated value beyond physical sense is bad input, never a nominal parameter.
   auto read = [&meta](const char* key, double& value, double max) {
     for (const auto& entry : meta) {
@@ -99,14 +90,7 @@ const char* CameraSourceName(CameraSource source) {
 }
 
 double PairHeadingOffsetFromMeta(const std::string& meta_text) {
-  YAML::Node meta;
-  try {
-    meta = YAML::Load(meta_text);
-  } catch (const YAML::Exception&) {
-    return 0.0;
-  }
-  if (!meta.IsMap()) return 0.0;
-  for (const auto& entry : meta) {
+  for (const auto& entry : MetaMap(meta_text)) {
     double v = 0.0;
     if (entry.first.IsScalar() && entry.first.Scalar() == "pair_heading_offset_rad") {
       if (!entry.second.IsScalar() || !YAML::convert<double>::decode(entry.second, v) || !(std::abs(v) <= 7.0))
