@@ -2,6 +2,8 @@
 # Builds the libFuzzer targets of fuzz/ with clang-14 (coverage + ASan + UBSan) in their own
 # folder and runs each for a bounded time: `scripts/fuzz.sh [TARGET...]`.
 #   FUZZ_SECONDS  seconds per target (default 20; hours for a long run: FUZZ_SECONDS=14400)
+#   FUZZ_RUNS     stop a target after this many executions instead (FUZZ_RUNS=10000000: the goal of a
+#                 long run; FUZZ_SECONDS still bounds each target's time)
 #   FUZZ_DIR      build folder (default build-fuzz)
 # Each target starts from its committed seed corpus fuzz/corpus/TARGET/ and keeps what it learns
 # in FUZZ_DIR/corpus/TARGET/ (never in the repository). A crash, an ASan/UBSan report, a broken
@@ -11,6 +13,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=${FUZZ_DIR:-build-fuzz}
 seconds=${FUZZ_SECONDS:-20}
+runs=()
+if [ -n "${FUZZ_RUNS:-}" ]; then runs=(-runs="$FUZZ_RUNS"); fi
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(telemetry_line reference_table calibration_file scenario trajectory mcap frames_csv meta_yaml track_csv
@@ -29,7 +33,7 @@ for t in "${targets[@]}"; do
   work="$dir/corpus/$t"
   mkdir -p "$work"
   log="$dir/$t.log"
-  if "$dir/fuzz/${t}_fuzz" "$work" "fuzz/corpus/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if "$dir/fuzz/${t}_fuzz" "$work" "fuzz/corpus/$t" -max_total_time="$seconds" "${runs[@]}" -timeout=10 -rss_limit_mb=2048 \
        -max_len=4096 -print_final_stats=1 -artifact_prefix="$dir/" > "$log" 2>&1; then
     echo "$t: $(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$') executions, no crash"
   else

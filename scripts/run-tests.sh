@@ -12,10 +12,11 @@ if [ "${NAVCAL_SANITIZE:-0}" = 1 ]; then
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp}
-  # Tests labelled `long` measure figures over whole simulated runs (drift under faults): the code
-  # they run is the code the other tests run, so under the sanitizers they would add minutes and
-  # no coverage.
-  ctest_args=(-LE long)
+  # Left out under the sanitizers, because the code they run is the code the other tests run, so
+  # they would add minutes and no coverage: tests labelled `long` and QuickSeeds measure figures
+  # over whole simulated runs (drift under faults, five seeds); the Slurm round trip (label
+  # `slurm`) tests the cluster's daemons around the sweep commands the Sweep tests run.
+  ctest_args=(-LE "long|slurm" -E "^QuickSeeds\\.")
 else
   dir=${1:-build}
   flags=(-DCMAKE_BUILD_TYPE=Release)

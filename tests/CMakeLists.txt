@@ -46,31 +46,6 @@ target_compile_definitions(core_marker_detector_scalar_test PRIVATE NAVCAL_SCALA
 navcal_add_test(core_frame_sources_test
   SOURCES core/frame_sources_test.cpp
   LIBS navcal_core)
-# Detection speed (Google Benchmark; not a CTest test): build in Release and run by hand.
-add_executable(detect_bench bench/detect_bench.cpp)
-target_link_libraries(detect_bench PRIVATE navcal_core navcal_synthetic benchmark::benchmark)
-navcal_set_warnings(detect_bench)
-add_executable(calibration_bench bench/calibration_bench.cpp)
-target_link_libraries(calibration_bench PRIVATE navcal_core benchmark::benchmark)
-navcal_set_warnings(calibration_bench)
-# Writes tests/fixtures/opencv_chessboard_corners.csv from OpenCV's sample chessboard photographs
-# (Debian's opencv-doc; not a CTest test, run by hand: see the file's comment).
-add_executable(make_chessboard_fixture fixtures/make_chessboard_fixture.cpp)
-target_link_libraries(make_chessboard_fixture PRIVATE opencv_calib3d opencv_imgcodecs opencv_imgproc)
-navcal_set_warnings(make_chessboard_fixture)
-add_executable(physics_bench bench/physics_bench.cpp)
-target_link_libraries(physics_bench PRIVATE navcal_sim benchmark::benchmark)
-navcal_set_warnings(physics_bench)
-add_executable(camera_bench bench/camera_bench.cpp)
-target_link_libraries(camera_bench PRIVATE navcal_sim benchmark::benchmark)
-navcal_set_warnings(camera_bench)
-add_executable(drive_bench bench/drive_bench.cpp)
-target_link_libraries(drive_bench PRIVATE navcal_sim benchmark::benchmark)
-target_compile_definitions(drive_bench PRIVATE NAVCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-navcal_set_warnings(drive_bench)
-add_executable(video_bench bench/video_bench.cpp)
-target_link_libraries(video_bench PRIVATE navcal_sim benchmark::benchmark)
-navcal_set_warnings(video_bench)
 navcal_add_test(sim_lens_test
   SOURCES sim/lens_test.cpp
   LIBS navcal_sim opencv_calib3d)
@@ -168,3 +143,33 @@ navcal_add_test(tools_fault_drift_test
   LIBS fmt::fmt nlohmann_json::nlohmann_json
   LABELS long)
 add_dependencies(tools_fault_drift_test navcal)
+
+# The benchmarks (Google Benchmark: detection, calibration, physics, camera, drive, video) and the
+# fixture maker: run by hand, not CTest tests. Timed in Release only, so the sanitizer build, which
+# is there to run the tests, leaves them out.
+if(NOT NAVCAL_SANITIZE)
+  add_executable(detect_bench bench/detect_bench.cpp)
+  target_link_libraries(detect_bench PRIVATE navcal_core navcal_synthetic benchmark::benchmark)
+  navcal_set_warnings(detect_bench)
+  add_executable(calibration_bench bench/calibration_bench.cpp)
+  target_link_libraries(calibration_bench PRIVATE navcal_core benchmark::benchmark)
+  navcal_set_warnings(calibration_bench)
+  # Writes tests/fixtures/opencv_chessboard_corners.csv from OpenCV's sample chessboard photographs
+  # (Debian's opencv-doc; not a CTest test, run by hand: see the file's comment).
+  add_executable(make_chessboard_fixture fixtures/make_chessboard_fixture.cpp)
+  target_link_libraries(make_chessboard_fixture PRIVATE opencv_calib3d opencv_imgcodecs opencv_imgproc)
+  navcal_set_warnings(make_chessboard_fixture)
+  add_executable(physics_bench bench/physics_bench.cpp)
+  target_link_libraries(physics_bench PRIVATE navcal_sim benchmark::benchmark)
+  navcal_set_warnings(physics_bench)
+  add_executable(camera_bench bench/camera_bench.cpp)
+  target_link_libraries(camera_bench PRIVATE navcal_sim benchmark::benchmark)
+  navcal_set_warnings(camera_bench)
+  add_executable(drive_bench bench/drive_bench.cpp)
+  target_link_libraries(drive_bench PRIVATE navcal_sim benchmark::benchmark)
+  target_compile_definitions(drive_bench PRIVATE NAVCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  navcal_set_warnings(drive_bench)
+  add_executable(video_bench bench/video_bench.cpp)
+  target_link_libraries(video_bench PRIVATE navcal_sim benchmark::benchmark)
+  navcal_set_warnings(video_bench)
+endif()

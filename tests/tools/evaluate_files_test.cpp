@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/tools/navcal_cli.hpp"
+#include "tests/tools/quick_run.hpp"
 #include "tests/tools/temp_root.hpp"
 
 namespace navcal::tools {
@@ -27,16 +28,16 @@ int Navcal(const std::string& args) { return test::RunNavcal(args, Root() / "log
 
 nlohmann::json Json(const fs::path& path) { return test::ReadJson(path); }
 
+/// `navcal run scenarios/quick.yaml`, shared by the build's tests (tests/tools/quick_run.hpp).
+const test::CachedRun& Quick() { return test::CachedQuickRun(test::QuickVideo::kNone); }
+
 class OwnFiles : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    const std::string scenario = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml";
-    ASSERT_EQ(Navcal("run " + scenario + " --out " + (Root() / "run").string()), 0);
-  }
+  static void SetUpTestSuite() { ASSERT_TRUE(Quick().ok) << test::ReadText(Quick().log); }
   static void TearDownTestSuite() { fs::remove_all(Root()); }
 
   static void ExpectSameSegments(const std::string& ext) {
-    const fs::path run = Root() / "run";
+    const fs::path run = Quick().dir;
     const std::string pair = "--truth " + (run / ("trajectory_camera." + ext)).string() + " --estimate " +
                              (run / ("trajectory_odometry." + ext)).string();
     // The odometry file is already on the camera's clock: with no further latency the pairing is
@@ -71,7 +72,7 @@ TEST_F(OwnFiles, TumPairReproducesTheRunsSegments) { ExpectSameSegments("tum"); 
 TEST_F(OwnFiles, CsvPairReproducesTheRunsSegments) { ExpectSameSegments("csv"); }
 
 TEST_F(OwnFiles, ConvertThroughMcapKeepsTheTrackAndItsMissingHeading) {
-  const fs::path run = Root() / "run";
+  const fs::path run = Quick().dir;
   ASSERT_EQ(Navcal("convert " + (run / "trajectory_camera.tum").string() + " --out " + (Root() / "cam.mcap").string()),
             0);
   ASSERT_EQ(Navcal("convert " + (Root() / "cam.mcap").string() + " --out " + (Root() / "cam.csv").string()), 0);

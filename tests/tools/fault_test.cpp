@@ -33,6 +33,7 @@
 #include "core/telemetry/telemetry_log.hpp"
 #include "core/telemetry/telemetry_protocol.hpp"
 #include "tests/tools/navcal_process.hpp"
+#include "tests/tools/quick_run.hpp"
 #include "tests/tools/temp_root.hpp"
 #include "tools/io/telemetry_sources.hpp"
 
@@ -71,36 +72,12 @@ std::string Tail(const fs::path& path) {
   return text.size() > 3000 ? text.substr(text.size() - 3000) : text;
 }
 
-/// `navcal run scenarios/quick.yaml`, made once per build: the video and calibration that track
-/// replays, and the sizes of a complete run's files for the disk-full tests.
-struct QuickRun {
-  fs::path dir;
-  bool ok = false;
-  double wall_s = 5.0;  ///< how long the run took, seconds (this machine, when it was made)
-  fs::path recording() const { return dir / "recording"; }
-  fs::path calib() const { return dir / "calib.yaml"; }
-};
-
-const std::string kQuickScenario = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml";
-
-const QuickRun& Quick() {
-  static const QuickRun run = [] {
-    QuickRun r;
-    r.ok = test::CachedOutput(
-        "fault_test_cache", "quick_run_with_video",
-        [](const fs::path& dir) {
-          const fs::path log = Root() / "quick_run.log";
-          const double start = SteadyNow();
-          // --keep-video: the track tests replay its video.
-          const ChildResult c = test::RunNavcal({"run", kQuickScenario, "--out", dir.string(), "--keep-video"}, log);
-          if (c.status != 0) ADD_FAILURE() << "navcal run failed:\n" << Tail(log);
-          std::ofstream(dir / "wall_s.txt") << SteadyNow() - start << "\n";
-          return c.status == 0;
-        },
-        &r.dir);
-    std::ifstream(r.dir / "wall_s.txt") >> r.wall_s;
-    return r;
-  }();
+/// `navcal run scenarios/quick.yaml --keep-video`, shared by the build's tests
+/// (tests/tools/quick_run.hpp): the video and calibration that track replays, and the sizes of a
+/// complete run's files for the disk-full tests.
+const test::CachedRun& Quick() {
+  const test::CachedRun& run = test::CachedQuickRun(test::QuickVideo::kKept);
+  if (!run.ok) ADD_FAILURE() << "navcal run failed:\n" << Tail(run.log);
   return run;
 }
 
@@ -221,12 +198,12 @@ std::string Seconds(double s) { return std::isfinite(s) ? fmt::format("{:.3f} s"
 class RunKilled : public ::testing::TestWithParam<double> {};
 
 TEST_P(RunKilled, LeavesARecordingThatEvaluatesOrIsRefused) {
-  const QuickRun& q = Quick();
+  const test::CachedRun& q = Quick();
   ASSERT_TRUE(q.ok);
   const double moment = GetParam() * q.wall_s;
   const fs::path dir = Root() / fmt::format("run_killed_{:.2f}", moment);
   const fs::path log = Root() / fmt::format("run_killed_{:.2f}.log", moment);
-  const pid_t pid = test::SpawnNavcal({"run", kQuickScenario, "--out", dir.string()}, log);
+  const pid_t pid = test::SpawnNavcal({"run", test::QuickScenario(), "--out", dir.string()}, log);
   std::this_thread::sleep_for(std::chrono::duration<double>(moment));
   ::kill(pid, SIGKILL);
   const ChildResult c = test::WaitChild(pid, 60s);
@@ -288,7 +265,7 @@ std::vector<Progress> WatchStatus(const fs::path& log, double until_s) {
 }
 
 TEST_P(TrackKilled, LosesAtMostHalfASecondAndEvaluatesOrIsRefused) {
-  const QuickRun& q = Quick();
+  const test::CachedRun& q = Quick();
   ASSERT_TRUE(q.ok);
   const double moment = GetParam();
   const fs::path dir = Root() / fmt::format("track_killed_{:.2f}", moment);
@@ -449,7 +426,7 @@ long SizeToFillAt(const fs::path& complete, const std::string& target) {
 class RunOnAFullDisk : public ::testing::TestWithParam<DiskStage> {};
 
 TEST_P(RunOnAFullDisk, FailsNamingTheFileAndLeavesNoCompleteLookingReport) {
-  const QuickRun& q = Quick();
+  const test::CachedRun& q = Quick();
   ASSERT_TRUE(q.ok);
   const DiskStage& stage = GetParam();
   const long size_kb = SizeToFillAt(q.dir, stage.target);
@@ -461,7 +438,7 @@ TEST_P(RunOnAFullDisk, FailsNamingTheFileAndLeavesNoCompleteLookingReport) {
   if (!disk.error().empty()) GTEST_SKIP() << "no tmpfs can be mounted here (" << disk.error() << ")";
   const fs::path out = mount / "out";
   const fs::path log = Root() / ("disk_" + stage.name + ".log");
-  const ChildResult c = test::RunNavcal({"run", kQuickScenario, "--out", out.string()}, log, 120s);
+  const ChildResult c = test::RunNavcal({"run", test::QuickScenario(), "--out", out.string()}, log, 120s);
   ASSERT_FALSE(c.timed_out);
   ASSERT_FALSE(c.signalled) << "signal " << c.signal << ":\n" << Tail(log);
   // A full disk is not bad input: status 1, one error line naming the file with the reason.
@@ -556,7 +533,7 @@ std::vector<double> StatusTelemetryHz(const std::string& log) {
 }
 
 TEST(UdpFlood, HostileDatagramsAreCountedNeverTakenAndMemoryStaysBounded) {
-  const QuickRun& q = Quick();
+  const test::CachedRun& q = Quick();
   ASSERT_TRUE(q.ok);
   const std::uint16_t port = FreeUdpPort();
   const fs::path dir = Root() / "flood";

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/tools/navcal_cli.hpp"
+#include "tests/tools/quick_run.hpp"
 #include "tests/tools/temp_root.hpp"
 
 namespace navcal::tools {
@@ -37,19 +38,25 @@ int Navcal(const std::string& args, const std::string& log) {
 
 nlohmann::json Json(const fs::path& path) { return test::ReadJson(path); }
 
+/// The quick run's folder, shared by every test of the build (tests/tools/quick_run.hpp): "run" is
+/// the default kind (no video), "kept" the one with --keep-video.
+fs::path Ran(const std::string& kind) {
+  return test::CachedQuickRun(kind == "kept" ? test::QuickVideo::kKept : test::QuickVideo::kNone).dir;
+}
+
 class QuickRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const std::string scenario = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml";
-    // quick.yaml keeps its video (keep_video: true): --no-keep-video makes the default kind of run.
-    ASSERT_EQ(Navcal("run " + scenario + " --out " + (Root() / "run").string() + " --no-keep-video", "run.log"), 0);
-    ASSERT_EQ(Navcal("run " + scenario + " --out " + (Root() / "kept").string() + " --keep-video", "kept.log"), 0);
+    for (const auto video : {test::QuickVideo::kNone, test::QuickVideo::kKept}) {
+      const test::CachedRun& run = test::CachedQuickRun(video);
+      ASSERT_TRUE(run.ok) << test::ReadText(run.log);
+    }
   }
   static void TearDownTestSuite() { fs::remove_all(Root()); }
 };
 
 TEST_F(QuickRun, ReportHasTheDesignKeys) {
-  const auto j = Json(Root() / "run/report.json");
+  const auto j = Json(Ran("run") / "report.json");
   for (const char* key : {"calibration", "drift", "truth", "timing", "telemetry", "sync"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
@@ -70,19 +77,19 @@ TEST_F(QuickRun, ReportHasTheDesignKeys) {
   for (const char* f : {"report.html", "calib.yaml", "recording/detections.csv", "recording/track_events.csv",
                         "recording/frames.csv", "recording/telemetry.log", "recording/truth.csv", "recording/meta.yaml",
                         "trajectory_camera.tum", "trajectory_odometry.tum"}) {
-    EXPECT_TRUE(fs::exists(Root() / "run" / f)) << f;
-    EXPECT_TRUE(fs::exists(Root() / "kept" / f)) << f;
+    EXPECT_TRUE(fs::exists(Ran("run") / f)) << f;
+    EXPECT_TRUE(fs::exists(Ran("kept") / f)) << f;
   }
   // The video only when asked for (~150 KB a frame).
-  EXPECT_FALSE(fs::exists(Root() / "run/recording/video.mkv"));
-  EXPECT_TRUE(fs::exists(Root() / "kept/recording/video.mkv"));
+  EXPECT_FALSE(fs::exists(Ran("run") / "recording/video.mkv"));
+  EXPECT_TRUE(fs::exists(Ran("kept") / "recording/video.mkv"));
   EXPECT_EQ(j["camera"]["source"], "live");
 }
 
 // The README's headline figures for scenarios/quick.yaml: the chosen calibration against the
 // exact control positions, and the camera-measured drift against the exact drift.
 TEST_F(QuickRun, HeadlineFiguresAgreeWithTheExactOnes) {
-  const auto j = Json(Root() / "run/report.json");
+  const auto j = Json(Ran("run") / "report.json");
   // Control RMS vs truth. The chosen model is fitted to 18 reference points whose floor
   // coordinates carry the tape's 1 mm noise (calibration.tape_sigma_mm): a fit with p = 12
   // parameters to n = 36 coordinates keeps sigma * sqrt(p / n) = 0.58 mm of it; the RMS over 4
@@ -148,8 +155,8 @@ std::string Text(const fs::path& path) {
 }
 
 std::string EvaluateArgs(const fs::path& recording, const std::string& out, const std::string& run = "run") {
-  return "evaluate --recording " + recording.string() + " --calib " + (Root() / run / "calib.yaml").string() +
-         " --out " + (Root() / out).string();
+  return "evaluate --recording " + recording.string() + " --calib " + (Ran(run) / "calib.yaml").string() + " --out " +
+         (Root() / out).string();
 }
 
 // report.json without what only `run` writes (calibration, truth, timing, ...) or only `evaluate`
@@ -165,11 +172,11 @@ nlohmann::json Comparable(nlohmann::json j) {
 TEST_F(QuickRun, EvaluatingTheRecordingReproducesTheRunTwice) {
   // A default run keeps no video: evaluate maps the markers its tracker recorded, which hold every
   // bit of the run's own, so every figure of report.json and every written file is the run's.
-  ASSERT_EQ(Navcal(EvaluateArgs(Root() / "run/recording", "e1"), "e1.log"), 0) << Text(Root() / "e1.log");
-  ASSERT_EQ(Navcal(EvaluateArgs(Root() / "run/recording", "e2"), "e2.log"), 0);
+  ASSERT_EQ(Navcal(EvaluateArgs(Ran("run") / "recording", "e1"), "e1.log"), 0) << Text(Root() / "e1.log");
+  ASSERT_EQ(Navcal(EvaluateArgs(Ran("run") / "recording", "e2"), "e2.log"), 0);
   EXPECT_NE(Text(Root() / "e1.log").find("camera: the recorded detections"), std::string::npos)
       << Text(Root() / "e1.log");
-  const auto run = Json(Root() / "run/report.json");
+  const auto run = Json(Ran("run") / "report.json");
   const auto e1 = Json(Root() / "e1/report.json");
   const auto e2 = Json(Root() / "e2/report.json");
   EXPECT_EQ(e1["camera"]["source"], "detections");
@@ -179,15 +186,15 @@ TEST_F(QuickRun, EvaluatingTheRecordingReproducesTheRunTwice) {
   for (const char* key : {"drift", "sync", "alignment", "segments", "samples", "camera", "telemetry"})
     EXPECT_EQ(again[key], ran[key]) << key;  // named first, so that a failure says which
   EXPECT_EQ(again, ran);
-  ASSERT_GT(Text(Root() / "run/errors.csv").size(), 1000u);  // equal files of nothing prove nothing
+  ASSERT_GT(Text(Ran("run") / "errors.csv").size(), 1000u);  // equal files of nothing prove nothing
   for (const char* file : {"errors.csv", "trajectory_camera.csv", "trajectory_camera.tum", "trajectory_odometry.csv",
                            "trajectory_odometry.tum"})
-    EXPECT_EQ(Text(Root() / "e1" / file), Text(Root() / "run" / file)) << file;
+    EXPECT_EQ(Text(Root() / "e1" / file), Text(Ran("run") / file)) << file;
 }
 
 TEST_F(QuickRun, AKeptVideoIsWhatEvaluateUsesAndBothSourcesGiveTheRunsFigures) {
-  const fs::path recording = Root() / "kept/recording";
-  const auto run = Json(Root() / "kept/report.json");
+  const fs::path recording = Ran("kept") / "recording";
+  const auto run = Json(Ran("kept") / "report.json");
   ASSERT_EQ(Navcal(EvaluateArgs(recording, "kv", "kept"), "kv.log"), 0);
   EXPECT_NE(Text(Root() / "kv.log").find("camera: markers detected anew in the recording's video"), std::string::npos)
       << Text(Root() / "kv.log");
@@ -202,7 +209,7 @@ TEST_F(QuickRun, AKeptVideoIsWhatEvaluateUsesAndBothSourcesGiveTheRunsFigures) {
   EXPECT_EQ(detections["camera"]["source"], "detections");
   EXPECT_EQ(Comparable(detections), Comparable(run));
   // Asked for a video the recording does not have: one line, exit 2, no report.
-  EXPECT_EQ(Navcal(EvaluateArgs(Root() / "run/recording", "nv") + " --camera-source video", "nv.log"), 2);
+  EXPECT_EQ(Navcal(EvaluateArgs(Ran("run") / "recording", "nv") + " --camera-source video", "nv.log"), 2);
   EXPECT_NE(Text(Root() / "nv.log").find("no video.mkv"), std::string::npos) << Text(Root() / "nv.log");
   EXPECT_FALSE(fs::exists(Root() / "nv/report.json"));
 }
@@ -211,7 +218,7 @@ TEST_F(QuickRun, AKeptVideoIsWhatEvaluateUsesAndBothSourcesGiveTheRunsFigures) {
 fs::path CopyOfRecording(const std::string& name, const std::string& run = "run") {
   const fs::path copy = Root() / name;
   fs::remove_all(copy);
-  fs::copy(Root() / run / "recording", copy, fs::copy_options::recursive);
+  fs::copy(Ran(run) / "recording", copy, fs::copy_options::recursive);
   return copy;
 }
 
@@ -278,7 +285,7 @@ TEST_F(QuickRun, ADamagedDetectionsFileIsOneLineNamingFileAndLineAndExit2) {
       << Text(Root() / "cut_detections.log");
   const auto cut = Json(Root() / "cut_detections_eval/report.json");
   EXPECT_EQ(cut["camera"]["detections"].get<int>(),
-            Json(Root() / "run/report.json")["camera"]["detections"].get<int>() - 1);
+            Json(Ran("run") / "report.json")["camera"]["detections"].get<int>() - 1);
   // Neither video nor detections: not a recording.
   fs::remove(damaged / "detections.csv");
   EXPECT_EQ(Navcal(EvaluateArgs(damaged, "neither_eval"), "neither.log"), 2);

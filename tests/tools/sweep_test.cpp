@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "tests/tools/navcal_process.hpp"
 #include "tests/tools/temp_root.hpp"
 
 namespace navcal::tools {
@@ -72,12 +73,27 @@ class Sweep : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     std::ofstream(Root() / "tiny.yaml") << kTinySweep;
-    const Result r = Navcal("sweep " + Sweep::File() + " --out " + (Root() / "two").string() + " --jobs 2");
-    ASSERT_EQ(r.status, 0) << r.err;
+    // The sweep on two workers, made once for every test process of the build (CachedOutput;
+    // under the sanitizers it takes half a minute); the tests compare with it and never write in it.
+    std::string err;
+    const bool ok = test::CachedOutput(
+        "sweep_test_cache", "two",
+        [&err](const fs::path& dir) {
+          const Result r = Navcal("sweep " + Sweep::File() + " --out " + dir.string() + " --jobs 2");
+          err = r.err;
+          return r.status == 0;
+        },
+        &Two());
+    ASSERT_TRUE(ok) << err;
+  }
+  /// The folder of the sweep on two workers.
+  static fs::path& Two() {
+    static fs::path dir;
+    return dir;
   }
   static void TearDownTestSuite() { fs::remove_all(Root()); }
   static std::string File() { return (Root() / "tiny.yaml").string(); }
-  static std::string Csv(const std::string& dir) { return Read(Root() / dir / "results.csv"); }
+  static std::string Csv(const std::string& dir) { return Read((dir == "two" ? Two() : Root() / dir) / "results.csv"); }
 };
 
 TEST_F(Sweep, WritesOneResultPerJobAndTheSummary) {
@@ -85,11 +101,11 @@ TEST_F(Sweep, WritesOneResultPerJobAndTheSummary) {
   EXPECT_EQ(Lines(csv), kJobs + 1) << csv;
   EXPECT_TRUE(csv.starts_with("index,id,replicate,seed,detector.threshold,calibration.order,status,")) << csv;
   EXPECT_EQ(csv.find("wall"), std::string::npos) << "no wall-clock column";
-  for (int i = 0; i < kJobs; ++i) EXPECT_TRUE(fs::exists(Root() / "two/jobs" / ("000" + std::to_string(i) + ".json")));
-  const std::string html = Read(Root() / "two/summary.html");
+  for (int i = 0; i < kJobs; ++i) EXPECT_TRUE(fs::exists(Two() / "jobs" / ("000" + std::to_string(i) + ".json")));
+  const std::string html = Read(Two() / "summary.html");
   EXPECT_NE(html.find("Recommendation"), std::string::npos);
   EXPECT_NE(html.find("<svg"), std::string::npos) << "plots inline";
-  EXPECT_NE(Read(Root() / "two/jobs/0000.json").find("\"wall_s\""), std::string::npos);
+  EXPECT_NE(Read(Two() / "jobs/0000.json").find("\"wall_s\""), std::string::npos);
 }
 
 TEST_F(Sweep, OneWorkerGivesTheSameResultsAsTwo) {
@@ -209,7 +225,9 @@ TEST_F(Sweep, BadSweepFilesExitTwoWithOneLineAndWriteNothing) {
   EXPECT_NE(Navcal("sweep " + (Root() / "bad_path.yaml").string() + " --out " + (Root() / "x").string())
                 .err.find("camera.distortion"),
             std::string::npos);
-  const Result index = Navcal("sweep-job " + File() + " --index 4 --out " + (Root() / "two").string());
+  const fs::path two = Root() / "two_copy";  // a copy: a regression here must not damage the shared sweep
+  fs::copy(Two(), two, fs::copy_options::recursive);
+  const Result index = Navcal("sweep-job " + File() + " --index 4 --out " + two.string());
   EXPECT_EQ(index.status, 2);
   EXPECT_NE(index.err.find("--index 4"), std::string::npos) << index.err;
   EXPECT_EQ(Navcal("sweep-merge " + Root().string()).status, 2);
@@ -217,7 +235,7 @@ TEST_F(Sweep, BadSweepFilesExitTwoWithOneLineAndWriteNothing) {
   std::string other_text = kTinySweep;
   other_text.replace(other_text.find("seed: 11"), 8, "seed: 12");
   std::ofstream(Root() / "other.yaml") << other_text;
-  const Result other = Navcal("sweep " + (Root() / "other.yaml").string() + " --out " + (Root() / "two").string());
+  const Result other = Navcal("sweep " + (Root() / "other.yaml").string() + " --out " + two.string());
   EXPECT_EQ(other.status, 2) << "a folder of another sweep is refused";
 }
 

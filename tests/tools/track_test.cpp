@@ -31,6 +31,7 @@
 #include "core/calibration/floor_to_pixel.hpp"
 #include "core/io/recording.hpp"
 #include "tests/tools/navcal_process.hpp"
+#include "tests/tools/quick_run.hpp"
 #include "tests/tools/temp_root.hpp"
 #include "tools/io/calibration_file.hpp"
 #include "tools/io/telemetry_sources.hpp"
@@ -105,41 +106,25 @@ std::string Tail(const fs::path& path) {
   return text.size() > 2000 ? text.substr(text.size() - 2000) : text;
 }
 
-/// The quick scenario's run, made once per test binary (30-60 s on a loaded machine).
-struct QuickRun {
-  fs::path dir;
-  fs::path recording;
-  fs::path video;
-  fs::path calib;
-  bool ok = false;
-};
+/// The quick scenario's run with its video, shared by the build's tests (tests/tools/quick_run.hpp).
+using QuickRun = test::CachedRun;
 
 const QuickRun& Quick() {
-  static const QuickRun run = [] {
-    QuickRun r;
-    r.ok = test::CachedOutput(
-        "track_test_cache", "quick_run",
-        [](const fs::path& dir) {
-          const fs::path log = TestRoot() / "run.log";
-          const bool ok =
-              Shell(Quote(kNavcal) + " run " + Quote(std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml") +
-                    " --keep-video" + " --out " + Quote(dir) + " > " + Quote(log) + " 2>&1") == 0;
-          if (!ok) ADD_FAILURE() << "navcal run failed:\n" << Tail(log);
-          return ok;
-        },
-        &r.dir);
-    r.recording = r.dir / "recording";
-    r.video = r.recording / "video.mkv";
-    r.calib = r.dir / "calib.yaml";
-    return r;
-  }();
+  const QuickRun& run = test::CachedQuickRun(test::QuickVideo::kKept);
+  if (!run.ok) ADD_FAILURE() << "navcal run failed:\n" << Tail(run.log);
   return run;
 }
 
 std::vector<std::string> TrackArgs(const QuickRun& q, const fs::path& out, bool realtime) {
-  std::vector<std::string> args = {
-      "track",   "--video",        q.video.string(), "--telemetry", "file:" + (q.recording / "telemetry.log").string(),
-      "--calib", q.calib.string(), "--out",          out.string()};
+  std::vector<std::string> args = {"track",
+                                   "--video",
+                                   q.video().string(),
+                                   "--telemetry",
+                                   "file:" + (q.recording() / "telemetry.log").string(),
+                                   "--calib",
+                                   q.calib().string(),
+                                   "--out",
+                                   out.string()};
   if (realtime) args.push_back("--realtime");
   return args;
 }
@@ -195,7 +180,7 @@ TEST_F(TrackVideoTest, ItsRecordingEvaluatesToTheSameReport) {
   ASSERT_EQ(status_, 0);
   const fs::path out = TestRoot() / "track_eval";
   ASSERT_EQ(Shell(Quote(kNavcal) + " evaluate --recording " + Quote(out_ / "recording") + " --calib " +
-                  Quote(Quick().calib) + " --out " + Quote(out) + " > /dev/null 2>&1"),
+                  Quote(Quick().calib()) + " --out " + Quote(out) + " > /dev/null 2>&1"),
             0);
   auto a = ReadJson(out_ / "report.json");
   auto e = ReadJson(out / "report.json");
@@ -209,10 +194,10 @@ TEST_F(TrackVideoTest, ItsRecordingEvaluatesToTheSameReport) {
   EXPECT_EQ(a["camera"], e["camera"]);
   // A capture keeps its tracker's output beside the video: the same figures without re-detecting.
   const fs::path from_detections = TestRoot() / "track_eval_detections";
-  ASSERT_EQ(
-      Shell(Quote(kNavcal) + " evaluate --recording " + Quote(out_ / "recording") + " --calib " + Quote(Quick().calib) +
-            " --camera-source detections --out " + Quote(from_detections) + " > /dev/null 2>&1"),
-      0);
+  ASSERT_EQ(Shell(Quote(kNavcal) + " evaluate --recording " + Quote(out_ / "recording") + " --calib " +
+                  Quote(Quick().calib()) + " --camera-source detections --out " + Quote(from_detections) +
+                  " > /dev/null 2>&1"),
+            0);
   auto d = ReadJson(from_detections / "report.json");
   EXPECT_EQ(d["camera"]["source"], "detections");
   d["camera"].erase("source");
@@ -277,7 +262,7 @@ TEST_F(TrackVideoTest, ViewOutShowsMarkerAndTrailsWhereTheDataSays) {
   ASSERT_FALSE(view.empty());
   // Camera trail: the exact LED pixels of the simulation (truth.csv); detection is within
   // ~0.1 px of them and the trail is 3 px wide, so each lies within 2 px of a blue pixel.
-  const core::RecordingReader recording(Quick().recording.string());
+  const core::RecordingReader recording(Quick().recording().string());
   std::vector<Eigen::Vector2d> led_px;
   for (const auto& row : recording.truth()) {
     if (row.led_px) led_px.emplace_back(*row.led_px, *row.led_py);
@@ -293,7 +278,7 @@ TEST_F(TrackVideoTest, ViewOutShowsMarkerAndTrailsWhereTheDataSays) {
   // Odometry trail: the report's aligned odometry mapped back to pixels. The live alignment
   // (no latency correction) differs from the report's by a few mm along the path and about a
   // millimetre across it (~0.3 px at ~3 mm/px), so 3 px.
-  const CalibrationFile calib = ReadCalibrationFile(Quick().calib.string());
+  const CalibrationFile calib = ReadCalibrationFile(Quick().calib().string());
   const auto odom = core::CsvTable::Read((out_ / "trajectory_odometry.csv").string());
   std::vector<Eigen::Vector2d> odom_px;
   Eigen::Vector2d guess = led_px.front();
@@ -398,8 +383,8 @@ TEST(Track, SigkilledRunLeavesARecordingThatEvaluates) {
   EXPECT_FALSE(fs::exists(out / "report.json"));
   const fs::path eval = TestRoot() / "sigkill_eval";
   const fs::path eval_log = TestRoot() / "sigkill_eval.log";
-  ASSERT_EQ(Shell(Quote(kNavcal) + " evaluate --recording " + Quote(out / "recording") + " --calib " + Quote(q.calib) +
-                  " --out " + Quote(eval) + " > " + Quote(eval_log) + " 2>&1"),
+  ASSERT_EQ(Shell(Quote(kNavcal) + " evaluate --recording " + Quote(out / "recording") + " --calib " +
+                  Quote(q.calib()) + " --out " + Quote(eval) + " > " + Quote(eval_log) + " 2>&1"),
             0)
       << Tail(eval_log);
   const auto report = ReadJson(eval / "report.json");
@@ -427,8 +412,8 @@ TEST(Track, RealtimeVideoWithASerialLinkMatchesTheRun) {
   const fs::path out = TestRoot() / "serial";
   const fs::path log = TestRoot() / "serial.log";
   const pid_t pid =
-      Spawn({"track", "--realtime", "--video", q.video.string(), "--telemetry",
-             std::string("serial:") + name + ":115200", "--calib", q.calib.string(), "--out", out.string()},
+      Spawn({"track", "--realtime", "--video", q.video().string(), "--telemetry",
+             std::string("serial:") + name + ":115200", "--calib", q.calib().string(), "--out", out.string()},
             log);
   // Lines written before track has opened the port would wait in the pty and arrive in one
   // burst, late by however long the start took: start once it says it is waiting.
@@ -438,7 +423,7 @@ TEST(Track, RealtimeVideoWithASerialLinkMatchesTheRun) {
   // The recorded lines at their recorded pace, as replay-telemetry sends them.
   TelemetrySourceConfig pace;
   pace.file_realtime = true;
-  FileTelemetrySource replay(ParseTelemetryUri("file:" + (q.recording / "telemetry.log").string()), pace);
+  FileTelemetrySource replay(ParseTelemetryUri("file:" + (q.recording() / "telemetry.log").string()), pace);
   while (!replay.finished()) {
     const auto line = replay.Next(1000ms);
     if (!line || line->text.empty()) continue;
