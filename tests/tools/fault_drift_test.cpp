@@ -28,18 +28,7 @@ using test::ReadText;
 
 using test::kSanitized;
 
-fs::path Root() {
-  static const fs::path root = test::FreshProcessDir("navcal_fault_drift_test");
-  return root;
-}
-
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override {
-    if (std::getenv("NAVCAL_KEEP_TEST_OUTPUT") == nullptr) fs::remove_all(Root());
-  }
-};
-const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
+fs::path Root() { return test::TestProcessDir("navcal_fault_drift_test"); }
 
 /// A fault condition: scenario keys of `robot: radio:` and `sensor:` over the scenario's own.
 struct Faults {

@@ -47,19 +47,7 @@ using test::ReadText;
 
 using test::kSanitized;
 
-fs::path Root() {
-  static const fs::path root = test::FreshProcessDir("navcal_fault_test");
-  return root;
-}
-
-/// Removes the test folder at the end, unless NAVCAL_KEEP_TEST_OUTPUT is set.
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override {
-    if (std::getenv("NAVCAL_KEEP_TEST_OUTPUT") == nullptr) fs::remove_all(Root());
-  }
-};
-const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
+fs::path Root() { return test::TestProcessDir("navcal_fault_test"); }
 
 double SteadyNow() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();

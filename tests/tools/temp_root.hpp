@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -13,6 +14,21 @@ inline std::filesystem::path FreshProcessDir(const std::string& tag) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+/// The test program's own folder, FreshProcessDir(`tag`), made at the first call (later calls
+/// return it, whatever their tag) and removed when the program ends (the end-to-end runs write
+/// videos), unless NAVCAL_KEEP_TEST_OUTPUT is set for a look at the files.
+inline std::filesystem::path TestProcessDir(const std::string& tag) {
+  struct RemovedAtExit {
+    std::filesystem::path dir;
+    ~RemovedAtExit() {
+      std::error_code ignored;
+      if (std::getenv("NAVCAL_KEEP_TEST_OUTPUT") == nullptr) std::filesystem::remove_all(dir, ignored);
+    }
+  };
+  static const RemovedAtExit root{FreshProcessDir(tag)};
+  return root.dir;
 }
 
 }  // namespace navcal::test

@@ -46,20 +46,7 @@ using namespace std::chrono_literals;
 
 const std::string kNavcal = std::string(NAVCAL_BINARY_DIR) + "/tools/navcal";
 
-fs::path TestRoot() {
-  static const fs::path root = test::FreshProcessDir("navcal_track_test");
-  return root;
-}
-
-/// Removes the test folder at the end (the runs write ~150 MB of video), unless
-/// NAVCAL_KEEP_TEST_OUTPUT is set for a look at the files.
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override {
-    if (std::getenv("NAVCAL_KEEP_TEST_OUTPUT") == nullptr) fs::remove_all(TestRoot());
-  }
-};
-const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
+fs::path TestRoot() { return test::TestProcessDir("navcal_track_test"); }
 
 std::string Quote(const std::string& s) { return "'" + s + "'"; }
 
