@@ -4,10 +4,12 @@
 #   FUZZ_SECONDS  seconds per target (default 20; hours for a long run: FUZZ_SECONDS=14400)
 #   FUZZ_RUNS     stop a target after this many executions instead (FUZZ_RUNS=10000000: the goal of a
 #                 long run; FUZZ_SECONDS still bounds each target's time)
+#   FUZZ_TIMEOUT  seconds one input may take before it counts as a hang (default 10; a long run at
+#                 `nice` on a busy machine needs more: the alarm counts wall time)
 #   FUZZ_DIR      build folder (default build-fuzz)
 # Each target starts from its committed seed corpus fuzz/corpus/TARGET/ and keeps what it learns
 # in FUZZ_DIR/corpus/TARGET/ (never in the repository). A crash, an ASan/UBSan report, a broken
-# invariant, a leak or a 10 s hang stops the script with status 1 and leaves the input as
+# invariant, a leak or a hang (FUZZ_TIMEOUT) stops the script with status 1 and leaves the input as
 # FUZZ_DIR/crash-*, timeout-* or leak-*; the executions reached are printed per target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,7 +35,7 @@ for t in "${targets[@]}"; do
   work="$dir/corpus/$t"
   mkdir -p "$work"
   log="$dir/$t.log"
-  if "$dir/fuzz/${t}_fuzz" "$work" "fuzz/corpus/$t" -max_total_time="$seconds" "${runs[@]}" -timeout=10 -rss_limit_mb=2048 \
+  if "$dir/fuzz/${t}_fuzz" "$work" "fuzz/corpus/$t" -max_total_time="$seconds" "${runs[@]}" -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 \
        -max_len=4096 -print_final_stats=1 -artifact_prefix="$dir/" > "$log" 2>&1; then
     echo "$t: $(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$') executions, no crash"
   else
