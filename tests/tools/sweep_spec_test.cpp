@@ -1,6 +1,8 @@
 // Sweep files: axis expansion, job seeds, path and value validation, the frozen copy.
 #include "tools/sweep/sweep_spec.hpp"
 
+#include "tools/sweep/sweep_results.hpp"
+
 #include <filesystem>
 #include <fstream>
 
@@ -117,6 +119,71 @@ TEST(SweepSpec, ACombinationTheReaderRejectsIsNamed) {
   // Each value is fine alone; together the exposure is longer than a frame.
   const std::string e = SweepError(kQuick + "axes:\n  sensor.fps: [25, 100]\n  sensor.exposure_s: [0.004, 0.02]\n");
   EXPECT_NE(e.find("the combination sensor.fps = 100, sensor.exposure_s = 0.02"), std::string::npos) << e;
+}
+
+TEST(SweepSpec, AnAxisReachesIntoOneEntryOfTheRobotsList) {
+  // group_3.yaml: three robots; robots[1] is the second entry (id 2, e_d 0.9985, start heading 90).
+  const std::string group = "scenario: " + std::string(NAVCAL_SOURCE_DIR) + "/scenarios/group_3.yaml\n";
+  const SweepSpec spec =
+      LoadSweepSpec(WriteSweep("group.yaml", group + "axes:\n"
+                                                     "  robots[1].wheels.e_d: [1.0, 1.003]\n"
+                                                     "  robots[2].drive.start_heading_deg: [-90, 0]\n"
+                                                     "  robot.radio.loss_probability: [0.0, 0.1]\n"));
+  ASSERT_EQ(spec.JobCount(), 8u);
+  const sim::Scenario s = SweepJobScenario(spec, SweepJobAt(spec, 7));  // the last value of every axis
+  ASSERT_EQ(s.robots.size(), 3u);
+  EXPECT_EQ(s.robots[1].id, 2);
+  EXPECT_DOUBLE_EQ(s.robots[1].robot.wheels.e_d, 1.003);
+  EXPECT_DOUBLE_EQ(s.robots[0].robot.wheels.e_d, 1.0012) << "the other entries keep their own values";
+  EXPECT_DOUBLE_EQ(s.robots[2].robot.wheels.e_d, 1.0005);
+  EXPECT_DOUBLE_EQ(s.robots[2].drive.start_heading_deg, 0.0);
+  EXPECT_DOUBLE_EQ(s.robots[1].drive.start_heading_deg, 90.0);
+  // robot: is under every entry: an axis there reaches all of them.
+  for (const auto& r : s.robots) EXPECT_DOUBLE_EQ(r.robot.radio.loss_probability, 0.1) << r.id;
+  // An entry the list does not have, a list where there is none, an index on a value: one line each.
+  EXPECT_NE(SweepError(group + "axes:\n  robots[3].wheels.e_d: [1.0]\n").find("'robots' has 3 entries: no entry [3]"),
+            std::string::npos);
+  EXPECT_NE(SweepError(kQuick + "axes:\n  robots[0].wheels.e_d: [1.0]\n").find("'robots' is not a list"),
+            std::string::npos);
+  EXPECT_NE(SweepError(group + "axes:\n  robots[1].wheels.e_dd: [1.0]\n").find("e_dd"), std::string::npos);
+  EXPECT_NE(SweepError(group + "axes:\n  robots[1].wheels.e_d: [5]\n").find("robots[1].wheels.e_d = 5"),
+            std::string::npos);
+  for (const char* bad : {"robots[].wheels.e_d", "robots[x].wheels.e_d", "robots[1]].e_d", "robots[12345].e_d"})
+    EXPECT_NE(SweepError(group + "axes:\n  '" + std::string(bad) + "': [1.0]\n").find("not a scenario key path"),
+              std::string::npos)
+        << bad;
+  EXPECT_NE(SweepError(group + "axes:\n  robots: [[]]\n  robots[1].wheels.e_d: [1.0]\n").find("overlaps"),
+            std::string::npos);
+}
+
+TEST(SweepSpec, AGroupsDriftSweepHasEachRobotsColumns) {
+  const std::string group = "scenario: " + std::string(NAVCAL_SOURCE_DIR) + "/scenarios/group_3.yaml\n";
+  const SweepSpec spec = LoadSweepSpec(
+      WriteSweep("group_drift.yaml", group + "metrics: drift\naxes:\n  robots[1].wheels.e_d: [1.0, 1.003]\n"));
+  SweepResults results;
+  results.jobs.resize(spec.JobCount());
+  for (std::size_t i = 0; i < spec.JobCount(); ++i) {
+    SweepJobResult r;
+    r.id = SweepJobAt(spec, i).id;
+    r.index = i;
+    r.metrics.drift_rate_mm_per_m = 2.5;
+    r.metrics.robots = {{1, 2.5, 2.25, 0.25}, {3, 9.0, std::nullopt, std::nullopt}};  // robot 2 not evaluated
+    results.jobs[i] = r;
+  }
+  const std::string csv = ResultsCsv(spec, results);
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_NE(header.find(",drift_error_mm_per_m,robot_1_drift_rate_mm_per_m,robot_1_drift_truth_mm_per_m,"
+                        "robot_1_drift_error_mm_per_m,robot_2_drift_rate_mm_per_m,"),
+            std::string::npos)
+      << header;
+  EXPECT_TRUE(header.ends_with(",robot_3_drift_error_mm_per_m,note")) << header;
+  const std::string row = csv.substr(header.size() + 1, csv.find('\n', header.size() + 1) - header.size() - 1);
+  EXPECT_TRUE(row.ends_with(",2.5000,2.2500,0.2500,,,,9.0000,,,")) << row;
+  // A single robot's sweep has no robot columns.
+  const SweepSpec single = LoadSweepSpec(WriteSweep("single_drift.yaml", kQuick + "metrics: drift\n"));
+  SweepResults none;
+  none.jobs.resize(single.JobCount());
+  EXPECT_EQ(ResultsCsv(single, none).find("robot_"), std::string::npos);
 }
 
 TEST(SweepSpec, TheFrozenCopyIsSelfContainedAndStable) {

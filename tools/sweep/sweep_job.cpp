@@ -128,11 +128,18 @@ void RunDriftJob(const sim::Scenario& s, const std::string& work, SweepJobResult
   // RunExperiment fills calibration (with its procedure), truth and timing.
   ChosenFigures(report.calibration->chosen, metrics);
   ProcedureFigures(*report.calibration->procedure, metrics);
-  const auto camera = report.evaluation.drift.rate_mm_per_m;
-  const auto exact = report.truth->drift_rate_mm_per_m;
-  metrics.drift_rate_mm_per_m = camera;
-  metrics.drift_truth_mm_per_m = exact;
-  if (camera && exact) metrics.drift_error_mm_per_m = *camera - *exact;
+  const auto error = [](const std::optional<double>& camera, const std::optional<double>& exact) {
+    return camera && exact ? std::optional<double>(*camera - *exact) : std::nullopt;
+  };
+  metrics.drift_rate_mm_per_m = report.evaluation.drift.rate_mm_per_m;
+  metrics.drift_truth_mm_per_m = report.truth->drift_rate_mm_per_m;
+  metrics.drift_error_mm_per_m = error(metrics.drift_rate_mm_per_m, metrics.drift_truth_mm_per_m);
+  if (s.robots.size() > 1 && report.robots) {
+    for (const RobotReport& r : *report.robots) {
+      const std::optional<double> exact = r.truth ? r.truth->drift_rate_mm_per_m : std::nullopt;
+      metrics.robots.push_back({r.robot_id, r.drift.rate_mm_per_m, exact, error(r.drift.rate_mm_per_m, exact)});
+    }
+  }
   result.timing.simulated_s = report.timing->simulated_s;
 }
 

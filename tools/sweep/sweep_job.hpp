@@ -5,6 +5,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -14,6 +15,14 @@
 namespace navcal::tools {
 
 /// The figures of one job (results.csv's columns); null where the job could not measure them.
+/// One robot of a group in a drift sweep (report.json `robots[]`): its drift and the exact one.
+struct SweepRobotDrift {
+  int id = 0;                                  ///< the robot's radio id
+  std::optional<double> drift_rate_mm_per_m;   ///< camera-measured drift
+  std::optional<double> drift_truth_mm_per_m;  ///< exact drift
+  std::optional<double> drift_error_mm_per_m;  ///< camera - exact
+};
+
 struct SweepJobMetrics {
   std::optional<std::string> chosen_model;      ///< "poly" or "radial"
   std::optional<int> chosen_order;              ///< null for the radial model
@@ -30,6 +39,9 @@ struct SweepJobMetrics {
   std::optional<double> drift_rate_mm_per_m;    ///< drift sweeps: camera-measured drift
   std::optional<double> drift_truth_mm_per_m;   ///< drift sweeps: exact drift
   std::optional<double> drift_error_mm_per_m;   ///< drift sweeps: camera - exact
+  /// Drift sweeps of a group (more than one robot): every evaluated robot, by id; the drift_*
+  /// above are the first robot's, as report.json's top-level keys are.
+  std::vector<SweepRobotDrift> robots;
 };
 
 /// What a job cost.
@@ -59,10 +71,12 @@ std::string SweepJobFile(const std::string& out_dir, const std::string& id);
 /// `note`, the fit's figures null. Drift jobs work in DIR/work/ID/ and remove it when done.
 SweepJobResult RunSweepJob(const SweepSpec& spec, const SweepJob& job, const std::string& out_dir);
 
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SweepRobotDrift, id, drift_rate_mm_per_m, drift_truth_mm_per_m,
+                                                drift_error_mm_per_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SweepJobMetrics, chosen_model, chosen_order, control_rms_truth_mm,
                                                 control_rms_mm, loo_rms_mm, fit_rms_mm, reference_points,
                                                 control_points, missing_points, frames, detection_rate, false_markers,
-                                                drift_rate_mm_per_m, drift_truth_mm_per_m, drift_error_mm_per_m)
+                                                drift_rate_mm_per_m, drift_truth_mm_per_m, drift_error_mm_per_m, robots)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SweepJobTiming, wall_s, simulated_s)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SweepJobResult, id, index, replicate, seed, axes, status, note, metrics,
                                                 timing)

@@ -1,5 +1,6 @@
 #include "tools/sweep/sweep_results.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -80,25 +81,53 @@ SweepResults ReadSweepResults(const SweepSpec& spec, const std::string& out_dir)
 std::string ResultsCsv(const SweepSpec& spec, const SweepResults& results) {
   const bool drift = spec.metrics == SweepMetrics::kDrift;
   std::string out = "index,id,replicate,seed";
-  for (const SweepAxis& axis : spec.axes) out += "," + CsvField(axis.path);
-  out += ",status";
-  for (const Column& c : kMetricColumns) out += std::string(",") + c.key;
+  // One field after a comma (appended in two steps: "," + field trips GCC 12's -Wrestrict).
+  const auto field = [&out](const std::string& text) {
+    out += ',';
+    out += text;
+  };
+  for (const SweepAxis& axis : spec.axes) field(CsvField(axis.path));
+  field("status");
+  for (const Column& c : kMetricColumns) field(c.key);
   if (drift) {
-    for (const Column& c : kDriftColumns) out += std::string(",") + c.key;
+    for (const Column& c : kDriftColumns) field(c.key);
   }
-  out += ",note\n";
+  // A group's robots, by the ids of the first job's scenario (an axis changes entries, never adds
+  // one): robot_ID_drift_rate_mm_per_m, robot_ID_drift_truth_mm_per_m, robot_ID_drift_error_mm_per_m.
+  std::vector<int> robot_ids;
+  if (drift && spec.JobCount() > 0) {
+    const std::vector<sim::RobotEntry> robots = SweepJobScenario(spec, SweepJobAt(spec, 0)).robots;
+    if (robots.size() > 1) {
+      for (const auto& r : robots) robot_ids.push_back(r.id);
+    }
+  }
+  for (const int id : robot_ids) {
+    for (const char* key : {"drift_rate_mm_per_m", "drift_truth_mm_per_m", "drift_error_mm_per_m"})
+      field(fmt::format("robot_{}_{}", id, key));
+  }
+  field("note");
+  out += '\n';
   for (std::size_t i = 0; i < results.jobs.size(); ++i) {
     if (!results.jobs[i]) continue;
     const SweepJobResult& j = *results.jobs[i];
     const SweepJob job = SweepJobAt(spec, i);
     out += fmt::format("{},{},{},{}", job.index, job.id, job.replicate, job.seed);
-    for (std::size_t a = 0; a < spec.axes.size(); ++a) out += "," + CsvField(spec.axes[a].labels[job.value_index[a]]);
-    out += "," + CsvField(j.status);
-    for (const Column& c : kMetricColumns) out += "," + c.cell(j.metrics);
+    for (std::size_t a = 0; a < spec.axes.size(); ++a) field(CsvField(spec.axes[a].labels[job.value_index[a]]));
+    field(CsvField(j.status));
+    for (const Column& c : kMetricColumns) field(c.cell(j.metrics));
     if (drift) {
-      for (const Column& c : kDriftColumns) out += "," + c.cell(j.metrics);
+      for (const Column& c : kDriftColumns) field(c.cell(j.metrics));
     }
-    out += "," + Cell(j.note) + "\n";
+    for (const int id : robot_ids) {
+      const auto r = std::find_if(j.metrics.robots.begin(), j.metrics.robots.end(),
+                                  [id](const SweepRobotDrift& d) { return d.id == id; });
+      const bool evaluated = r != j.metrics.robots.end();  // not: the robot was not evaluated in this job
+      field(evaluated ? Cell(r->drift_rate_mm_per_m) : "");
+      field(evaluated ? Cell(r->drift_truth_mm_per_m) : "");
+      field(evaluated ? Cell(r->drift_error_mm_per_m) : "");
+    }
+    field(Cell(j.note));
+    out += '\n';
   }
   return out;
 }

@@ -26,7 +26,10 @@ SweepResults ReadSweepResults(const SweepSpec& spec, const std::string& out_dir)
 /// run give the same bytes. Columns: index, id, replicate, seed, one per axis (its path), status,
 /// chosen_model, chosen_order, control_rms_truth_mm, control_rms_mm, loo_rms_mm, fit_rms_mm,
 /// reference_points, control_points, missing_points, frames, detection_rate, false_markers,
-/// drift_rate_mm_per_m, drift_truth_mm_per_m, drift_error_mm_per_m (drift sweeps only), note.
+/// drift_rate_mm_per_m, drift_truth_mm_per_m, drift_error_mm_per_m (drift sweeps only; a group's
+/// first robot), robot_ID_drift_rate_mm_per_m, robot_ID_drift_truth_mm_per_m,
+/// robot_ID_drift_error_mm_per_m for each robot of a group's base scenario (drift sweeps of a
+/// group only), note.
 std::string ResultsCsv(const SweepSpec& spec, const SweepResults& results);
 
 /// Writes DIR/results.csv and DIR/summary.html (plots in DIR/plots/) from what DIR/jobs/ holds;

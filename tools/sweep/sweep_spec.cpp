@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
@@ -27,12 +28,35 @@ std::vector<std::string> Split(const std::string& path) {
   }
 }
 
+// One part of a key path: a key, and the index of a list entry when it is written `key[K]`
+// (`robots[1]`: the second entry of robots:, counting from 0 as scenarios/README.md does).
+struct PathPart {
+  std::string key;
+  std::optional<std::size_t> index;
+};
+
+// The part, or nothing when it is not a key of letters, digits and '_' with at most one `[K]`
+// (K of at most 4 digits).
+std::optional<PathPart> ParsePart(const std::string& text) {
+  const std::size_t open = text.find('[');
+  PathPart part{text.substr(0, open), std::nullopt};
+  if (part.key.empty()) return std::nullopt;
+  for (const char c : part.key) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return std::nullopt;
+  }
+  if (open == std::string::npos) return part;
+  const std::string digits = text.substr(open + 1, text.size() - open - 2);
+  if (text.back() != ']' || digits.empty() || digits.size() > 4) return std::nullopt;
+  for (const char c : digits) {
+    if (!std::isdigit(static_cast<unsigned char>(c))) return std::nullopt;
+  }
+  part.index = std::stoul(digits);
+  return part;
+}
+
 bool ValidPath(const std::string& path) {
   for (const std::string& part : Split(path)) {
-    if (part.empty()) return false;
-    for (const char c : part) {
-      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return false;
-    }
+    if (!ParsePart(part)) return false;
   }
   return true;
 }
@@ -45,25 +69,52 @@ std::string Label(const YAML::Node& value) {
   return out.c_str();
 }
 
-// Sets `path` of the tree to `value`, creating the sections on the way. Throws a plain message
-// (the caller adds where it came from).
+// The entry `index` of the list `node` (`walked` names it in messages); throws a plain message
+// when there is no such entry: a sweep changes the entries of a list, it never adds one.
+YAML::Node ListEntry(YAML::Node node, const std::string& walked, std::size_t index) {
+  if (!node.IsSequence()) throw core::InputError("'" + walked + "' is not a list in the base scenario");
+  if (index >= node.size()) {
+    throw core::InputError("'" + walked + "' has " + std::to_string(node.size()) + " entries: no entry [" +
+                           std::to_string(index) + "] (they count from 0)");
+  }
+  return node[index];
+}
+
+// Sets `path` of the tree to `value`, creating the sections on the way (but not list entries).
+// Throws a plain message (the caller adds where it came from).
 void Apply(YAML::Node root, const std::string& path, const YAML::Node& value) {
-  const std::vector<std::string> parts = Split(path);
+  std::vector<PathPart> parts;
+  for (const std::string& text : Split(path)) parts.push_back(*ParsePart(text));
   // Node handles are rebound with reset(): assigning one Node to another would copy the data.
   YAML::Node node(root);
   std::string walked;
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    walked += (walked.empty() ? "" : ".") + parts[i];
-    YAML::Node child = node[parts[i]];
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const PathPart& part = parts[i];
+    const bool last = i + 1 == parts.size();
+    walked += (walked.empty() ? "" : ".") + part.key;
+    if (last && !part.index) {
+      node[part.key] = YAML::Clone(value);
+      return;
+    }
+    YAML::Node child = node[part.key];
+    if (part.index) {
+      YAML::Node list(child);
+      child.reset(ListEntry(list, walked, *part.index));
+      walked += fmt::format("[{}]", *part.index);
+      if (last) {
+        list[*part.index] = YAML::Clone(value);
+        return;
+      }
+    }
     if (!child.IsDefined() || child.IsNull()) {
-      node[parts[i]] = YAML::Node(YAML::NodeType::Map);
-      child.reset(node[parts[i]]);
+      if (part.index) throw core::InputError("'" + walked + "' is empty in the base scenario");
+      node[part.key] = YAML::Node(YAML::NodeType::Map);
+      child.reset(node[part.key]);
     } else if (!child.IsMap()) {
       throw core::InputError("'" + walked + "' is a value, not a section");
     }
     node.reset(child);
   }
-  node[parts.back()] = YAML::Clone(value);
 }
 
 // The message of a scenario-reader error without its "FILE:LINE: " prefix (the file is the
@@ -99,13 +150,17 @@ void ReadAxes(sim::ConfigNode& root, SweepSpec& spec) {
     SweepAxis axis;
     axis.line = entry.first.Mark().line + 1;
     axis.path = entry.first.IsScalar() ? entry.first.Scalar() : "";
-    if (!ValidPath(axis.path)) fail(axis.line, "axes: '" + axis.path + "' is not a scenario key path like camera.k1");
+    if (!ValidPath(axis.path))
+      fail(axis.line, "axes: '" + axis.path + "' is not a scenario key path like camera.k1 or robots[1].wheels.e_d");
     if (axis.path == "seed" || axis.path == "name") {
       fail(axis.line, "axes: " + axis.path + ": set by the sweep for every job (use seed: and seeds:)");
     }
     for (const SweepAxis& other : spec.axes) {
       if (other.path == axis.path) fail(axis.line, "axes: " + axis.path + ": given twice");
-      if (axis.path.starts_with(other.path + ".") || other.path.starts_with(axis.path + ".")) {
+      const auto inside = [](const std::string& path, const std::string& section) {
+        return path.starts_with(section + ".") || path.starts_with(section + "[");
+      };
+      if (inside(axis.path, other.path) || inside(other.path, axis.path)) {
         fail(axis.line, "axes: " + axis.path + ": overlaps axis " + other.path);
       }
     }
