@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/tools/navcal_process.hpp"
+
 namespace {
 
 const std::string kTools = std::string(NAVCAL_BINARY_DIR) + "/tools/";
@@ -43,6 +45,10 @@ TEST(Launcher, ListsExactlyTheSubcommandsOfNavcalAll) {
 }
 
 TEST(Launcher, HandsEverySubcommandOverWithItsHelp) {
+  // 2 × 17 starts of the big binary, a second each under the sanitizers, for a check of the command
+  // table that the Release run makes; the handover itself runs under the sanitizers in every
+  // end-to-end test (they call the launcher).
+  if (navcal::test::kSanitized) GTEST_SKIP() << "the command table is checked in the Release run";
   for (const auto& name : Subcommands(Output(kTools + "navcal-all --help"))) {
     EXPECT_EQ(Output(kTools + "navcal " + name + " --help"), Output(kTools + "navcal-all " + name + " --help")) << name;
   }

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -362,11 +363,19 @@ TEST(Track, SigkilledRunLeavesARecordingThatEvaluates) {
   const fs::path out = TestRoot() / "sigkill";
   const fs::path log = TestRoot() / "sigkill.log";
   const pid_t pid = Spawn(TrackArgs(q, out, true), log);
-  std::this_thread::sleep_for(7500ms);
+  // Killed once frames.csv lists 5 s of frames (125 at 25 Hz), not at a moment of wall time: under
+  // the sanitizers on a busy machine the start alone can take seconds, and evaluate needs 3 s of
+  // track after the last ~1.5 s the video may hold back.
+  const auto listed_lines = [&out] {
+    std::ifstream in(out / "recording" / "frames.csv");
+    return std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n');
+  };
+  const auto deadline = std::chrono::steady_clock::now() + 120s;
+  while (listed_lines() < 1 + 125 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
   ::kill(pid, SIGKILL);
   bool signalled = false;
   Wait(pid, &signalled);
-  ASSERT_TRUE(signalled);
+  ASSERT_TRUE(signalled) << "track ended before it was killed:\n" << Tail(log);
   EXPECT_FALSE(fs::exists(out / "report.json"));
   const fs::path eval = TestRoot() / "sigkill_eval";
   const fs::path eval_log = TestRoot() / "sigkill_eval.log";
