@@ -134,12 +134,50 @@ std::optional<LatencyEstimate> EstimateLag(const std::vector<double>& t_a_s, con
                  " s search range");
     return std::nullopt;
   }
-  // Parabola through (-1, c-), (0, c0), (+1, c+): vertex at (c- - c+) / (2 (c- - 2 c0 + c+)).
-  const double cm = c[static_cast<std::size_t>(best - 1)], cp = c[static_cast<std::size_t>(best + 1)];
-  const double den = cm - 2.0 * peak + cp;
-  const double delta = den < 0.0 ? std::clamp(0.5 * (cm - cp) / den, -0.5, 0.5) : 0.0;
+  // Below one grid step. A parabola through the grid correlations at best - 1, best, best + 1
+  // is biased towards the nearest grid lag whenever the peak is not a parabola over +-1 step,
+  // and speed and rate profiles with sharp starts and stops give a peak with a narrow tip; how
+  // much the estimate is pulled depends on how smooth the signals are, so thinning the
+  // telemetry by 30 % moved the lag on quick.yaml by +0.4 ms on average (and 1 ms there is 4 %
+  // of the drift rate). So the correlation is evaluated again at fine lags around the peak,
+  // with b resampled from its own samples at the shifted times (not from its grid), over one
+  // fixed set of grid indices, and the peak is the vertex of a least-squares parabola over
+  // +-kFitHalfWidth fine steps centred on it (recentred once): wide enough to average the tip's
+  // ragged shape, centred so that a symmetric peak gives no bias.
+  const long base = best - max_lag;
+  const long lo = std::max(0L, 2 - base), hi = std::min(static_cast<long>(count), static_cast<long>(count) - base - 2);
+  double lag_s = static_cast<double>(base) * dt;
+  if (hi - lo >= 3) {
+    const std::vector<double> fa(ga.begin() + lo, ga.begin() + hi);
+    constexpr int kFineSteps = 20;     // per grid step: 0.5 ms on the 10 ms grid
+    constexpr int kFineRange = 30;     // fine lags within +-1.5 grid steps of the grid peak
+    constexpr int kFitHalfWidth = 10;  // half a grid step either side of the peak
+    const double step = dt / kFineSteps;
+    std::vector<double> fine(2 * kFineRange + 1);
+    for (int k = -kFineRange; k <= kFineRange; ++k) {
+      const double tau = lag_s + k * step;
+      const auto fb =
+          Resample(t_b_s, b, t0 + dt * static_cast<double>(lo) + tau, dt, static_cast<std::size_t>(hi - lo));
+      fine[static_cast<std::size_t>(k + kFineRange)] = CorrelationAtLag(fa, fb, 0);
+    }
+    double centre = static_cast<double>(std::max_element(fine.begin(), fine.end()) - fine.begin());
+    for (int pass = 0; pass < 2; ++pass) {
+      const long at = std::clamp(std::lround(centre), static_cast<long>(kFitHalfWidth),
+                                 static_cast<long>(2 * kFineRange - kFitHalfWidth));
+      // Least squares y = p0 + p1 x + p2 x^2 over x = -W..W (symmetric: the odd sums vanish).
+      double s0 = 0, s2 = 0, s4 = 0, y0 = 0, y1 = 0, y2 = 0;
+      for (int x = -kFitHalfWidth; x <= kFitHalfWidth; ++x) {
+        const double y = fine[static_cast<std::size_t>(at + x)], xx = x;
+        s0 += 1, s2 += xx * xx, s4 += xx * xx * xx * xx, y0 += y, y1 += xx * y, y2 += xx * xx * y;
+      }
+      const double p1 = y1 / s2, p2 = (s0 * y2 - s2 * y0) / (s0 * s4 - s2 * s2);
+      const double vertex = p2 < 0.0 ? std::clamp(-p1 / (2.0 * p2), -1.0 * kFitHalfWidth, 1.0 * kFitHalfWidth) : 0.0;
+      centre = static_cast<double>(at) + vertex;
+    }
+    lag_s += (centre - kFineRange) * step;
+  }
   LatencyEstimate est;
-  est.lag_s = (static_cast<double>(best - max_lag) + delta) * dt;
+  est.lag_s = lag_s;
   est.peak_correlation = peak;
   est.grid_period_s = dt;
   est.samples = count;

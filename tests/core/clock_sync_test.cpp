@@ -66,6 +66,43 @@ void CheckLag(double true_lag) {
   EXPECT_GT(est->peak_correlation, 0.95);
 }
 
+/// A drive's speed, m/s: stops and cruises joined by ramps of 0.1 s (starts and stops as sharp
+/// as a robot's): 4 s a cycle.
+double Speed(double t) {
+  const double u = std::fmod(t, 4.0);
+  if (u < 0.5) return 0.0;
+  if (u < 0.6) return 0.35 * (u - 0.5) / 0.1;
+  if (u < 3.4) return 0.35;
+  if (u < 3.5) return 0.35 * (3.5 - u) / 0.1;
+  return 0.0;
+}
+
+// The peak refined on fine lags (clock_sync.cpp) is found to a fifth of a millisecond in a speed
+// profile of stops and cruises, with or without 30 % of b's samples lost (on quick.yaml the grid
+// parabola moved by +0.4 ms on average when 30 % of the telemetry was lost; these idealised ramps
+// give a peak round enough that it did not, so this checks the refinement, not that failure).
+TEST(ClockSync, StopAndGoSpeedGivesTheLagToAFifthOfAMillisecondWithOrWithoutLoss) {
+  for (const double true_lag : {0.0179, 0.0151, -0.0043}) {
+    for (const double loss : {0.0, 0.3}) {
+      std::mt19937_64 rng(5);
+      std::vector<double> ta, a, tb, b;
+      for (int i = 0; i < 25 * 30; ++i) ta.push_back(i * 0.04), a.push_back(Speed(i * 0.04));
+      for (int i = 0; i < 50 * 30; ++i) {
+        const double t = 0.007 + i * 0.02;
+        if (Uniform(rng) < loss) continue;
+        tb.push_back(t), b.push_back(Speed(t - true_lag));
+      }
+      std::string why;
+      const auto est = EstimateLag(ta, a, tb, b, {}, &why);
+      ASSERT_TRUE(est) << why;
+      // Noise-free signals: what is left is the linear interpolation of 40-80 ms gaps at the
+      // ramps' corners, symmetric in time; 0.2 ms is a seventh of what the drift on a 3 m drive
+      // notices (0.07 mm/m per ms on quick.yaml).
+      EXPECT_NEAR(est->lag_s, true_lag, 2e-4) << "loss " << loss << ": " << est->lag_s;
+    }
+  }
+}
+
 TEST(ClockSync, CrossCorrelationRecoversLatencyBelowOneSamplePeriod) {
   CheckLag(0.0373);
   CheckLag(-0.0615);

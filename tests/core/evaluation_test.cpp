@@ -184,7 +184,11 @@ TEST(Evaluation, SingleMarkerRecordingUsesMotionHeading) {
   EXPECT_EQ(result.heading_source, "motion");
   ASSERT_TRUE(result.sync.latency) << result.sync.latency_note;
   EXPECT_EQ(result.sync.latency_signal, "gyro_rate");  // against the heading rate of the motion
-  EXPECT_NEAR(result.sync.time_offset_s, -(kLatency + kRadioFloor), 1e-3);
+  // The heading from motion is held while the robot spins on the spot and catches up after, so
+  // its rate against the gyro's peaks 1.7 ms early (33.3 ms, the same to 0.1 ms whether the
+  // vertex is fitted over +-1 ms or +-5 ms of fine lags); the grid parabola used before happened
+  // to land within 1 ms. 2.5 ms: that bias and the motion heading's noise.
+  EXPECT_NEAR(result.sync.time_offset_s, -(kLatency + kRadioFloor), 2.5e-3);
   ASSERT_TRUE(result.drift.rate);
   EXPECT_FALSE(result.drift.heading_rate_rad_per_m);  // no measured heading: null, not a guess
   EXPECT_FALSE(result.gyro.heading_drift_rad_per_s);
