@@ -21,6 +21,31 @@ double Interpolate(const std::vector<double>& t, const std::vector<double>& v, d
   return v[j - 1] + u * (v[j] - v[j - 1]);
 }
 
+/// Cubic Hermite interpolation at ti (clamped to the ends), the slope at each sample that of the
+/// parabola through it and its neighbours: exact for a constant acceleration. A chord is not:
+/// it runs ahead of a speeding-up position and behind a slowing-down one by a dt^2 / 8 over a
+/// gap dt, so a speed taken from chords starts and stops early, by more the sparser the samples
+/// (30 % telemetry loss moved the lag on quick.yaml by +0.3 ms; 1 ms there is 4 % of the drift).
+double InterpolateCubic(const std::vector<double>& t, const std::vector<double>& v, double ti) {
+  if (t.size() < 3) return Interpolate(t, v, ti);
+  if (ti <= t.front()) return v.front();
+  if (ti >= t.back()) return v.back();
+  const auto j = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), ti) - t.begin());
+  const auto slope = [&](std::size_t k) {
+    const std::size_t a = std::min(k == 0 ? 0 : k - 1, t.size() - 3), b = a + 1, c = a + 2;
+    const double h0 = t[b] - t[a], h1 = t[c] - t[b];
+    const double d0 = (v[b] - v[a]) / h0, d1 = (v[c] - v[b]) / h1;
+    // Derivative at t[k] of the parabola through a, b, c.
+    if (k == a) return d0 - h0 * (d1 - d0) / (h0 + h1);
+    if (k == b) return (h1 * d0 + h0 * d1) / (h0 + h1);
+    return d1 + h1 * (d1 - d0) / (h0 + h1);
+  };
+  const double h = t[j] - t[j - 1], u = (ti - t[j - 1]) / h;
+  const double m0 = slope(j - 1) * h, m1 = slope(j) * h;
+  const double u2 = u * u, u3 = u2 * u;
+  return (2 * u3 - 3 * u2 + 1) * v[j - 1] + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * v[j] + (u3 - u2) * m1;
+}
+
 /// Central-difference derivative over +-half_s (shortened at the ends): a symmetric window adds
 /// no delay, which matters because these rates are cross-correlated to find the latency.
 std::vector<double> Rates(const std::vector<double>& t, const std::vector<double>& v, double half_s) {
@@ -28,7 +53,7 @@ std::vector<double> Rates(const std::vector<double>& t, const std::vector<double
   for (std::size_t i = 0; i < t.size(); ++i) {
     const double h = std::min({half_s, t[i] - t.front(), t.back() - t[i]});
     if (h <= 0.0) continue;
-    r[i] = (Interpolate(t, v, t[i] + h) - Interpolate(t, v, t[i] - h)) / (2.0 * h);
+    r[i] = (InterpolateCubic(t, v, t[i] + h) - InterpolateCubic(t, v, t[i] - h)) / (2.0 * h);
   }
   // The end samples take their neighbour's rate.
   if (t.size() >= 2) r.front() = r[1], r.back() = r[t.size() - 2];
