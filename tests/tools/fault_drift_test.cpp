@@ -171,11 +171,10 @@ TEST(DriftUnderFaults, PaperScenarioMovesLessThanFivePercent) {
   EXPECT_NEAR(static_cast<double>(jobs[1].figures.frames) / base.frames, 0.9, 0.02);
 }
 
-// The quick scenario's 3 m loop (seeds 1-3): the figures are reported, not bounded: a short drive
-// moves by several percent under the same faults (docs/reliability.md), which the work on
-// short-drive figures addresses. What is asserted is that the faults are applied and the
-// evaluation still gives finite figures, and that the clock sync follows the added latency.
-TEST(DriftUnderFaults, QuickScenarioFiguresAreReported) {
+// The quick scenario's 3 m loop (seeds 1-3): the bound of 5 % for 30 % loss plus 10 %
+// drops (measured: -2.5, +0.6, -0.7 %), that the faults are applied, and that the clock sync
+// follows the added latency. Latency and jitter are reported, not bounded (-2.9 to +0.9 %).
+TEST(DriftUnderFaults, QuickScenarioMovesLessThanFivePercentUnderLossAndDrops) {
   std::vector<Job> jobs;
   for (const int seed : {1, 2, 3}) {
     for (const Faults& f : {kBaseline, kLossAndDrops, kLatencyAndJitter}) jobs.push_back({"quick", f, seed, {}});
@@ -191,6 +190,11 @@ TEST(DriftUnderFaults, QuickScenarioFiguresAreReported) {
     }
     // 630 lines and 317 frames: 30 % and 10 % of them gone, within 5 binomial sigmas (9 % and 8 %).
     const RunFigures& lossy = jobs[i + 1].figures;
+    // Losing 30 % of ~5 mm of drift's samples moves the slope by chance: the same recordings
+    // thinned at random 20 times each (docs/reliability.md) move it by 1.9, 1.0 and 1.4 % (one
+    // standard deviation, seeds 1-3; the largest of the 60: 4.3 %) and by -1.0 to +0.5 % on
+    // average. 5 % (the bound) is 2.6 of those deviations on the worst of the three seeds.
+    EXPECT_LT(std::abs(Change(lossy, base)), 0.05) << Row(jobs[i + 1], base);
     EXPECT_NEAR(static_cast<double>(lossy.samples) / base.samples, 0.7, 0.09);
     EXPECT_NEAR(static_cast<double>(lossy.frames) / base.frames, 0.9, 0.08);
     // The radio's fixed delay grew by 92 ms: the measured time offset (reference = estimate +
