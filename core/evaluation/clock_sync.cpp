@@ -138,8 +138,9 @@ std::optional<LatencyEstimate> EstimateLag(const std::vector<double>& t_a_s, con
   // is biased towards the nearest grid lag whenever the peak is not a parabola over +-1 step,
   // and speed and rate profiles with sharp starts and stops give a peak with a narrow tip; how
   // much the estimate is pulled depends on how smooth the signals are, so thinning the
-  // telemetry by 30 % moved the lag on quick.yaml by +0.4 ms on average (and 1 ms there is 4 %
-  // of the drift rate). So the correlation is evaluated again at fine lags around the peak,
+  // telemetry by 30 % moved the lag on quick.yaml by +0.4 ms on average (1 ms there is 4 % of
+  // the drift rate; with this and the cubic rates of evaluation.cpp, +0.3 ms: docs/reliability.md
+  // "Loss, drops, latency, jitter"). So the correlation is evaluated again at fine lags around the peak,
   // with b resampled from its own samples at the shifted times (not from its grid), over one
   // fixed set of grid indices, and the peak is the vertex of a least-squares parabola over
   // +-kFitHalfWidth fine steps centred on it (recentred once): wide enough to average the tip's

@@ -25,7 +25,8 @@ double Interpolate(const std::vector<double>& t, const std::vector<double>& v, d
 /// parabola through it and its neighbours: exact for a constant acceleration. A chord is not:
 /// it runs ahead of a speeding-up position and behind a slowing-down one by a dt^2 / 8 over a
 /// gap dt, so a speed taken from chords starts and stops early, by more the sparser the samples
-/// (30 % telemetry loss moved the lag on quick.yaml by +0.3 ms; 1 ms there is 4 % of the drift).
+/// (measured on quick.yaml with 30 % telemetry loss, the grid lag refined: the lag moved by
+/// +0.28 ms on average with chords, +0.27 ms with these; less on seeds 1-3, more on 4-5).
 double InterpolateCubic(const std::vector<double>& t, const std::vector<double>& v, double ti) {
   if (t.size() < 3) return Interpolate(t, v, ti);
   if (ti <= t.front()) return v.front();
