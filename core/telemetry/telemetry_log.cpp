@@ -157,7 +157,7 @@ TelemetryLogWriter::TelemetryLogWriter(const std::string& path, TelemetryLogWrit
   const std::filesystem::path target(path);
   std::error_code ec;
   if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path(), ec);
-  file_ = std::fopen(path.c_str(), "ab");
+  file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr)
     throw std::runtime_error(path + ": cannot open telemetry log for writing: " + std::strerror(errno));
   // The buffer is ours; the FILE's own buffer would delay writes beyond the flush interval.

@@ -101,12 +101,14 @@ struct TelemetryLogWriterConfig {
   std::function<double()> clock;
 };
 
-/// Appends received lines to a recording's telemetry.log as they arrive. Lines are written to the
+/// Writes received lines to a recording's telemetry.log as they arrive. Lines are written to the
 /// file (the kernel) at least every flush_interval_s while lines arrive; call FlushIfDue() from an
 /// idle loop so that the last lines also reach the file when the link goes quiet.
 class TelemetryLogWriter {
  public:
-  /// Opens `path` for appending (creating parent folders); throws std::runtime_error on failure.
+  /// Creates `path` (and its parent folders), replacing a file of an earlier recording there (as
+  /// the recording's other files are: a second run into the same folder used to double its
+  /// telemetry); throws std::runtime_error on failure.
   explicit TelemetryLogWriter(const std::string& path, TelemetryLogWriterConfig config = {});
   ~TelemetryLogWriter();
   TelemetryLogWriter(const TelemetryLogWriter&) = delete;

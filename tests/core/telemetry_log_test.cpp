@@ -190,6 +190,17 @@ TEST(TelemetryLog, WriterAndReaderRoundTrip) {
   EXPECT_THROW(ReadTelemetryLog(TempPath("missing.log")), InputError);
 }
 
+TEST(TelemetryLog, AWriterReplacesTheLogOfAnEarlierRecording) {
+  // `navcal run` twice into one --out used to append: 626 lines, then 1252.
+  const std::string path = TempPath("replaced.log");
+  for (int run = 0; run < 2; ++run) {
+    TelemetryLogWriter writer(path, TelemetryLogWriterConfig{0.0, {}});
+    for (std::uint32_t i = 0; i < 10; ++i)
+      writer.Append(ReceivedLine{100.0 + 0.02 * i, FormatTelemetryLine(Sample(1, i))});
+  }
+  EXPECT_EQ(ReadTelemetryLog(path).samples.size(), 10u);
+}
+
 TEST(TelemetryLog, WriterFlushesWhenTheIntervalHasPassed) {
   const std::string path = TempPath("flush.log");
   std::filesystem::remove(path);

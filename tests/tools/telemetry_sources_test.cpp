@@ -151,11 +151,8 @@ std::string WriteLog(const std::filesystem::path& dir, double step_s) {
     writer.Append({10.0 + 2 * step_s, Line(1)});
   }
   std::ofstream(path, std::ios::app) << "no host time\n"
-                                     << "10.9 " << std::string(3000, 'x') << "\n";
-  {
-    core::TelemetryLogWriter writer(path, core::TelemetryLogWriterConfig{0.0, {}});
-    writer.Append({10.0 + 3 * step_s, Line(2)});
-  }
+                                     << "10.9 " << std::string(3000, 'x') << "\n"
+                                     << core::FormatTelemetryLogLine(10.0 + 3 * step_s, Line(2)) << "\n";
   return path;
 }
 
