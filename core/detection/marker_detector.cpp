@@ -22,6 +22,26 @@ namespace navcal::core {
 
 namespace {
 
+// Sum and number of the pixels below `threshold` on the border of columns [x0, x1] x rows [y0, y1]:
+// its first and last rows, and its first and last columns between them.
+inline void RingBelowScalar(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold, std::int64_t& sum,
+                            std::int64_t& n) {
+  const auto add = [&](int v) {
+    const bool below = v < threshold;
+    sum += below ? v : 0;
+    n += below ? 1 : 0;
+  };
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
+    if (y == y0 || y == y1) {
+      for (int x = x0; x <= x1; ++x) add(row[x]);
+    } else {
+      add(row[x0]);
+      if (x1 != x0) add(row[x1]);
+    }
+  }
+}
+
 #if defined(__SSE2__) && !defined(NAVCAL_SCALAR_SCAN)
 constexpr bool kSimdScan = true;
 
@@ -159,9 +179,8 @@ WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const 
       sum_y = _mm_add_epi64(sum_y, _mm_mul_epu32(row_sum, _mm_set1_epi32(y)));
       moment = _mm_add_epi32(moment, _mm_madd_epi16(_mm_unpacklo_epi8(v, zero), offset_lo));
       moment = _mm_add_epi32(moment, _mm_madd_epi16(_mm_unpackhi_epi8(v, zero), offset_hi));
-      for (int k = 0; k < 3; ++k) {
-        count[k] = _mm_sub_epi8(count[k], _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(v, level_v[k]), v), valid));
-      }
+      // v is 0 past x1 and every level is at least 1: those lanes never count.
+      for (int k = 0; k < 3; ++k) count[k] = _mm_sub_epi8(count[k], _mm_cmpeq_epi8(_mm_max_epu8(v, level_v[k]), v));
     }
     moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 8));
     moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 4));
@@ -219,6 +238,39 @@ WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const 
   s.sum_x = sum_x + s.sum * x0;
   return s;
 }
+// RingBelowScalar; a border at most 16 columns wide (an LED's) takes its first and last rows in one
+// SIMD step each.
+inline void RingBelow(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold, std::int64_t& sum,
+                      std::int64_t& n) {
+  if (x1 - x0 >= 16 || x1 == x0 || y1 == y0 || x0 + 16 > grey.cols) {
+    RingBelowScalar(grey, x0, x1, y0, y1, threshold, sum, n);
+    return;
+  }
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m128i valid = _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(x1 - x0 + 1)));
+  const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
+  const __m128i one = _mm_set1_epi8(1);
+  __m128i s = zero;
+  __m128i c = zero;
+  for (const int y : {y0, y1}) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(grey.ptr<std::uint8_t>(y) + x0));
+    const __m128i below = _mm_andnot_si128(_mm_cmpeq_epi8(_mm_max_epu8(v, tv), v), valid);  // v < threshold
+    s = _mm_add_epi64(s, _mm_sad_epu8(_mm_and_si128(v, below), zero));
+    c = _mm_add_epi64(c, _mm_sad_epu8(_mm_and_si128(one, below), zero));
+  }
+  sum += static_cast<std::int64_t>(_mm_cvtsi128_si64(s)) +
+         static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(s, 8)));
+  n += static_cast<std::int64_t>(_mm_cvtsi128_si64(c)) +
+       static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(c, 8)));
+  for (int y = y0 + 1; y < y1; ++y) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
+    const int a = row[x0];
+    const int b = row[x1];
+    sum += (a < threshold ? a : 0) + (b < threshold ? b : 0);
+    n += (a < threshold ? 1 : 0) + (b < threshold ? 1 : 0);
+  }
+}
 #else
 constexpr bool kSimdScan = false;
 
@@ -274,6 +326,10 @@ WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const 
     }
   }
   return s;
+}
+inline void RingBelow(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold, std::int64_t& sum,
+                      std::int64_t& n) {
+  RingBelowScalar(grey, x0, x1, y0, y1, threshold, sum, n);
 }
 #endif
 
@@ -672,6 +728,8 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   b.y1 = y_seed + hi - kSeed;
   std::uint64_t columns = 0;
   const int stride = std::max(1, config_.min_height_px);
+  // The first test row at or below the blob's top (test rows: region.y + stride - 1 + j stride).
+  int next_test = b.y0 + (stride - 1 - (b.y0 - region.y) % stride);
   for (int i = lo; i <= hi; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const int first = __builtin_ctzll(blob[k]);
@@ -680,11 +738,16 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
     const int y = y_seed + i - kSeed;
     columns |= blob[k];
     b.n += len;
-    b.sum_x += (2 * static_cast<std::int64_t>(base) + first + last) * len / 2;
+    // (2 base + first + last) len is even (len is odd when first + last is even) and not negative.
+    b.sum_x += static_cast<std::int64_t>(
+        static_cast<std::uint64_t>((2 * static_cast<std::int64_t>(base) + first + last) * len) >> 1);
     b.sum_y += static_cast<std::int64_t>(y) * len;
     b.sum_i += row_sum[k];
     // Only test rows are ever asked whether they are visited (FloodScan); no other blob touches this one.
-    if ((y - region.y) % stride == stride - 1) MarkVisited(y, base + first - region.x, base + last - region.x);
+    if (y == next_test) {
+      MarkVisited(y, base + first - region.x, base + last - region.x);
+      next_test += stride;
+    }
   }
   b.x0 = base + __builtin_ctzll(columns);
   b.x1 = base + 63 - __builtin_clzll(columns);
@@ -852,6 +915,18 @@ void MarkerDetector::PrefetchTestRows(const cv::Mat& grey, cv::Rect region) cons
   }
 }
 
+void MarkerDetector::Prefetch(const cv::Mat& grey, cv::Rect region, cv::Rect blob_box) {
+  const cv::Rect frame(0, 0, grey.cols, grey.rows);
+  region &= frame;
+  blob_box &= frame;
+  prefetched_[prefetched_next_] = {grey.data, region};
+  prefetched_next_ ^= 1;
+  if (!region.empty()) PrefetchTestRows(grey, region);
+  if (!blob_box.empty()) {
+    PrefetchRows(grey, blob_box.x, blob_box.x + blob_box.width - 1, blob_box.y, blob_box.y + blob_box.height - 1);
+  }
+}
+
 // A blob of the size rule spans at least s = min_height_px rows, so it crosses one of every s rows
 // of the region. Only those test rows are read in full; each bright run found there that no blob
 // holds yet is grown into its blob (Flood). Every blob at least s rows high is found whole, with
@@ -863,7 +938,15 @@ void MarkerDetector::FloodScan(const cv::Mat& grey, cv::Rect region, int thresho
   const int w = region.width;
   const int ox = region.x;
   const int stride = std::max(1, config_.min_height_px);
-  PrefetchTestRows(grey, region);
+  // Asked for already (Prefetch, a tracker's next window): the test rows and the blob's rows.
+  bool warm = false;
+  for (auto& p : prefetched_) {
+    if (p.frame == grey.data && p.region == region) {
+      warm = true;
+      p = {};
+    }
+  }
+  if (!warm) PrefetchTestRows(grey, region);
   for (int test = region.y + stride - 1; test < region.y + region.height; test += stride) {
     const std::uint8_t* row = grey.ptr<std::uint8_t>(test) + ox;
     for (int x = NextBright(row, 0, w, threshold); x < w; x = NextBright(row, x + 1, w, threshold)) {
@@ -871,8 +954,10 @@ void MarkerDetector::FloodScan(const cv::Mat& grey, cv::Rect region, int thresho
       if (!Visited(x + ox, test)) {
         // The rows around it, which the blob's growth reads one after the other, asked for at once.
         constexpr int kAheadRows = 8;
-        PrefetchRows(grey, std::max(ox, x + ox - kAheadRows), std::min(ox + w - 1, x1 + ox + kAheadRows),
-                     std::max(region.y, test - kAheadRows), std::min(region.y + region.height - 1, test + kAheadRows));
+        if (!warm)
+          PrefetchRows(grey, std::max(ox, x + ox - kAheadRows), std::min(ox + w - 1, x1 + ox + kAheadRows),
+                       std::max(region.y, test - kAheadRows),
+                       std::min(region.y + region.height - 1, test + kAheadRows));
         Blob b;
         if (!FloodCompact(grey, threshold, test, x + ox, x1 + ox, b))
           b = Flood(grey, threshold, test, x + ox, x1 + ox, true);
@@ -980,21 +1065,7 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
   // Local background from the window's border.
   std::int64_t ring_sum = 0;
   std::int64_t ring_n = 0;
-  auto add_ring = [&](int v) {
-    if (v < threshold) {
-      ring_sum += v;
-      ++ring_n;
-    }
-  };
-  for (int y = wy0; y <= wy1; ++y) {
-    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
-    if (y == wy0 || y == wy1) {
-      for (int x = wx0; x <= wx1; ++x) add_ring(row[x]);
-    } else {
-      add_ring(row[wx0]);
-      if (wx1 != wx0) add_ring(row[wx1]);
-    }
-  }
+  RingBelow(grey, wx0, wx1, wy0, wy1, threshold, ring_sum, ring_n);
   const double background = ring_n > 0 ? static_cast<double>(ring_sum) / static_cast<double>(ring_n) : 0.0;
   // The score's levels count from the floor (auto mode: the frame's median), not from the window's
   // border: a glare patch cut at a high threshold has a border on its own flank, and measured from

@@ -15,6 +15,19 @@ double KeyOf(const Marker& m, LedPairKey key) {
   return key == LedPairKey::kSize ? static_cast<double>(m.area_px) : m.flux;
 }
 
+// Rows and columns beyond half a track's last size around its prediction whose pixels are asked
+// for before its window is searched: the weighted centre's margin and a few pixels of motion.
+constexpr int kPrefetchSlackPx = 4;
+
+// static_cast<int>(std::lround(x)) (halves away from zero) without the library call, for the
+// window's centre and size. x - trunc(x) is exact, so the halves are told exactly.
+int RoundToInt(double x) {
+  if (!(std::abs(x) < 1e9)) return static_cast<int>(std::lround(x));
+  const int t = static_cast<int>(x);
+  const double f = x - t;
+  return t + (f >= 0.5 ? 1 : 0) - (f <= -0.5 ? 1 : 0);
+}
+
 bool SameLed(const Marker& a, const Marker& b) { return a.x0 == b.x0 && a.y0 == b.y0 && a.area_px == b.area_px; }
 
 }  // namespace
@@ -103,14 +116,49 @@ MarkerTracker::MarkerTracker(MarkerDetectorConfig detector, MarkerTrackerConfig 
   config_.Validate();
 }
 
-void MarkerTracker::MakeUnits(const std::vector<Marker>& leds, std::vector<Unit>& units) const {
+void MarkerTracker::MakeUnits(const std::vector<Marker>& leds, std::vector<Unit>& units) {
   units.clear();
   if (!config_.pair.enabled) {
-    for (const auto& m : leds) units.push_back({m, std::nullopt, std::nullopt});
+    for (const auto& m : leds) units.push_back({&m, nullptr, m.px, m.py});
     return;
   }
-  for (auto& t : PairLeds(leds, config_.pair)) units.push_back({t.led, t.heading_rad, t.other_led});
+  paired_ = PairLeds(leds, config_.pair);
+  for (const auto& t : paired_) units.push_back({&t.led, &t, t.led.px, t.led.py});
 }
+
+// Built in place: a TrackedMarker put together first and then copied costs more than the rest of a
+// steady frame's bookkeeping.
+void MarkerTracker::Unit::AddTo(std::vector<TrackedMarker>& markers, int id) const {
+  if (pair == nullptr) {
+    markers.emplace_back(id, *led, std::nullopt, std::nullopt);
+  } else {
+    markers.emplace_back(id, pair->led, pair->heading_rad, pair->other_led);
+  }
+}
+
+namespace {
+
+// The greedy pass over `pairs` (distance, track, unit), closest first. Where no track and no unit
+// is in two pairs, the common case (each marker in its own gate), it takes every pair whatever
+// their order, so the sort is skipped. Pairs come grouped by track.
+void SortAndAssign(std::vector<std::tuple<double, std::size_t, std::size_t>>& pairs, std::vector<int>& unit_of_track,
+                   std::vector<bool>& unit_taken) {
+  bool conflict = false;
+  std::uint64_t units_seen = 0;
+  for (std::size_t i = 0; i < pairs.size() && !conflict; ++i) {
+    const std::size_t u = std::get<2>(pairs[i]);
+    conflict = u >= 64 || (units_seen >> u & 1u) != 0 || (i > 0 && std::get<1>(pairs[i - 1]) == std::get<1>(pairs[i]));
+    if (u < 64) units_seen |= std::uint64_t{1} << u;
+  }
+  if (conflict) std::sort(pairs.begin(), pairs.end());
+  for (const auto& [d, k, u] : pairs) {
+    if (unit_of_track[k] >= 0 || unit_taken[u]) continue;
+    unit_of_track[k] = static_cast<int>(u);
+    unit_taken[u] = true;
+  }
+}
+
+}  // namespace
 
 // Greedy assignment over (track, unit) pairs, closest first: each track and each unit at most once.
 // `distance` returns nullopt for a pair that may not be matched.
@@ -125,12 +173,7 @@ void AssignGreedy(std::size_t tracks, std::size_t units, Distance distance, std:
       if (const auto d = distance(k, u)) pairs.emplace_back(*d, k, u);
     }
   }
-  std::sort(pairs.begin(), pairs.end());
-  for (const auto& [d, k, u] : pairs) {
-    if (unit_of_track[k] >= 0 || unit_taken[u]) continue;
-    unit_of_track[k] = static_cast<int>(u);
-    unit_taken[u] = true;
-  }
+  SortAndAssign(pairs, unit_of_track, unit_taken);
 }
 
 TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, double t_s) {
@@ -155,15 +198,27 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   bool windows_found_all = all_healthy && !periodic;
   if (windows_found_all) {
     const int pair_reach = config_.pair.enabled ? static_cast<int>(std::ceil(config_.pair.max_distance_px)) : 0;
+    auto& windows = windows_;
+    windows.clear();
     for (std::size_t k = 0; k < tracks_.size(); ++k) {
       const int half = config_.search_radius_px + tracks_[k].extent_px + pair_reach +
-                       static_cast<int>(std::lround(std::min(predicted[k].growth_px, 1e4)));
+                       RoundToInt(std::min(predicted[k].growth_px, 1e4));
       const double cx_px = std::clamp(predicted[k].px, -1e6, 1e6);
       const double cy_px = std::clamp(predicted[k].py, -1e6, 1e6);
-      const int cx = static_cast<int>(std::lround(cx_px));
-      const int cy = static_cast<int>(std::lround(cy_px));
+      const int cx = RoundToInt(cx_px);
+      const int cy = RoundToInt(cy_px);
+      // Where the LED is expected: its last size around the prediction, and some slack.
+      const int blob_half = tracks_[k].extent_px / 2 + kPrefetchSlackPx;
+      windows.push_back({cv::Rect(cx - half, cy - half, 2 * half + 1, 2 * half + 1),
+                         cv::Rect(cx - blob_half, cy - blob_half, 2 * blob_half + 1, 2 * blob_half + 1)});
+    }
+    // A frame's rows are not in the cache: each window's are asked for while the one before it is
+    // searched, so that their loads overlap the search instead of stalling it.
+    if (!windows.empty()) detector_.Prefetch(grey, windows[0].region, windows[0].blob);
+    for (std::size_t k = 0; k < tracks_.size(); ++k) {
+      if (k + 1 < windows.size()) detector_.Prefetch(grey, windows[k + 1].region, windows[k + 1].blob);
       auto& found = window_;
-      detector_.Detect(grey, cv::Rect(cx - half, cy - half, 2 * half + 1, 2 * half + 1), found);
+      detector_.Detect(grey, windows[k].region, found);
       if (found.markers.empty()) {
         windows_found_all = false;
         break;
@@ -186,24 +241,25 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   unit_of_track.assign(tracks_.size(), -1);
   unit_taken.assign(units.size(), false);
   const auto distance_to = [&](std::size_t u, double px, double py) {
-    return std::hypot(units[u].led.px - px, units[u].led.py - py);
+    return std::hypot(units[u].led->px - px, units[u].led->py - py);
   };
-  // 1. Within the gate of a prediction (a unit farther along either axis is not looked at).
-  AssignGreedy(
-      tracks_.size(), units.size(),
-      [&](std::size_t k, std::size_t u) -> std::optional<double> {
-        const double gate = predicted[k].gate;
-        if (std::abs(units[u].led.px - predicted[k].px) > gate || std::abs(units[u].led.py - predicted[k].py) > gate) {
-          return std::nullopt;
-        }
-        // Squared distances: the order and the gate of the distances (to rounding), without a hypot per pair.
-        const double dx = units[u].led.px - predicted[k].px;
-        const double dy = units[u].led.py - predicted[k].py;
-        const double d2 = dx * dx + dy * dy;
-        if (d2 <= gate * gate) return d2;
-        return std::nullopt;
-      },
-      unit_of_track, unit_taken, pairs_);
+  // 1. Within the gate of a prediction (a unit farther along either axis is not looked at), by
+  // squared distances: the order and the gate of the distances (to rounding), without a hypot per
+  // pair.
+  auto& pairs = pairs_;
+  pairs.clear();
+  for (std::size_t k = 0; k < tracks_.size(); ++k) {
+    const double gate = predicted[k].gate;
+    for (std::size_t u = 0; u < units.size(); ++u) {
+      const double dx = units[u].px - predicted[k].px;
+      if (std::abs(dx) > gate) continue;
+      const double dy = units[u].py - predicted[k].py;
+      if (std::abs(dy) > gate) continue;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 <= gate * gate) pairs.emplace_back(d2, k, u);
+    }
+  }
+  SortAndAssign(pairs, unit_of_track, unit_taken);
   // 2. Re-acquisition: a track not matched takes the nearest unexplained detection it can have
   // reached since it was last seen (skipped in the common case: every track matched).
   if (std::count(unit_of_track.begin(), unit_of_track.end(), -1) > 0 &&
@@ -232,17 +288,17 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
       if (predicted[k].reacquired || !(dt > 0.0)) {
         t.vx_px_s = t.vy_px_s = 0.0;  // the path while unseen is unknown: start the motion model afresh
       } else {
-        t.vx_px_s = (unit.led.px - t.px) / dt;
-        t.vy_px_s = (unit.led.py - t.py) / dt;
+        t.vx_px_s = (unit.led->px - t.px) / dt;
+        t.vy_px_s = (unit.led->py - t.py) / dt;
       }
       t.interval_s = std::max(0.0, dt);
-      t.px = unit.led.px;
-      t.py = unit.led.py;
+      t.px = unit.led->px;
+      t.py = unit.led->py;
       t.last_t_s = t_s;
       t.seen_last_frame = true;
-      t.extent_px = std::max(unit.led.width_px, unit.led.height_px);
+      t.extent_px = std::max(unit.led->width_px, unit.led->height_px);
       result.reacquired += predicted[k].reacquired;
-      result.markers.push_back({t.id, unit.led, unit.heading_rad, unit.other_led});
+      unit.AddTo(result.markers, t.id);
       kept.push_back(t);
     } else if (t_s - t.last_t_s > config_.max_coast_s) {
       result.events.push_back({TrackEvent::Kind::kLoss, TrackEvent::Reason::kOcclusion, t.id, frame, t_s, t.px, t.py});
@@ -273,18 +329,21 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     }
     Track t;
     t.id = next_id_++;
-    t.px = units[u].led.px;
-    t.py = units[u].led.py;
+    t.px = units[u].led->px;
+    t.py = units[u].led->py;
     t.last_t_s = t_s;
-    t.extent_px = std::max(units[u].led.width_px, units[u].led.height_px);
+    t.extent_px = std::max(units[u].led->width_px, units[u].led->height_px);
     kept.push_back(t);
     unit_taken[u] = true;
-    result.markers.push_back({t.id, units[u].led, units[u].heading_rad, units[u].other_led});
+    units[u].AddTo(result.markers, t.id);
     result.events.push_back({TrackEvent::Kind::kLock, reason, t.id, frame, t_s, t.px, t.py});
   }
   std::swap(tracks_, kept);
-  std::sort(result.markers.begin(), result.markers.end(),
-            [](const TrackedMarker& a, const TrackedMarker& b) { return a.id < b.id; });
+  // Tracks are kept in id order and new ones take the next ids, so this is nearly always sorted already.
+  const auto by_id = [](const TrackedMarker& a, const TrackedMarker& b) { return a.id < b.id; };
+  if (!std::is_sorted(result.markers.begin(), result.markers.end(), by_id)) {
+    std::sort(result.markers.begin(), result.markers.end(), by_id);
+  }
   return result;
 }
 

@@ -128,16 +128,17 @@ class MarkerTracker {
     bool seen_last_frame = true;
     int extent_px = 0;  // larger of the last width and height
   };
-  struct Unit {  // one candidate marker: an LED or an LED pair
-    Marker led;
-    std::optional<double> heading_rad;
-    std::optional<Marker> other_led;
+  struct Unit {                                                     // one candidate marker: an LED or an LED pair
+    const Marker* led = nullptr;                                    // in leds_ or paired_
+    const TrackedMarker* pair = nullptr;                            // in paired_; nullptr when LEDs are not paired
+    double px = 0.0, py = 0.0;                                      // led's centre, side by side for the gate pass
+    void AddTo(std::vector<TrackedMarker>& markers, int id) const;  // appends it as track `id`
   };
   struct Prediction {
     double px, py, gate, unseen_s, growth_px;
     bool reacquired = false;  // matched away from the prediction (re-acquisition)
   };
-  void MakeUnits(const std::vector<Marker>& leds, std::vector<Unit>& units) const;
+  void MakeUnits(const std::vector<Marker>& leds, std::vector<Unit>& units);
 
   MarkerDetector detector_;
   MarkerTrackerConfig config_;
@@ -147,11 +148,17 @@ class MarkerTracker {
   // Scratch of Process, kept so that a steady frame allocates only its result.
   std::vector<Prediction> predicted_;
   std::vector<Marker> leds_;
+  std::vector<TrackedMarker> paired_;
   std::vector<Unit> units_;
   std::vector<int> unit_of_track_;
   std::vector<bool> unit_taken_;
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs_;
   std::vector<Track> kept_;
+  struct Window {
+    cv::Rect region;  // searched
+    cv::Rect blob;    // where the LED is expected (prefetched)
+  };
+  std::vector<Window> windows_;
   DetectionResult window_;
 };
 
