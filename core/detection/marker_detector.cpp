@@ -93,6 +93,15 @@ inline int NextDark(const std::uint8_t* row, int x, int w, int threshold) {
   return x;
 }
 
+// Whether any of the w >= 16 columns of `row` is at or above threshold: the byte-wise maximum of
+// the row, 16 columns a step (the last step ends at the row's end), compared once.
+inline bool AnyBright(const std::uint8_t* row, int w, int threshold) {
+  __m128i m = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + w - 16));
+  for (int x = 0; x + 16 < w; x += 16) m = _mm_max_epu8(m, _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)));
+  const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
+  return _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(m, tv), m)) != 0;
+}
+
 // Brightest grey level of columns [x0, x1].
 inline int RowMax(const std::uint8_t* row, int x0, int x1) {
   int x = x0;
@@ -238,6 +247,45 @@ WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const 
   s.sum_x = sum_x + s.sum * x0;
   return s;
 }
+// The runs of a compact blob (FloodCompact), row by row: runs of at most 16 pixels are kept in
+// registers, their sum and peak taken once for all of them, and each run's pixels kept to find
+// where the peak is; longer runs, or runs at the frame's right edge, are left to the caller.
+class RunBytes {
+ public:
+  // Run k: `len` pixels at p, `readable` bytes of the row from p. False: not kept.
+  bool Add(std::size_t k, const std::uint8_t* p, int len, int readable) {
+    if (len > 16 || readable < 16) return false;
+    const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m128i v = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)),
+                                    _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(len))));
+    runs_[k] = v;
+    sum_ = _mm_add_epi64(sum_, _mm_sad_epu8(v, _mm_setzero_si128()));
+    max_ = _mm_max_epu8(max_, v);
+    return true;
+  }
+  std::int64_t Sum() const {
+    return static_cast<std::int64_t>(_mm_cvtsi128_si64(sum_)) +
+           static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(sum_, 8)));
+  }
+  int Peak() const {
+    __m128i m = _mm_max_epu8(max_, _mm_srli_si128(max_, 8));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 4));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 2));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 1));
+    return _mm_cvtsi128_si32(m) & 0xff;
+  }
+  // The first pixel of kept run k at grey level `level` (1..255), or -1.
+  int Find(std::size_t k, int level) const {
+    const int bits = _mm_movemask_epi8(_mm_cmpeq_epi8(runs_[k], _mm_set1_epi8(static_cast<char>(level))));
+    return bits != 0 ? __builtin_ctz(static_cast<unsigned>(bits)) : -1;
+  }
+
+ private:
+  __m128i runs_[49];  // NOLINT(modernize-avoid-c-arrays): std::array drops __m128i's alignment attribute
+  __m128i sum_ = _mm_setzero_si128();
+  __m128i max_ = _mm_setzero_si128();
+};
+
 // RingBelowScalar; a border at most 16 columns wide (an LED's) takes its first and last rows in one
 // SIMD step each.
 inline void RingBelow(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold, std::int64_t& sum,
@@ -291,6 +339,8 @@ inline int NextDark(const std::uint8_t* row, int x, int w, int threshold) {
   return x;
 }
 
+inline bool AnyBright(const std::uint8_t* row, int w, int threshold) { return NextBright(row, 0, w, threshold) < w; }
+
 inline int RowMax(const std::uint8_t* row, int x0, int x1) {
   int peak = 0;
   for (int x = x0; x <= x1; ++x) peak = std::max(peak, static_cast<int>(row[x]));
@@ -331,6 +381,16 @@ inline void RingBelow(const cv::Mat& grey, int x0, int x1, int y0, int y1, int t
                       std::int64_t& n) {
   RingBelowScalar(grey, x0, x1, y0, y1, threshold, sum, n);
 }
+
+// Keeps nothing: every run is summed by the caller.
+class RunBytes {
+ public:
+  bool Add(std::size_t /*k*/, const std::uint8_t* /*p*/, int /*len*/, int /*readable*/) { return false; }
+  std::int64_t Sum() const { return 0; }
+  int Peak() const { return 0; }
+  int Find(std::size_t /*k*/, int /*level*/) const { return -1; }
+};
+
 #endif
 
 struct BackgroundStats {
@@ -686,6 +746,8 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   std::array<std::uint64_t, 2 * kReach + 1> blob;
   std::array<std::int64_t, 2 * kReach + 1> row_sum;
   std::array<int, 2 * kReach + 1> row_peak;
+  std::array<bool, 2 * kReach + 1> kept;  // the row's run is in `bytes`, not in row_sum and row_peak
+  RunBytes bytes;
   const int cols = grey.cols - base;  // the row's length from the strip's first column
   // Row i's run of the blob: the run of its bright pixels that `touch` (bits of it) is in.
   const auto take = [&](int i, std::uint64_t touch) {
@@ -693,8 +755,11 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
     const std::uint64_t run = OneRun(bright[k], touch);
     if (run == 0 || (run & open) != 0) return false;
     blob[k] = run;
-    RunSumPeak(grey.ptr<std::uint8_t>(y_seed + i - kSeed) + base, __builtin_ctzll(run), 63 - __builtin_clzll(run), cols,
-               row_sum[k], row_peak[k]);
+    const int first = __builtin_ctzll(run);
+    const int last = 63 - __builtin_clzll(run);
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y_seed + i - kSeed) + base;
+    kept[k] = bytes.Add(k, row + first, last - first + 1, cols - first);
+    if (!kept[k]) RunSumPeak(row, first, last, cols, row_sum[k], row_peak[k]);
     return true;
   };
   const auto bits_of = [&](int y) { return BrightBits64(grey.ptr<std::uint8_t>(y) + base, cols, threshold) & valid; };
@@ -742,7 +807,6 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
     b.sum_x += static_cast<std::int64_t>(
         static_cast<std::uint64_t>((2 * static_cast<std::int64_t>(base) + first + last) * len) >> 1);
     b.sum_y += static_cast<std::int64_t>(y) * len;
-    b.sum_i += row_sum[k];
     // Only test rows are ever asked whether they are visited (FloodScan); no other blob touches this one.
     if (y == next_test) {
       MarkVisited(y, base + first - region.x, base + last - region.x);
@@ -751,22 +815,38 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   }
   b.x0 = base + __builtin_ctzll(columns);
   b.x1 = base + 63 - __builtin_clzll(columns);
-  // The peak where Flood meets it first: the seed row, then outward by distance, the row above first.
-  int at = kSeed;
-  for (int d = 1; kSeed - d >= lo || kSeed + d <= hi; ++d) {
-    if (kSeed - d >= lo && row_peak[static_cast<std::size_t>(kSeed - d)] > row_peak[static_cast<std::size_t>(at)]) {
-      at = kSeed - d;
+  // The peak, where Flood meets it first: the first row holding it in the order seed row, then
+  // outward by distance, the row above first.
+  b.sum_i = bytes.Sum();
+  b.peak = bytes.Peak();
+  for (int i = lo; i <= hi; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (kept[k]) continue;
+    b.sum_i += row_sum[k];
+    b.peak = std::max(b.peak, row_peak[k]);
+  }
+  const auto peak_in = [&](int i) {  // column of row i's first pixel at the peak, or -1
+    const auto k = static_cast<std::size_t>(i);
+    const int first = __builtin_ctzll(blob[k]);
+    if (kept[k]) {
+      const int at = bytes.Find(k, b.peak);
+      return at < 0 ? -1 : base + first + at;
     }
-    if (kSeed + d <= hi && row_peak[static_cast<std::size_t>(kSeed + d)] > row_peak[static_cast<std::size_t>(at)]) {
+    if (row_peak[k] != b.peak) return -1;
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y_seed + i - kSeed) + base;
+    const int last = 63 - __builtin_clzll(blob[k]);
+    return base + static_cast<int>(std::find(row + first, row + last + 1, static_cast<std::uint8_t>(b.peak)) - row);
+  };
+  int at = kSeed;
+  int x = peak_in(kSeed);
+  for (int d = 1; x < 0; ++d) {  // some row holds the peak
+    if (kSeed - d >= lo && (x = peak_in(kSeed - d)) >= 0) {
+      at = kSeed - d;
+    } else if (kSeed + d <= hi && (x = peak_in(kSeed + d)) >= 0) {
       at = kSeed + d;
     }
   }
-  const auto k = static_cast<std::size_t>(at);
-  const std::uint8_t* row = grey.ptr<std::uint8_t>(y_seed + at - kSeed) + base;
-  const int first = __builtin_ctzll(blob[k]);
-  b.peak = row_peak[k];
-  const int last = 63 - __builtin_clzll(blob[k]);
-  b.peak_x = base + static_cast<int>(std::find(row + first, row + last + 1, static_cast<std::uint8_t>(b.peak)) - row);
+  b.peak_x = x;
   b.peak_y = y_seed + at - kSeed;
   return true;
 }
@@ -949,6 +1029,7 @@ void MarkerDetector::FloodScan(const cv::Mat& grey, cv::Rect region, int thresho
   if (!warm) PrefetchTestRows(grey, region);
   for (int test = region.y + stride - 1; test < region.y + region.height; test += stride) {
     const std::uint8_t* row = grey.ptr<std::uint8_t>(test) + ox;
+    if (w >= 16 && !AnyBright(row, w, threshold)) continue;  // most test rows: one compare
     for (int x = NextBright(row, 0, w, threshold); x < w; x = NextBright(row, x + 1, w, threshold)) {
       const int x1 = NextDark(row, x + 1, w, threshold) - 1;
       if (!Visited(x + ox, test)) {
