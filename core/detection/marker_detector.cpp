@@ -995,18 +995,6 @@ void MarkerDetector::PrefetchTestRows(const cv::Mat& grey, cv::Rect region) cons
   }
 }
 
-void MarkerDetector::Prefetch(const cv::Mat& grey, cv::Rect region, cv::Rect blob_box) {
-  const cv::Rect frame(0, 0, grey.cols, grey.rows);
-  region &= frame;
-  blob_box &= frame;
-  prefetched_[prefetched_next_] = {grey.data, region};
-  prefetched_next_ ^= 1;
-  if (!region.empty()) PrefetchTestRows(grey, region);
-  if (!blob_box.empty()) {
-    PrefetchRows(grey, blob_box.x, blob_box.x + blob_box.width - 1, blob_box.y, blob_box.y + blob_box.height - 1);
-  }
-}
-
 // A blob of the size rule spans at least s = min_height_px rows, so it crosses one of every s rows
 // of the region. Only those test rows are read in full; each bright run found there that no blob
 // holds yet is grown into its blob (Flood). Every blob at least s rows high is found whole, with
@@ -1018,15 +1006,7 @@ void MarkerDetector::FloodScan(const cv::Mat& grey, cv::Rect region, int thresho
   const int w = region.width;
   const int ox = region.x;
   const int stride = std::max(1, config_.min_height_px);
-  // Asked for already (Prefetch, a tracker's next window): the test rows and the blob's rows.
-  bool warm = false;
-  for (auto& p : prefetched_) {
-    if (p.frame == grey.data && p.region == region) {
-      warm = true;
-      p = {};
-    }
-  }
-  if (!warm) PrefetchTestRows(grey, region);
+  PrefetchTestRows(grey, region);
   for (int test = region.y + stride - 1; test < region.y + region.height; test += stride) {
     const std::uint8_t* row = grey.ptr<std::uint8_t>(test) + ox;
     if (w >= 16 && !AnyBright(row, w, threshold)) continue;  // most test rows: one compare
@@ -1035,10 +1015,8 @@ void MarkerDetector::FloodScan(const cv::Mat& grey, cv::Rect region, int thresho
       if (!Visited(x + ox, test)) {
         // The rows around it, which the blob's growth reads one after the other, asked for at once.
         constexpr int kAheadRows = 8;
-        if (!warm)
-          PrefetchRows(grey, std::max(ox, x + ox - kAheadRows), std::min(ox + w - 1, x1 + ox + kAheadRows),
-                       std::max(region.y, test - kAheadRows),
-                       std::min(region.y + region.height - 1, test + kAheadRows));
+        PrefetchRows(grey, std::max(ox, x + ox - kAheadRows), std::min(ox + w - 1, x1 + ox + kAheadRows),
+                     std::max(region.y, test - kAheadRows), std::min(region.y + region.height - 1, test + kAheadRows));
         Blob b;
         if (!FloodCompact(grey, threshold, test, x + ox, x1 + ox, b))
           b = Flood(grey, threshold, test, x + ox, x1 + ox, true);

@@ -1,6 +1,5 @@
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -105,11 +104,6 @@ class MarkerDetector {
   /// The same into `out`, whose storage is reused (a tracker's windows, frame after frame).
   void Detect(const cv::Mat& grey, cv::Rect region, DetectionResult& out);
 
-  /// Starts loading into the cache what Detect(grey, region) reads first: the region's test rows and
-  /// the rows of `blob_box` (clipped to the frame), where a blob is expected. Only a hint, changing
-  /// nothing: a tracker asks for its next window while it searches this one.
-  void Prefetch(const cv::Mat& grey, cv::Rect region, cv::Rect blob_box);
-
   /// Pixels of `mask` are never bright (learned glare). The mask must outlive its use; nullptr clears.
   void SetGlareMask(const GlareMask* mask) { mask_ = mask; }
   const MarkerDetectorConfig& config() const { return config_; }
@@ -186,13 +180,7 @@ class MarkerDetector {
     int from;       // the row it was found from (its own for the first run)
     int p0, p1;     // the columns of the run it was found from
   };
-  std::vector<RowRun> flood_;
-  struct Prefetched {
-    const std::uint8_t* frame = nullptr;
-    cv::Rect region;
-  };
-  std::array<Prefetched, 2> prefetched_{};  // the last two regions Prefetch asked for, until searched
-  int prefetched_next_ = 0;                 // FloodScan: runs whose neighbouring rows are still to look at
+  std::vector<RowRun> flood_;  // FloodScan: runs whose neighbouring rows are still to look at
   // Whole-frame background statistics kept between frames (auto mode; docs/detection.md).
   struct BackgroundCache {
     cv::Size frame;        // frame size they belong to; empty: none yet

@@ -15,10 +15,6 @@ double KeyOf(const Marker& m, LedPairKey key) {
   return key == LedPairKey::kSize ? static_cast<double>(m.area_px) : m.flux;
 }
 
-// Rows and columns beyond half a track's last size around its prediction whose pixels are asked
-// for before its window is searched: the weighted centre's margin and a few pixels of motion.
-constexpr int kPrefetchSlackPx = 4;
-
 // static_cast<int>(std::lround(x)) (halves away from zero) without the library call, for the
 // window's centre and size. x - trunc(x) is exact, so the halves are told exactly.
 int RoundToInt(double x) {
@@ -198,8 +194,6 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   bool windows_found_all = all_healthy && !periodic;
   if (windows_found_all) {
     const int pair_reach = config_.pair.enabled ? static_cast<int>(std::ceil(config_.pair.max_distance_px)) : 0;
-    auto& windows = windows_;
-    windows.clear();
     for (std::size_t k = 0; k < tracks_.size(); ++k) {
       const int half = config_.search_radius_px + tracks_[k].extent_px + pair_reach +
                        RoundToInt(std::min(predicted[k].growth_px, 1e4));
@@ -207,18 +201,8 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
       const double cy_px = std::clamp(predicted[k].py, -1e6, 1e6);
       const int cx = RoundToInt(cx_px);
       const int cy = RoundToInt(cy_px);
-      // Where the LED is expected: its last size around the prediction, and some slack.
-      const int blob_half = tracks_[k].extent_px / 2 + kPrefetchSlackPx;
-      windows.push_back({cv::Rect(cx - half, cy - half, 2 * half + 1, 2 * half + 1),
-                         cv::Rect(cx - blob_half, cy - blob_half, 2 * blob_half + 1, 2 * blob_half + 1)});
-    }
-    // A frame's rows are not in the cache: each window's are asked for while the one before it is
-    // searched, so that their loads overlap the search instead of stalling it.
-    if (!windows.empty()) detector_.Prefetch(grey, windows[0].region, windows[0].blob);
-    for (std::size_t k = 0; k < tracks_.size(); ++k) {
-      if (k + 1 < windows.size()) detector_.Prefetch(grey, windows[k + 1].region, windows[k + 1].blob);
       auto& found = window_;
-      detector_.Detect(grey, windows[k].region, found);
+      detector_.Detect(grey, cv::Rect(cx - half, cy - half, 2 * half + 1, 2 * half + 1), found);
       if (found.markers.empty()) {
         windows_found_all = false;
         break;

@@ -154,11 +154,6 @@ class MarkerTracker {
   std::vector<bool> unit_taken_;
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs_;
   std::vector<Track> kept_;
-  struct Window {
-    cv::Rect region;  // searched
-    cv::Rect blob;    // where the LED is expected (prefetched)
-  };
-  std::vector<Window> windows_;
   DetectionResult window_;
 };
 
