@@ -96,8 +96,13 @@ inline int NextDark(const std::uint8_t* row, int x, int w, int threshold) {
 // Whether any of the w >= 16 columns of `row` is at or above threshold: the byte-wise maximum of
 // the row, 16 columns a step (the last step ends at the row's end), compared once.
 inline bool AnyBright(const std::uint8_t* row, int w, int threshold) {
-  __m128i m = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + w - 16));
-  for (int x = 0; x + 16 < w; x += 16) m = _mm_max_epu8(m, _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)));
+  const auto load = [row](int x) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)); };
+  __m128i m = load(w - 16);
+  int x = 0;
+  for (; x + 64 < w; x += 64) {
+    m = _mm_max_epu8(_mm_max_epu8(m, _mm_max_epu8(load(x), load(x + 16))), _mm_max_epu8(load(x + 32), load(x + 48)));
+  }
+  for (; x + 16 < w; x += 16) m = _mm_max_epu8(m, load(x));
   const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
   return _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(m, tv), m)) != 0;
 }
