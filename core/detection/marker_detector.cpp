@@ -252,6 +252,7 @@ WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const 
   s.sum_x = sum_x + s.sum * x0;
   return s;
 }
+
 // The runs of a compact blob (FloodCompact), row by row: runs of at most 16 pixels are kept in
 // registers, their sum and peak taken once for all of them, and each run's pixels kept to find
 // where the peak is; longer runs, or runs at the frame's right edge, are left to the caller.
@@ -382,6 +383,7 @@ WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const 
   }
   return s;
 }
+
 inline void RingBelow(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold, std::int64_t& sum,
                       std::int64_t& n) {
   RingBelowScalar(grey, x0, x1, y0, y1, threshold, sum, n);
@@ -808,7 +810,7 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
     const int y = y_seed + i - kSeed;
     columns |= blob[k];
     b.n += len;
-    // (2 base + first + last) len is even (len is odd when first + last is even) and not negative.
+    // Exact halving: 2 base + first + last and len = last - first + 1 are never both odd, and not negative.
     b.sum_x += static_cast<std::int64_t>(
         static_cast<std::uint64_t>((2 * static_cast<std::int64_t>(base) + first + last) * len) >> 1);
     b.sum_y += static_cast<std::int64_t>(y) * len;

@@ -128,10 +128,12 @@ class MarkerTracker {
     bool seen_last_frame = true;
     int extent_px = 0;  // larger of the last width and height
   };
-  struct Unit {                                                     // one candidate marker: an LED or an LED pair
-    const Marker* led = nullptr;                                    // in leds_ or paired_
-    const TrackedMarker* pair = nullptr;                            // in paired_; nullptr when LEDs are not paired
-    double px = 0.0, py = 0.0;                                      // led's centre, side by side for the gate pass
+  // One candidate marker: an LED or an LED pair, pointing into leds_ or paired_ (no copies).
+  struct Unit {
+    const Marker* led = nullptr;          // the (main) LED
+    const TrackedMarker* pair = nullptr;  // the pair it belongs to; nullptr when LEDs are not paired
+    double px = 0.0;                      // led's centre, side by side for the gate pass
+    double py = 0.0;
     void AddTo(std::vector<TrackedMarker>& markers, int id) const;  // appends it as track `id`
   };
   struct Prediction {
