@@ -125,11 +125,16 @@ void MarkerTracker::MakeUnits(const std::vector<Marker>& leds, std::vector<Unit>
 // Built in place: a TrackedMarker put together on the stack and then copied into the vector made
 // the copy's loads wait on the narrower stores that built it (store forwarding fails), a fifth of
 // a steady frame's bookkeeping in perf.
+// (Field by field into the new element: clang 14 has no parenthesised aggregate initialisation.)
 void MarkerTracker::Unit::AddTo(std::vector<TrackedMarker>& markers, int id) const {
+  TrackedMarker& m = markers.emplace_back();
+  m.id = id;
   if (pair == nullptr) {
-    markers.emplace_back(id, *led, std::nullopt, std::nullopt);
+    m.led = *led;
   } else {
-    markers.emplace_back(id, pair->led, pair->heading_rad, pair->other_led);
+    m.led = pair->led;
+    m.heading_rad = pair->heading_rad;
+    m.other_led = pair->other_led;
   }
 }
 
