@@ -138,11 +138,14 @@ navcal_add_test(tools_fault_test
   LIBS navcal_io navcal_core fmt::fmt nlohmann_json::nlohmann_json)
 add_dependencies(tools_fault_test navcal)
 # The drift under radio loss, frame drops, latency and jitter: whole simulated runs, about a minute.
-navcal_add_test(tools_fault_drift_test
-  SOURCES tools/fault_drift_test.cpp
-  LIBS fmt::fmt nlohmann_json::nlohmann_json
-  LABELS long)
-add_dependencies(tools_fault_drift_test navcal)
+# Label `long`: the sanitizer run leaves it out (scripts/run-tests.sh), so that build does not make it.
+if(NOT NAVCAL_SANITIZE)
+  navcal_add_test(tools_fault_drift_test
+    SOURCES tools/fault_drift_test.cpp
+    LIBS fmt::fmt nlohmann_json::nlohmann_json
+    LABELS long)
+  add_dependencies(tools_fault_drift_test navcal)
+endif()
 
 # The benchmarks (Google Benchmark: detection, calibration, physics, camera, drive, video) and the
 # fixture maker: run by hand, not CTest tests. Timed in Release only, so the sanitizer build, which
