@@ -13,6 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::Check(m.polynomial.coefficients.allFinite(), "polynomial coefficients");
     fuzz::Check(m.radial.floor_from_undistorted.allFinite(), "radial homography");
     fuzz::Check(m.unscaled_covariance.allFinite(), "covariance");
+    fuzz::Check(m.refit_deltas.allFinite(), "refit deltas");
+    fuzz::Check(m.refit_deltas.rows() == 0 || m.refit_deltas.cols() == m.radial.ParameterCount(), "refit width");
     for (const auto& p : c.hull_px) fuzz::Check(p.allFinite(), "hull");
     fuzz::CheckFinite(c.fit_rms_mm, "fit_rms_mm");
     fuzz::CheckFinite(c.loo_rms_mm, "loo_rms_mm");

@@ -1,4 +1,5 @@
 #include "core/calibration/floor_calibration.hpp"
+#include "core/calibration/floor_model_draws.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -570,6 +571,10 @@ FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points,
   }
   result.chosen = *chosen;
   result.inliers = inliers.size();
+  if (result.chosen.model.kind == FloorModelKind::kRadial) {
+    result.chosen.model.refit_deltas =
+        RadialRefitDeltas(result.chosen.model.radial, result.chosen.model.sigma_m, Pixels(inliers));
+  }
   for (std::size_t i = 0; sigma && i < inliers.size(); ++i) {
     if (Standardised(result.chosen, i) > k * *sigma && result.chosen.loo_residuals_m[i].norm() > config.outlier_min_m) {
       result.model_error_ids.push_back(inliers[i].id);

@@ -40,6 +40,10 @@ struct FloorModel {
   /// Radial: (J^T J)^+ (parameters x parameters).
   Eigen::MatrixXd unscaled_covariance;
   double sigma_m = 0.0;  ///< residual standard deviation per axis (pooled over x and y), metres
+  /// Radial: the parameter changes (one row per refit, columns as RadialFloorModel::Parameters())
+  /// of refits to the model's own predictions at the reference pixels plus fresh noise of sigma
+  /// (RadialRefitDeltas); empty for a polynomial, whose first-order draws are exact.
+  Eigen::MatrixXd refit_deltas;
 
   /// Floor position of a pixel, metres.
   Eigen::Vector2d Map(const Eigen::Vector2d& pixel_in_image) const;

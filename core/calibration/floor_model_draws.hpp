@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -9,24 +11,45 @@
 
 namespace navcal::core {
 
-/// Correlated draws of a fitted floor model's error over a set of pixels: the parameter error is
-/// drawn from its covariance sigma^2 C (FloorModel::unscaled_covariance) and mapped to the floor
-/// through the model's parameter Jacobian at each pixel (first order). One draw is the error a
-/// calibration with other tape and centroid noise would have made at those pixels: smooth over
-/// the floor, not independent per pixel. What a covariance cannot show (a model too simple for
-/// the lens) is not in the draws.
+/// Correlated draws of a fitted floor model's error over a set of pixels: one draw is the error a
+/// calibration with other tape and centroid noise would have made at those pixels, smooth over
+/// the floor, not independent per pixel. Two sources, by the model:
+/// - a polynomial (linear in its coefficients): the parameter error drawn from its covariance
+///   sigma^2 C (FloorModel::unscaled_covariance) and mapped through the model's parameter
+///   Jacobian at each pixel. Exact for a linear least-squares fit.
+/// - a radial model with refits (FloorModel::refit_deltas): the error of each stored refit,
+///   mapped exactly (no linearisation). The radial model's Levenberg-Marquardt fit is nonlinear
+///   enough that first-order draws from its covariance are not its error: on `quick.yaml`'s
+///   18-point table the first-order spread of the drift rate ranged 0.09-0.21 mm/m over fits of
+///   one rig (by where it was linearised) while refits spread 0.185. A radial model without
+///   refits (a file from before they were stored) falls back to first-order draws.
+/// What neither can show (a model too simple for the lens) is not in the draws.
 class FloorModelErrorDraws {
  public:
-  /// Empty (Valid() false) when the model has no covariance or sigma.
+  /// Empty (Valid() false) when the model has neither refits nor a covariance and sigma.
   FloorModelErrorDraws(const FloorModel& model, const std::vector<Eigen::Vector2d>& pixels);
   bool Valid() const { return valid_; }
-  /// One draw: the floor error at each pixel, metres.
-  std::vector<Eigen::Vector2d> Draw(std::mt19937_64& rng) const;
+  /// The number of distinct draws there are (the refits), or 0 when draws are unlimited.
+  std::size_t Count() const { return refit_errors_.size(); }
+  /// Draw `k`: the floor error at each pixel, metres; the k-th refit's (modulo Count()), or a
+  /// fresh first-order draw from `rng` when Count() is 0.
+  std::vector<Eigen::Vector2d> Draw(std::size_t k, std::mt19937_64& rng) const;
 
  private:
   bool valid_ = false;
   Eigen::MatrixXd factor_;  ///< L with L L^T = sigma^2 C (of the full parameter vector)
   std::vector<Eigen::Matrix<double, 2, Eigen::Dynamic>> jacobians_;
+  std::vector<std::vector<Eigen::Vector2d>> refit_errors_;  ///< per refit, per pixel
 };
+
+/// A parametric bootstrap of a fitted radial model: `count` refits, each to the model's own
+/// predictions at the reference pixels plus independent normal noise of `sigma_m` per axis,
+/// fitted as the model was (the lens terms by Levenberg-Marquardt from the model, then its
+/// polynomial correction, if it has one, by least squares). Returns their parameter changes, one
+/// row per refit that converged (columns as RadialFloorModel::Parameters()). Deterministic: the
+/// same inputs and seed give the same rows on every platform.
+Eigen::MatrixXd RadialRefitDeltas(const RadialFloorModel& model, double sigma_m,
+                                  const std::vector<Eigen::Vector2d>& pixels, int count = 40,
+                                  std::uint64_t seed = 20170602);
 
 }  // namespace navcal::core

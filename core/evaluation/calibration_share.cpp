@@ -17,9 +17,10 @@ std::optional<double> CalibrationRateStd(const CameraTrack& camera, const FloorM
   const FloorModelErrorDraws errors(model, pixels);
   if (!errors.Valid()) return std::nullopt;
   std::mt19937_64 rng(seed);
+  const int n = errors.Count() > 0 ? static_cast<int>(errors.Count()) : draws;
   std::vector<double> rates;
-  for (int d = 0; d < draws; ++d) {
-    const std::vector<Eigen::Vector2d> delta = errors.Draw(rng);
+  for (int d = 0; d < n; ++d) {
+    const std::vector<Eigen::Vector2d> delta = errors.Draw(static_cast<std::size_t>(d), rng);
     // The track as CameraTracker::Finish builds it (repeated times dropped), moved by the draw.
     std::vector<TimedPose> poses;
     for (std::size_t i = 0; i < camera.points.size(); ++i) {
@@ -30,12 +31,14 @@ std::optional<double> CalibrationRateStd(const CameraTrack& camera, const FloorM
     }
     if (const auto rate = RemeasureDriftRate(base, Trajectory(std::move(poses), false), config)) rates.push_back(*rate);
   }
-  if (rates.size() * 2 < static_cast<std::size_t>(draws)) return std::nullopt;
-  double mean = 0.0, var = 0.0;
-  for (const double r : rates) mean += r;
-  mean /= static_cast<double>(rates.size());
-  for (const double r : rates) var += (r - mean) * (r - mean);
-  return std::sqrt(var / static_cast<double>(rates.size() - 1));
+  if (rates.size() < 2 || rates.size() * 2 < static_cast<std::size_t>(n)) return std::nullopt;
+  // About the measured rate, not about the draws' mean: the rate is the slope of an error's
+  // length, so calibration noise shifts it upwards as well as spreading it (on quick.yaml the
+  // refits' mean lies 0.05-0.09 mm/m above the rate they start from), and that shift is part of
+  // what the calibration does to the figure.
+  double sum = 0.0;
+  for (const double r : rates) sum += (r - *base.drift.rate) * (r - *base.drift.rate);
+  return std::sqrt(sum / static_cast<double>(rates.size()));
 }
 
 }  // namespace navcal::core

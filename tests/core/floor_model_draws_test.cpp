@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -53,7 +54,7 @@ TEST(FloorModelErrorDraws, SpreadAndCorrelationAreThoseOfRefittingWithFreshNoise
   std::vector<std::vector<Eigen::Vector2d>> drawn(pixels.size());
   std::mt19937_64 draw_rng(9);
   for (int k = 0; k < kFits; ++k) {
-    const auto d = draws.Draw(draw_rng);
+    const auto d = draws.Draw(static_cast<std::size_t>(k), draw_rng);
     for (std::size_t i = 0; i < pixels.size(); ++i) drawn[i].push_back(d[i]);
   }
   const auto sd_x = [](const std::vector<Eigen::Vector2d>& e) {
@@ -85,6 +86,89 @@ TEST(FloorModelErrorDraws, SpreadAndCorrelationAreThoseOfRefittingWithFreshNoise
   EXPECT_GT(correlation_x(refit[0], refit[1]), 0.95);
   EXPECT_NEAR(correlation_x(drawn[0], drawn[1]), correlation_x(refit[0], refit[1]), 0.05);
   EXPECT_NEAR(correlation_x(drawn[2], drawn[3]), correlation_x(refit[2], refit[3]), 0.1);
+}
+
+// A rig whose pixel -> floor map is an exact radial model (barrel k1, k2 and a tilted plane, as
+// the simulated camera over the paper's field), calibrated from the paper's 6 x 3 grid.
+RadialFloorModel TrueRadial() {
+  RadialFloorModel m;
+  m.normalization = {320.0, 240.0, 320.0};
+  m.floor_from_undistorted << 0.78, 0.01, 1.12, 0.006, -0.77, 0.87, -0.0013, 0.0012, 1.0;
+  m.k1 = 0.08;
+  m.k2 = 0.01;
+  m.centre_px = {326.0, 236.0};
+  return m;
+}
+
+FloorModel CalibrateRadial(std::mt19937_64& rng, double tape_sigma_m, int refits = 0) {
+  std::normal_distribution<double> n(0.0, tape_sigma_m);
+  const RadialFloorModel truth = TrueRadial();
+  std::vector<ReferencePoint> points;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 6; ++c) {
+      const Eigen::Vector2d px(90.0 + 95.0 * c, 100.0 + 140.0 * r);
+      points.push_back({std::to_string(points.size() + 1), px, truth.Map(px) + Eigen::Vector2d(n(rng), n(rng))});
+    }
+  const ModelFit fit = FitRadial(points, LensTerms::kRadial2, 0);
+  EXPECT_TRUE(fit.supported) << fit.note;
+  FloorModel model = fit.model;
+  if (refits == 0) return model;
+  std::vector<Eigen::Vector2d> pixels;
+  for (const auto& p : points) pixels.push_back(p.pixel_in_image);
+  model.refit_deltas = RadialRefitDeltas(model.radial, model.sigma_m, pixels, refits);
+  return model;
+}
+
+TEST(FloorModelErrorDraws, RadialRefitsSpreadAsFreshCalibrationsDo) {
+  // The refits of one calibration are its draws: their spread at a pixel must be what calibrating
+  // the rig again with fresh tape noise gives (there, around the truth; here, around one fit).
+  constexpr double kTape = 0.001;
+  const std::vector<Eigen::Vector2d> pixels = {{320, 240}, {330, 245}, {100, 100}, {560, 380}, {40, 450}};
+  const RadialFloorModel truth = TrueRadial();
+  std::mt19937_64 rng(7);
+  constexpr int kFits = 400;
+  std::vector<std::vector<Eigen::Vector2d>> refit(pixels.size());
+  for (int k = 0; k < kFits; ++k) {
+    const FloorModel m = CalibrateRadial(rng, kTape);
+    for (std::size_t i = 0; i < pixels.size(); ++i) refit[i].push_back(m.Map(pixels[i]) - truth.Map(pixels[i]));
+  }
+  const FloorModel one = CalibrateRadial(rng, kTape, 400);
+  ASSERT_EQ(one.refit_deltas.rows(), 400);  // every refit of a mild lens converges
+  const FloorModelErrorDraws draws(one, pixels);
+  ASSERT_TRUE(draws.Valid());
+  ASSERT_EQ(draws.Count(), 400U);
+  std::vector<std::vector<Eigen::Vector2d>> drawn(pixels.size());
+  std::mt19937_64 unused(1);
+  for (std::size_t k = 0; k < draws.Count(); ++k) {
+    const auto d = draws.Draw(k, unused);
+    for (std::size_t i = 0; i < pixels.size(); ++i) drawn[i].push_back(d[i]);
+  }
+  const auto sd = [](const std::vector<Eigen::Vector2d>& e, int axis) {
+    double mean = 0.0, var = 0.0;
+    for (const auto& v : e) mean += v[axis];
+    mean /= static_cast<double>(e.size());
+    for (const auto& v : e) var += (v[axis] - mean) * (v[axis] - mean);
+    return std::sqrt(var / static_cast<double>(e.size() - 1));
+  };
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    for (int axis = 0; axis < 2; ++axis) {
+      SCOPED_TRACE("pixel " + std::to_string(i) + " axis " + std::to_string(axis));
+      // Divided by this fit's sigma (the refits' noise), the spreads must agree to the sampling
+      // error of 400 samples each (~3.5 % per spread, ~5 % for the ratio: 0.15 is 3 of those).
+      const double ratio = sd(drawn[i], axis) / sd(refit[i], axis) * kTape / one.sigma_m;
+      std::printf("pixel %zu axis %d: refits / fresh calibrations %.3f\n", i, axis, ratio);
+      EXPECT_NEAR(ratio, 1.0, 0.15);
+    }
+  }
+}
+
+TEST(FloorModelErrorDraws, RefitsThatMapNowhereAreNoDraws) {
+  std::mt19937_64 rng(3);
+  FloorModel m = CalibrateRadial(rng, 0.001, 10);
+  m.refit_deltas.setConstant(std::numeric_limits<double>::quiet_NaN());
+  const FloorModelErrorDraws draws(m, {{320.0, 240.0}});
+  EXPECT_EQ(draws.Count(), 0U);  // no refit survives: the first-order draws of the covariance
+  EXPECT_TRUE(draws.Valid());
 }
 
 TEST(FloorModelErrorDraws, AModelWithoutCovarianceGivesNoDraws) {

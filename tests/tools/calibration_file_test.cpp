@@ -2,11 +2,16 @@
 // must stay within physical sense (docs/reliability.md).
 #include "tools/io/calibration_file.hpp"
 
+#include <filesystem>
+#include <random>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/base/csv.hpp"
 #include "core/base/error.hpp"
+#include "core/calibration/floor_calibration.hpp"
 
 namespace navcal::tools {
 namespace {
@@ -47,6 +52,59 @@ TEST(CalibrationFile, ACoefficientBeyondAKilometreIsBadInput) {
   text.replace(text.find("sigma_mm: 1.5"), 13, "sigma_mm: -1");
   EXPECT_EQ(MessageOf(text), "calib.yaml: field 'sigma_mm': -1 is out of range [0, 1e+06]");
   EXPECT_EQ(MessageOf("\x01\x02: [\x7f"), "calib.yaml:1: not a calibration file (YAML syntax error)");
+}
+
+// A radial calibration of a simulated-looking rig (a barrel lens over a tilted plane), made by
+// core::CalibrateFloor as `navcal calibrate --model radial` makes it.
+core::FloorCalibrationResult RadialCalibration() {
+  core::RadialFloorModel truth;
+  truth.normalization = {320.0, 240.0, 320.0};
+  truth.floor_from_undistorted << 0.78, 0.01, 1.12, 0.006, -0.77, 0.87, -0.0013, 0.0012, 1.0;
+  truth.k1 = 0.08;
+  truth.k2 = 0.01;
+  truth.centre_px = {326.0, 236.0};
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> tape(0.0, 0.001);
+  std::vector<core::ReferencePoint> points;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 6; ++c) {
+      const Eigen::Vector2d px(90.0 + 95.0 * c, 100.0 + 140.0 * r);
+      points.push_back(
+          {"R" + std::to_string(points.size() + 1), px, truth.Map(px) + Eigen::Vector2d(tape(rng), tape(rng))});
+    }
+  core::FloorCalibrationConfig config;
+  config.model = core::FloorModelChoice::kRadial;
+  return core::CalibrateFloor(points, config);
+}
+
+TEST(CalibrationFile, ARadialModelKeepsItsRefits) {
+  // The refits are what `evaluate` draws the floor model's error from (core::FloorModelErrorDraws):
+  // a file must carry them whole, to the last digit.
+  const auto result = RadialCalibration();
+  ASSERT_EQ(result.chosen.model.kind, core::FloorModelKind::kRadial);
+  ASSERT_EQ(result.chosen.model.refit_deltas.rows(), 40);
+  const std::string path = (std::filesystem::temp_directory_path() / "navcal_refits_calib.yaml").string();
+  WriteCalibrationFile(path, MakeCalibrationFile(result, "test", Eigen::Vector2i(640, 480)));
+  const CalibrationFile back = ReadCalibrationFile(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(back.model.refit_deltas, result.chosen.model.refit_deltas);
+  // The homography is stored in millimetres: its last digit may round.
+  EXPECT_LT((back.model.Map({100.0, 400.0}) - result.chosen.model.Map({100.0, 400.0})).norm(), 1e-12);
+}
+
+TEST(CalibrationFile, RefitsOfTheWrongShapeAreBadInput) {
+  std::string text = HandWritten("[1000, 500, 0]");
+  const std::string covariance = "  unscaled_covariance: []";
+  text.replace(text.find(covariance), covariance.size(), "  unscaled_covariance: []\n  refit_deltas: [[1, 2]]");
+  EXPECT_EQ(MessageOf(text), "calib.yaml: field 'uncertainty.refit_deltas': only a radial model has refits");
+  const std::string path = (std::filesystem::temp_directory_path() / "navcal_refits_calib2.yaml").string();
+  WriteCalibrationFile(path, MakeCalibrationFile(RadialCalibration(), "test", Eigen::Vector2i(640, 480)));
+  std::string radial = core::ReadTextFile(path);
+  std::filesystem::remove(path);
+  const auto at = radial.find("  refit_deltas:\n");
+  ASSERT_NE(at, std::string::npos);
+  radial.replace(at, 16, "  refit_deltas:\n    - [1, 2, 3]\n");  // a row of 3 where the model has 12 parameters
+  EXPECT_NE(MessageOf(radial).find("calib.yaml: field 'refit_deltas'"), std::string::npos) << MessageOf(radial);
 }
 
 }  // namespace

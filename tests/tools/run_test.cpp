@@ -124,13 +124,19 @@ TEST_F(QuickRun, HeadlineFiguresAgreeWithTheExactOnes) {
 }
 
 TEST(QuickSeeds, DriftIntervalsCoverTheExactDrift) {
-  // Issue 16: on a 3 m drive the 95 % interval should hold the exact figure (same definition,
-  // exact poses) on seeds 1-5. Its terms: block bootstrap, alignment jackknife, time offset, and the
-  // floor model's error, the largest here (~0.1 mm/m). Five 95 % intervals all cover with
-  // probability 0.77, at least four with 0.98: at least four are required. Measured: all five
-  // before the detector's auto-threshold rework, four after it (seed 1 misses by 0.008 mm/m).
+  // Issue 16: on a 3 m drive the 95 % interval must hold the exact figure (same definition, exact
+  // poses) on seeds 1-5. Its terms: block bootstrap, alignment jackknife, time offset, and the
+  // floor model's error, the largest here (0.12-0.19 mm/m, from the radial model's refits). The
+  // seeds are fixed, so this is a regression check on these five, not a probability: all five
+  // covered once the calibration share came from refits (before, with first-order draws, seed 1
+  // missed by 0.015 mm/m and the five standardised errors' squares summed to 11.4).
+  // An interval can cover by being too wide, so its width is checked too: with z = (measured -
+  // exact) / (half-width / 1.96), an honest interval gives a sum of five z^2 distributed as
+  // chi-square with 5 degrees of freedom, inside [0.55, 15.1] with 98 % probability. Measured 6.65
+  // (z = -1.64, -0.90, +0.96, +0.82, +1.25); seeds 6-10 all cover too (docs/evaluation.md).
   const std::string scenario = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml";
   int covered = 0;
+  double z_squared = 0.0;
   for (int seed = 1; seed <= 5; ++seed) {
     const std::string out = "seed" + std::to_string(seed);
     ASSERT_EQ(Navcal("run " + scenario + " --seed " + std::to_string(seed) + " --no-keep-video --out " +
@@ -139,14 +145,20 @@ TEST(QuickSeeds, DriftIntervalsCoverTheExactDrift) {
               0);
     const auto j = Json(Root() / out / "report.json");
     const auto ci = j["drift"]["rate_ci95_mm_per_m"].get<std::array<double, 2>>();
+    const double measured = j["drift"]["rate_mm_per_m"].get<double>();
     const double exact = j["truth"]["drift_rate_mm_per_m"].get<double>();
     const bool in = ci[0] <= exact && exact <= ci[1];
     covered += in ? 1 : 0;
-    std::printf("seed %d: [%.3f, %.3f] exact %.3f %s\n", seed, ci[0], ci[1], exact, in ? "covered" : "NOT covered");
+    const double z = (measured - exact) / (0.5 * (ci[1] - ci[0]) / 1.96);
+    z_squared += z * z;
+    std::printf("seed %d: %.3f [%.3f, %.3f] exact %.3f z %+.2f %s\n", seed, measured, ci[0], ci[1], exact, z,
+                in ? "covered" : "NOT covered");
     EXPECT_TRUE(j["drift"]["rate_calibration_std_mm_per_m"].is_number()) << "seed " << seed;
     fs::remove_all(Root() / out);
   }
-  EXPECT_GE(covered, 4);
+  EXPECT_EQ(covered, 5);
+  EXPECT_GT(z_squared, 0.55) << "intervals wider than their errors call for";
+  EXPECT_LT(z_squared, 15.1) << "intervals narrower than their errors call for";
 }
 
 std::string Text(const fs::path& path) {

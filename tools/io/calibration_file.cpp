@@ -178,7 +178,13 @@ void WriteCalibrationFile(const std::string& path, const CalibrationFile& c) {
   out << YAML::Key << "unscaled_covariance" << YAML::Value << YAML::BeginSeq;
   for (Eigen::Index r = 0; r < m.unscaled_covariance.rows(); ++r)
     EmitVector(out, m.unscaled_covariance.row(r).transpose());
-  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::EndSeq;
+  if (m.refit_deltas.rows() > 0) {
+    out << YAML::Key << "refit_deltas" << YAML::Value << YAML::BeginSeq;
+    for (Eigen::Index r = 0; r < m.refit_deltas.rows(); ++r) EmitVector(out, m.refit_deltas.row(r).transpose());
+    out << YAML::EndSeq;
+  }
+  out << YAML::EndMap;
   out << YAML::Key << "hull_px" << YAML::Value << YAML::BeginSeq;
   for (const auto& p : c.hull_px) EmitVector(out, p);
   out << YAML::EndSeq;
@@ -272,6 +278,19 @@ CalibrationFile ParseCalibrationFile(const std::string& text, const std::string&
     YAML::Node wrap;
     wrap["row"] = cov[static_cast<std::size_t>(i)];
     c.model.unscaled_covariance.row(i) = r.Numbers("row", wrap, kMaxCovariance, size).transpose();
+  }
+  if (r.Has("refit_deltas", unc)) {  // radial only; files from before refits were stored lack it
+    const YAML::Node refits = r.Node("refit_deltas", unc);
+    if (c.model.kind != core::FloorModelKind::kRadial)
+      r.Fail("uncertainty.refit_deltas", "only a radial model has refits");
+    if (!refits.IsSequence()) r.Fail("uncertainty.refit_deltas", "expected a list of rows");
+    const Eigen::Index params = c.model.radial.ParameterCount();
+    c.model.refit_deltas.resize(static_cast<Eigen::Index>(refits.size()), params);
+    for (std::size_t i = 0; i < refits.size(); ++i) {
+      YAML::Node wrap;
+      wrap["refit_deltas"] = refits[i];
+      c.model.refit_deltas.row(static_cast<Eigen::Index>(i)) = r.Numbers("refit_deltas", wrap, kPx, params).transpose();
+    }
   }
   const YAML::Node hull = r.Node("hull_px");
   if (!hull.IsSequence()) r.Fail("hull_px", "expected a list of [x, y] points");
