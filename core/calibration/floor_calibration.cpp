@@ -1,5 +1,4 @@
 #include "core/calibration/floor_calibration.hpp"
-#include "core/calibration/floor_model_draws.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +9,7 @@
 #include <Eigen/SVD>
 
 #include "core/base/error.hpp"
+#include "core/calibration/floor_model_draws.hpp"
 
 namespace navcal::core {
 namespace {

@@ -18,11 +18,13 @@ namespace navcal::core {
 ///   sigma^2 C (FloorModel::unscaled_covariance) and mapped through the model's parameter
 ///   Jacobian at each pixel. Exact for a linear least-squares fit.
 /// - a radial model with refits (FloorModel::refit_deltas): the error of each stored refit,
-///   mapped exactly (no linearisation). The radial model's Levenberg-Marquardt fit is nonlinear
-///   enough that first-order draws from its covariance are not its error: on `quick.yaml`'s
-///   18-point table the first-order spread of the drift rate ranged 0.09-0.21 mm/m over fits of
-///   one rig (by where it was linearised) while refits spread 0.185. A radial model without
-///   refits (a file from before they were stored) falls back to first-order draws.
+///   mapped exactly (no linearisation). At a single pixel first-order draws of the radial
+///   model's covariance spread as its refits do, but the drift rate (a slope of an error's length
+///   along a path) does not follow them: on `quick.yaml` (seed 3) its calibration share is 0.10
+///   mm/m by first-order draws and 0.17 by refits, and 40 fresh calibrations of the seed-1 rig
+///   spread it by 0.185 where first-order draws at those fits gave 0.09-0.21 (scaled to a 1 mm
+///   sigma) by where they were linearised. A radial model without refits (a file from before
+///   they were stored) falls back to first-order draws.
 /// What neither can show (a model too simple for the lens) is not in the draws.
 class FloorModelErrorDraws {
  public:
