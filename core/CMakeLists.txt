@@ -12,6 +12,7 @@ target_sources(navcal_core PRIVATE
   # calibration: pixel -> floor
   calibration/floor_calibration.cpp
   calibration/floor_model_draws.cpp
+  calibration/model_stacking.cpp
   calibration/floor_polynomial.cpp
   calibration/floor_to_pixel.cpp
   calibration/radial_floor_model.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <Eigen/LU>
@@ -10,6 +11,7 @@
 
 #include "core/base/error.hpp"
 #include "core/calibration/floor_model_draws.hpp"
+#include "core/calibration/model_stacking.hpp"
 
 namespace navcal::core {
 namespace {
@@ -295,10 +297,24 @@ void FloorCalibrationConfig::Validate() const {
 }
 
 Eigen::Vector2d FloorModel::Map(const Eigen::Vector2d& pixel) const {
-  return kind == FloorModelKind::kPolynomial ? polynomial.Map(pixel) : radial.Map(pixel);
+  switch (kind) {
+    case FloorModelKind::kPolynomial:
+      return polynomial.Map(pixel);
+    case FloorModelKind::kRadial:
+      return radial.Map(pixel);
+    case FloorModelKind::kBlend:
+      break;
+  }
+  Eigen::Vector2d floor = Eigen::Vector2d::Zero();
+  for (std::size_t k = 0; k < parts.size(); ++k) floor += weights[k] * parts[k].Map(pixel);
+  return floor;
 }
 
 Eigen::Vector2d FloorModel::PredictionLeverage(const Eigen::Vector2d& pixel) const {
+  if (kind == FloorModelKind::kBlend) {
+    if (!(sigma_m > 0.0)) return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    return (StandardError(pixel) / sigma_m).cwiseAbs2();
+  }
   if (unscaled_covariance.size() == 0) return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   if (kind == FloorModelKind::kPolynomial) {
     const Eigen::VectorXd t = PolynomialTerms(polynomial.normalization.Apply(pixel), polynomial.order);
@@ -313,15 +329,50 @@ Eigen::Vector2d FloorModel::PredictionLeverage(const Eigen::Vector2d& pixel) con
 }
 
 Eigen::Vector2d FloorModel::StandardError(const Eigen::Vector2d& pixel) const {
-  return sigma_m * PredictionLeverage(pixel).cwiseSqrt();
+  if (kind != FloorModelKind::kBlend) return sigma_m * PredictionLeverage(pixel).cwiseSqrt();
+  // The parts were fitted to the same points, so their errors are strongly correlated: taken as
+  // fully correlated, sum w_k se_k, which bounds the blend's standard error from above.
+  Eigen::Vector2d se = Eigen::Vector2d::Zero();
+  for (std::size_t k = 0; k < parts.size(); ++k) se += weights[k] * parts[k].StandardError(pixel);
+  return se;
 }
 
 int FloorModel::ParameterCount() const {
-  return kind == FloorModelKind::kPolynomial ? 2 * PolynomialTermCount(polynomial.order) : radial.ParameterCount();
+  switch (kind) {
+    case FloorModelKind::kPolynomial:
+      return 2 * PolynomialTermCount(polynomial.order);
+    case FloorModelKind::kRadial:
+      return radial.ParameterCount();
+    case FloorModelKind::kBlend:
+      break;
+  }
+  int count = 0;
+  for (const auto& part : parts) count += part.ParameterCount();
+  return count;
 }
 
 std::string FloorModel::Name() const {
-  return kind == FloorModelKind::kPolynomial ? "poly" + std::to_string(polynomial.order) : radial.Name();
+  switch (kind) {
+    case FloorModelKind::kPolynomial:
+      return "poly" + std::to_string(polynomial.order);
+    case FloorModelKind::kRadial:
+      return radial.Name();
+    case FloorModelKind::kBlend:
+      break;
+  }
+  return "blend";
+}
+
+FloorModel FloorModel::ParameterChange(const Eigen::VectorXd& delta) const {
+  FloorModel moved = *this;
+  if (kind == FloorModelKind::kPolynomial) {
+    const Eigen::Index terms = moved.polynomial.coefficients.rows();
+    moved.polynomial.coefficients.col(0) += delta.head(terms);
+    moved.polynomial.coefficients.col(1) += delta.segment(terms, terms);
+  } else if (kind == FloorModelKind::kRadial) {
+    moved.radial.SetParameters(radial.Parameters() + delta);
+  }
+  return moved;
 }
 
 // Least squares on the normalised design matrix A (n x N) by SVD: coefficients V S^-1 U^T b, the
@@ -545,6 +596,7 @@ FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points,
   }
 
   const ModelFit* chosen = nullptr;
+  std::optional<ModelFit> blend;
   if (fixed_order) {
     chosen = &fits.orders[config.order - 1];
     if (!chosen->supported) {
@@ -568,12 +620,30 @@ FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points,
       throw InputError("no model can be fitted to the " + std::to_string(inliers.size()) +
                        " reference points: " + (why.empty() ? "every model is ill-conditioned" : why));
     }
+    // Model auto: the sound models near the best blended by their leave-one-out residuals
+    // (stacking), when that predicts the left-out points better than the model chosen alone
+    // (docs/calibration.md).
+    if (config.model == FloorModelChoice::kAuto && candidates.size() >= 2) {
+      double best_loo = chosen->loo_rms_m;
+      for (const ModelFit* c : candidates) best_loo = std::min(best_loo, c->loo_rms_m);
+      std::vector<const ModelFit*> near;
+      for (const ModelFit* c : candidates)
+        if (c->loo_rms_m <= kBlendLooFactor * best_loo) near.push_back(c);
+      blend = near.size() >= 2 ? BlendFit(near, StackingWeights(near)) : *chosen;
+      if (blend->kind == FloorModelKind::kBlend && blend->loo_rms_m < chosen->loo_rms_m) chosen = &*blend;
+    }
   }
   result.chosen = *chosen;
   result.inliers = inliers.size();
-  if (result.chosen.model.kind == FloorModelKind::kRadial) {
-    result.chosen.model.refit_deltas =
-        RadialRefitDeltas(result.chosen.model.radial, result.chosen.model.sigma_m, Pixels(inliers));
+  FloorModel& model = result.chosen.model;
+  if (model.kind == FloorModelKind::kRadial) {
+    const auto deltas = RefitDeltas({&model}, model.sigma_m, Pixels(inliers));
+    if (!deltas.empty()) model.refit_deltas = deltas.front();
+  } else if (model.kind == FloorModelKind::kBlend) {
+    std::vector<const FloorModel*> parts;
+    for (const auto& p : model.parts) parts.push_back(&p);
+    const auto deltas = RefitDeltas(parts, model.sigma_m, Pixels(inliers));
+    for (std::size_t part = 0; part < deltas.size(); ++part) model.parts[part].refit_deltas = deltas[part];
   }
   for (std::size_t i = 0; sigma && i < inliers.size(); ++i) {
     if (Standardised(result.chosen, i) > k * *sigma && result.chosen.loo_residuals_m[i].norm() > config.outlier_min_m) {

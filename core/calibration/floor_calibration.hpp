@@ -18,8 +18,8 @@ struct ReferencePoint {
   Eigen::Vector2d point_in_floor_m;  ///< measured floor position, metres
 };
 
-/// The two families of pixel -> floor model.
-enum class FloorModelKind { kPolynomial, kRadial };
+/// The two families of pixel -> floor model, and a blend of models of either.
+enum class FloorModelKind { kPolynomial, kRadial, kBlend };
 
 /// Which models a calibration may choose from.
 enum class FloorModelChoice {
@@ -36,13 +36,19 @@ struct FloorModel {
   FloorModelKind kind = FloorModelKind::kPolynomial;
   FloorPolynomial polynomial;  ///< when kind == kPolynomial
   RadialFloorModel radial;     ///< when kind == kRadial
+  /// kBlend: the stacked models (each polynomial or radial, with their own covariance, sigma and
+  /// refits) and their weights (>= 0, summing to 1); the blend maps a pixel to sum w_k part_k(pixel).
+  std::vector<FloorModel> parts;
+  std::vector<double> weights;
   /// Polynomial: (A^T A)^-1 of the normalised design matrix (terms x terms), shared by both axes.
   /// Radial: (J^T J)^+ (parameters x parameters).
   Eigen::MatrixXd unscaled_covariance;
   double sigma_m = 0.0;  ///< residual standard deviation per axis (pooled over x and y), metres
-  /// Radial: the parameter changes (one row per refit, columns as RadialFloorModel::Parameters())
-  /// of refits to the model's own predictions at the reference pixels plus fresh noise of sigma
-  /// (RadialRefitDeltas); empty for a polynomial, whose first-order draws are exact.
+  /// The parameter changes (one row per refit, columns as ParameterChange() takes them) of refits
+  /// to the model's own predictions at the reference pixels plus fresh noise (RefitDeltas). A
+  /// radial model and a blend's parts have them; a polynomial alone needs none (its first-order
+  /// draws are exact). A blend's parts share their rows: row k of every part is one refit of the
+  /// whole blend on the same noisy table.
   Eigen::MatrixXd refit_deltas;
 
   /// Floor position of a pixel, metres.
@@ -53,9 +59,12 @@ struct FloorModel {
   Eigen::Vector2d PredictionLeverage(const Eigen::Vector2d& pixel_in_image) const;
   /// Predicted standard error of Map() at a pixel per axis, metres: sigma * sqrt(leverage).
   Eigen::Vector2d StandardError(const Eigen::Vector2d& pixel_in_image) const;
-  /// Number of fitted parameters (both axes together).
+  /// Number of fitted parameters (both axes together; a blend's: its parts').
   int ParameterCount() const;
-  std::string Name() const;  ///< "poly2", "radial", "radial5", "radial5+poly3"
+  std::string Name() const;  ///< "poly2", "radial", "radial5", "radial5+poly3", "blend"
+  /// A polynomial or radial model with its parameters moved by `delta` (ParameterCount() long): a
+  /// polynomial's x coefficients then its y coefficients, a radial model's RadialFloorModel::Parameters().
+  FloorModel ParameterChange(const Eigen::VectorXd& delta) const;
 };
 
 /// One candidate model fitted to the inliers, with its quality figures.

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 
 #include "core/calibration/floor_polynomial.hpp"
 
@@ -22,41 +23,52 @@ Eigen::VectorXd StandardNormals(std::mt19937_64& rng, Eigen::Index n) {
   return z;
 }
 
-// The refits' errors at the pixels: each refit's map minus the model's.
-std::vector<std::vector<Eigen::Vector2d>> RefitErrors(const RadialFloorModel& model, const Eigen::MatrixXd& deltas,
-                                                      const std::vector<Eigen::Vector2d>& pixels) {
+// The refits' errors at the pixels, each refit's map minus the model's, weighted; a refit that
+// maps a pixel nowhere (non-finite) is no draw.
+void AddRefitErrors(const FloorModel& model, double weight, const std::vector<Eigen::Vector2d>& pixels,
+                    std::vector<std::vector<Eigen::Vector2d>>& errors) {
+  const Eigen::MatrixXd& deltas = model.refit_deltas;
+  errors.resize(static_cast<std::size_t>(deltas.rows()),
+                std::vector<Eigen::Vector2d>(pixels.size(), Eigen::Vector2d::Zero()));
   std::vector<Eigen::Vector2d> base;
   for (const auto& p : pixels) base.push_back(model.Map(p));
-  const Eigen::VectorXd theta = model.Parameters();
-  std::vector<std::vector<Eigen::Vector2d>> out;
-  RadialFloorModel refit = model;
   for (Eigen::Index k = 0; k < deltas.rows(); ++k) {
-    refit.SetParameters(theta + deltas.row(k).transpose());
-    std::vector<Eigen::Vector2d> error;
-    error.reserve(pixels.size());
-    bool finite = true;
-    for (std::size_t i = 0; i < pixels.size(); ++i) {
-      error.push_back(refit.Map(pixels[i]) - base[i]);
-      finite = finite && error.back().allFinite();
-    }
-    if (finite) out.push_back(std::move(error));  // a refit that maps a track pixel nowhere is no draw
+    const FloorModel refit = model.ParameterChange(deltas.row(k).transpose());
+    auto& error = errors[static_cast<std::size_t>(k)];
+    for (std::size_t i = 0; i < pixels.size(); ++i) error[i] += weight * (refit.Map(pixels[i]) - base[i]);
   }
-  return out;
+}
+
+bool HasRefits(const FloorModel& model) {
+  const Eigen::MatrixXd& r = model.refit_deltas;
+  return model.kind != FloorModelKind::kBlend && r.rows() >= 2 && r.cols() == model.ParameterCount() && r.allFinite();
 }
 
 }  // namespace
 
 FloorModelErrorDraws::FloorModelErrorDraws(const FloorModel& model, const std::vector<Eigen::Vector2d>& pixels) {
   const bool polynomial = model.kind == FloorModelKind::kPolynomial;
-  const Eigen::MatrixXd& r = model.refit_deltas;
-  if (!polynomial && r.rows() >= 2 && r.cols() == model.radial.ParameterCount() && r.allFinite()) {
-    refit_errors_ = RefitErrors(model.radial, r, pixels);
-    if (refit_errors_.size() >= 2) {
-      valid_ = true;
-      return;
+  std::vector<std::vector<Eigen::Vector2d>> refits;
+  if (model.kind == FloorModelKind::kBlend) {
+    const auto rows = model.parts.empty() ? 0 : model.parts.front().refit_deltas.rows();
+    for (std::size_t k = 0; k < model.parts.size(); ++k) {
+      if (!HasRefits(model.parts[k]) || model.parts[k].refit_deltas.rows() != rows) return;
+      AddRefitErrors(model.parts[k], model.weights[k], pixels, refits);
     }
-    refit_errors_.clear();
+  } else if (!polynomial && HasRefits(model)) {
+    AddRefitErrors(model, 1.0, pixels, refits);
   }
+  for (auto& draw : refits) {
+    bool finite = true;
+    for (const auto& e : draw) finite = finite && e.allFinite();
+    if (finite) refit_errors_.push_back(std::move(draw));
+  }
+  if (refit_errors_.size() >= 2) {
+    valid_ = true;
+    return;
+  }
+  refit_errors_.clear();
+  if (model.kind == FloorModelKind::kBlend) return;
   const Eigen::MatrixXd& c = model.unscaled_covariance;
   if (c.size() == 0 || c.rows() != c.cols() || !c.allFinite() || !(model.sigma_m > 0.0)) return;
   // The full parameter vector: the polynomial's x then y coefficients (covariance C for each,
@@ -100,33 +112,77 @@ std::vector<Eigen::Vector2d> FloorModelErrorDraws::Draw(std::size_t k, std::mt19
   return out;
 }
 
-Eigen::MatrixXd RadialRefitDeltas(const RadialFloorModel& model, double sigma_m,
-                                  const std::vector<Eigen::Vector2d>& pixels, int count, std::uint64_t seed) {
-  if (!(sigma_m > 0.0) || count < 2 || pixels.empty()) return {};
-  std::vector<Eigen::Vector2d> predicted;
-  for (const auto& p : pixels) predicted.push_back(model.Map(p));
-  // The lens part alone, where the refits' Levenberg-Marquardt starts.
-  RadialFloorModel lens = model;
-  lens.correction_order = 0;
-  lens.correction.resize(0, 2);
-  const Eigen::VectorXd theta = model.Parameters();
-  std::mt19937_64 rng(seed);
-  std::vector<Eigen::VectorXd> rows;
-  for (int k = 0; k < count; ++k) {
-    const Eigen::VectorXd z = StandardNormals(rng, 2 * static_cast<Eigen::Index>(pixels.size()));
-    std::vector<Eigen::Vector2d> floor = predicted;
-    for (std::size_t i = 0; i < floor.size(); ++i) floor[i] += sigma_m * z.segment<2>(2 * static_cast<Eigen::Index>(i));
-    auto fit = FitRadialFloorModel(pixels, floor, model.lens, 0, &lens);
-    if (fit && fit->converged && model.correction_order > 0) {
-      fit = FitRadialFloorModel(pixels, floor, model.lens, model.correction_order, &fit->model);
+std::vector<Eigen::MatrixXd> RefitDeltas(const std::vector<const FloorModel*>& models, double sigma_m,
+                                         const std::vector<Eigen::Vector2d>& pixels, int count, std::uint64_t seed) {
+  if (!(sigma_m > 0.0) || count < 2 || pixels.empty() || models.empty()) return {};
+  const auto n = static_cast<Eigen::Index>(pixels.size());
+  // What each model needs once: its predictions, and a polynomial's design (QR of its terms).
+  struct Prepared {
+    std::vector<Eigen::Vector2d> predicted;
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> design;
+    RadialFloorModel lens;  // a radial model's lens part alone, where its refits start
+    Eigen::VectorXd theta;
+  };
+  std::vector<Prepared> prepared(models.size());
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    const FloorModel& model = *models[m];
+    if (model.kind == FloorModelKind::kBlend) return {};
+    Prepared& p = prepared[m];
+    for (const auto& px : pixels) p.predicted.push_back(model.Map(px));
+    if (model.kind == FloorModelKind::kPolynomial) {
+      const Eigen::Index terms = PolynomialTermCount(model.polynomial.order);
+      Eigen::MatrixXd a(n, terms);
+      for (Eigen::Index i = 0; i < n; ++i)
+        a.row(i) = PolynomialTerms(model.polynomial.normalization.Apply(pixels[static_cast<std::size_t>(i)]),
+                                   model.polynomial.order)
+                       .transpose();
+      p.design.compute(a);
+    } else {
+      p.lens = model.radial;
+      p.lens.correction_order = 0;
+      p.lens.correction.resize(0, 2);
+      p.theta = model.radial.Parameters();
     }
-    if (!fit || !fit->converged) continue;
-    const Eigen::VectorXd delta = fit->model.Parameters() - theta;
-    if (delta.size() == theta.size() && delta.allFinite()) rows.push_back(delta);
   }
-  if (rows.size() < 2) return {};
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()), theta.size());
-  for (std::size_t k = 0; k < rows.size(); ++k) out.row(static_cast<Eigen::Index>(k)) = rows[k].transpose();
+  std::mt19937_64 rng(seed);
+  std::vector<std::vector<Eigen::VectorXd>> rows(models.size());
+  for (int k = 0; k < count; ++k) {
+    const Eigen::VectorXd z = StandardNormals(rng, 2 * n);
+    std::vector<Eigen::VectorXd> deltas;
+    for (std::size_t m = 0; m < models.size() && deltas.size() == m; ++m) {
+      const FloorModel& model = *models[m];
+      const Prepared& p = prepared[m];
+      if (model.kind == FloorModelKind::kPolynomial) {
+        // Linear: the refit's change is the least-squares fit of the noise alone.
+        Eigen::MatrixX2d noise(n, 2);
+        for (Eigen::Index i = 0; i < n; ++i) noise.row(i) = sigma_m * z.segment<2>(2 * i).transpose();
+        const Eigen::MatrixX2d change = p.design.solve(noise);
+        Eigen::VectorXd delta(2 * change.rows());
+        delta << change.col(0), change.col(1);
+        deltas.push_back(delta);
+        continue;
+      }
+      std::vector<Eigen::Vector2d> floor = p.predicted;
+      for (Eigen::Index i = 0; i < n; ++i) floor[static_cast<std::size_t>(i)] += sigma_m * z.segment<2>(2 * i);
+      auto fit = FitRadialFloorModel(pixels, floor, model.radial.lens, 0, &p.lens);
+      if (fit && fit->converged && model.radial.correction_order > 0) {
+        fit = FitRadialFloorModel(pixels, floor, model.radial.lens, model.radial.correction_order, &fit->model);
+      }
+      if (!fit || !fit->converged) break;
+      const Eigen::VectorXd delta = fit->model.Parameters() - p.theta;
+      if (delta.size() != p.theta.size() || !delta.allFinite()) break;
+      deltas.push_back(delta);
+    }
+    if (deltas.size() != models.size()) continue;  // this copy is dropped for every model
+    for (std::size_t m = 0; m < models.size(); ++m) rows[m].push_back(std::move(deltas[m]));
+  }
+  if (rows.front().size() < 2) return {};
+  std::vector<Eigen::MatrixXd> out;
+  for (const auto& r : rows) {
+    Eigen::MatrixXd matrix(static_cast<Eigen::Index>(r.size()), r.front().size());
+    for (std::size_t k = 0; k < r.size(); ++k) matrix.row(static_cast<Eigen::Index>(k)) = r[k].transpose();
+    out.push_back(std::move(matrix));
+  }
   return out;
 }
 

@@ -25,6 +25,9 @@ namespace navcal::core {
 ///   spread it by 0.185 where first-order draws at those fits gave 0.09-0.21 (scaled to a 1 mm
 ///   sigma) by where they were linearised. A radial model without refits (a file from before
 ///   they were stored) falls back to first-order draws.
+/// - a blend: the weighted sum of its parts' refit errors, refit k of every part being one refit
+///   of the whole blend (RefitDeltas on shared noise), so that the parts' errors are as correlated
+///   as the parts' fits to one table are. Without refits a blend has no draws.
 /// What neither can show (a model too simple for the lens) is not in the draws.
 class FloorModelErrorDraws {
  public:
@@ -44,14 +47,16 @@ class FloorModelErrorDraws {
   std::vector<std::vector<Eigen::Vector2d>> refit_errors_;  ///< per refit, per pixel
 };
 
-/// A parametric bootstrap of a fitted radial model: `count` refits, each to the model's own
-/// predictions at the reference pixels plus independent normal noise of `sigma_m` per axis,
-/// fitted as the model was (the lens terms by Levenberg-Marquardt from the model, then its
-/// polynomial correction, if it has one, by least squares). Returns their parameter changes, one
-/// row per refit that converged (columns as RadialFloorModel::Parameters()). Deterministic: the
-/// same inputs and seed give the same rows on every platform.
-Eigen::MatrixXd RadialRefitDeltas(const RadialFloorModel& model, double sigma_m,
-                                  const std::vector<Eigen::Vector2d>& pixels, int count = 40,
-                                  std::uint64_t seed = 20170602);
+/// A parametric bootstrap of models fitted to one reference table: `count` copies of fresh
+/// normal noise of `sigma_m` per axis at the pixels, the same copy for every model; each model
+/// (polynomial or radial) refitted to its own predictions at the pixels plus the copy, as it was
+/// fitted (a polynomial by least squares; a radial model's lens terms by Levenberg-Marquardt from
+/// the model, then its correction, if any, by least squares). Returns one matrix per model of
+/// parameter changes (FloorModel::ParameterChange), rows aligned: a copy on which a radial refit
+/// did not converge is dropped for all. Empty when fewer than two copies remain. Deterministic:
+/// the same inputs and seed give the same rows on every platform.
+std::vector<Eigen::MatrixXd> RefitDeltas(const std::vector<const FloorModel*>& models, double sigma_m,
+                                         const std::vector<Eigen::Vector2d>& pixels, int count = 40,
+                                         std::uint64_t seed = 20170602);
 
 }  // namespace navcal::core

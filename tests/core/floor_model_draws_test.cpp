@@ -88,6 +88,26 @@ TEST(FloorModelErrorDraws, SpreadAndCorrelationAreThoseOfRefittingWithFreshNoise
   EXPECT_NEAR(correlation_x(drawn[2], drawn[3]), correlation_x(refit[2], refit[3]), 0.1);
 }
 
+// The draws of a model with refits, per pixel: one error per refit.
+std::vector<std::vector<Eigen::Vector2d>> EveryRefitDraw(const FloorModelErrorDraws& draws, std::size_t pixels) {
+  std::vector<std::vector<Eigen::Vector2d>> drawn(pixels);
+  std::mt19937_64 unused(1);  // refits need no random numbers
+  for (std::size_t k = 0; k < draws.Count(); ++k) {
+    const auto d = draws.Draw(k, unused);
+    for (std::size_t i = 0; i < pixels; ++i) drawn[i].push_back(d[i]);
+  }
+  return drawn;
+}
+
+// Sample standard deviation of one axis of a set of errors.
+double Spread(const std::vector<Eigen::Vector2d>& e, int axis) {
+  double mean = 0.0, var = 0.0;
+  for (const auto& v : e) mean += v[axis];
+  mean /= static_cast<double>(e.size());
+  for (const auto& v : e) var += (v[axis] - mean) * (v[axis] - mean);
+  return std::sqrt(var / static_cast<double>(e.size() - 1));
+}
+
 // A rig whose pixel -> floor map is an exact radial model (barrel k1, k2 and a tilted plane, as
 // the simulated camera over the paper's field), calibrated from the paper's 6 x 3 grid.
 RadialFloorModel TrueRadial() {
@@ -115,7 +135,7 @@ FloorModel CalibrateRadial(std::mt19937_64& rng, double tape_sigma_m, int refits
   if (refits == 0) return model;
   std::vector<Eigen::Vector2d> pixels;
   for (const auto& p : points) pixels.push_back(p.pixel_in_image);
-  model.refit_deltas = RadialRefitDeltas(model.radial, model.sigma_m, pixels, refits);
+  model.refit_deltas = RefitDeltas({&model}, model.sigma_m, pixels, refits).front();
   return model;
 }
 
@@ -137,27 +157,61 @@ TEST(FloorModelErrorDraws, RadialRefitsSpreadAsFreshCalibrationsDo) {
   const FloorModelErrorDraws draws(one, pixels);
   ASSERT_TRUE(draws.Valid());
   ASSERT_EQ(draws.Count(), 400U);
-  std::vector<std::vector<Eigen::Vector2d>> drawn(pixels.size());
-  std::mt19937_64 unused(1);
-  for (std::size_t k = 0; k < draws.Count(); ++k) {
-    const auto d = draws.Draw(k, unused);
-    for (std::size_t i = 0; i < pixels.size(); ++i) drawn[i].push_back(d[i]);
-  }
-  const auto sd = [](const std::vector<Eigen::Vector2d>& e, int axis) {
-    double mean = 0.0, var = 0.0;
-    for (const auto& v : e) mean += v[axis];
-    mean /= static_cast<double>(e.size());
-    for (const auto& v : e) var += (v[axis] - mean) * (v[axis] - mean);
-    return std::sqrt(var / static_cast<double>(e.size() - 1));
-  };
+  const auto drawn = EveryRefitDraw(draws, pixels.size());
   for (std::size_t i = 0; i < pixels.size(); ++i) {
     for (int axis = 0; axis < 2; ++axis) {
       SCOPED_TRACE("pixel " + std::to_string(i) + " axis " + std::to_string(axis));
       // Divided by this fit's sigma (the refits' noise), the spreads must agree to the sampling
       // error of 400 samples each (~3.5 % per spread, ~5 % for the ratio: 0.15 is 3 of those).
-      const double ratio = sd(drawn[i], axis) / sd(refit[i], axis) * kTape / one.sigma_m;
+      const double ratio = Spread(drawn[i], axis) / Spread(refit[i], axis) * kTape / one.sigma_m;
       std::printf("pixel %zu axis %d: refits / fresh calibrations %.3f\n", i, axis, ratio);
       EXPECT_NEAR(ratio, 1.0, 0.15);
+    }
+  }
+}
+
+TEST(FloorModelErrorDraws, ABlendsDrawsSpreadAsFreshCalibrationsDo) {
+  // Model auto on the radial rig's 6 x 3 grid chooses a blend (stacking); its parts' refits share
+  // their noise, so the blend's draws must spread as calibrating again with fresh tape noise does.
+  // The fresh calibrations choose their own weights, the draws keep one calibration's: the
+  // tolerance takes that in too.
+  constexpr double kTape = 0.001;
+  const std::vector<Eigen::Vector2d> pixels = {{320, 240}, {100, 100}, {560, 380}};
+  const RadialFloorModel truth = TrueRadial();
+  std::mt19937_64 rng(11);
+  const auto calibrate = [&rng, &truth] {
+    std::normal_distribution<double> n(0.0, kTape);
+    std::vector<ReferencePoint> points;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 6; ++c) {
+        const Eigen::Vector2d px(90.0 + 95.0 * c, 100.0 + 140.0 * r);
+        points.push_back({std::to_string(points.size() + 1), px, truth.Map(px) + Eigen::Vector2d(n(rng), n(rng))});
+      }
+    return CalibrateFloor(points, FloorCalibrationConfig{}).chosen.model;
+  };
+  constexpr int kFits = 150;
+  std::vector<std::vector<Eigen::Vector2d>> fresh(pixels.size());
+  int blends = 0;
+  for (int k = 0; k < kFits; ++k) {
+    const FloorModel m = calibrate();
+    blends += m.kind == FloorModelKind::kBlend ? 1 : 0;
+    for (std::size_t i = 0; i < pixels.size(); ++i) fresh[i].push_back(m.Map(pixels[i]) - truth.Map(pixels[i]));
+  }
+  EXPECT_GT(blends, kFits / 2);
+  FloorModel one = calibrate();
+  while (one.kind != FloorModelKind::kBlend) one = calibrate();
+  const FloorModelErrorDraws draws(one, pixels);
+  ASSERT_TRUE(draws.Valid());
+  ASSERT_EQ(draws.Count(), 40U);
+  const auto drawn = EveryRefitDraw(draws, pixels.size());
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    for (int axis = 0; axis < 2; ++axis) {
+      const double ratio = Spread(drawn[i], axis) / Spread(fresh[i], axis) * kTape / one.sigma_m;
+      std::printf("blend, pixel %zu axis %d: draws / fresh calibrations %.3f\n", i, axis, ratio);
+      // 40 draws and 150 calibrations: a ratio within ~13 % (one sampling error); 0.35 is about
+      // three of them, which also takes in the weights' own variation between fresh calibrations
+      // that the draws (one calibration's weights) do not have. Measured 0.74-1.07.
+      EXPECT_NEAR(ratio, 1.0, 0.35);
     }
   }
 }

@@ -207,7 +207,16 @@ TEST(FloorSupportability, AScatterIsNoGridAndSupportsHighOrders) {
     EXPECT_TRUE(result.orders[order - 1].supported && !result.orders[order - 1].ill_conditioned)
         << "order " << order << ": " << result.orders[order - 1].note;
   }
-  EXPECT_TRUE(result.chosen.kind == FloorModelKind::kRadial || result.chosen.order >= 3) << result.chosen.model.Name();
+  // Chosen: a model of order >= 3 or radial, or a blend (model auto) that rests on such models:
+  // orders 1-2 carry no more than a few percent of its weight.
+  const FloorModel& m = result.chosen.model;
+  double low_orders = 0.0;
+  for (std::size_t k = 0; k < m.parts.size(); ++k) {
+    if (m.parts[k].kind == FloorModelKind::kPolynomial && m.parts[k].polynomial.order <= 2) low_orders += m.weights[k];
+  }
+  EXPECT_TRUE(result.chosen.kind == FloorModelKind::kRadial || result.chosen.order >= 3 ||
+              (result.chosen.kind == FloorModelKind::kBlend && low_orders < 0.05))
+      << m.Name() << ", weight on orders 1-2: " << low_orders;
 }
 
 TEST(FloorSupportability, ADenseGridSupportsEveryPolynomialOrder) {

@@ -13,7 +13,6 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <Eigen/QR>
 #include <opencv2/calib3d.hpp>
 
 #include "core/base/csv.hpp"
@@ -64,44 +63,7 @@ struct NavcalHeldOut {
   std::string chosen;                                // the model CalibrateFloor chose
   std::vector<double> errors_mm;                     // its held-out errors
   std::map<std::string, std::vector<double>> every;  // every supported model's held-out errors, by name
-  std::vector<double> stacked_mm;                    // the stacked blend's held-out errors (StackingWeights)
-  std::string stacked_weights;                       // its weights, for the record
 };
-
-// For the record, not (yet) a navcal model: stacking (Breiman 1996) of the sound models, weights
-// w >= 0 with sum 1 minimising the squared norm of sum_m w_m r_m over the points, r_m the model's
-// leave-one-out residuals, which only the fit corners give (so the blend is a protocol result,
-// unlike the hindsight list). Solved as an equality-constrained least-squares problem, dropping the
-// most negative weight until none is negative (models at most 13: a few passes).
-Eigen::VectorXd StackingWeights(const std::vector<const ModelFit*>& models) {
-  const auto m = static_cast<Eigen::Index>(models.size());
-  const auto n = static_cast<Eigen::Index>(models.front()->loo_residuals_m.size());
-  Eigen::MatrixXd r(2 * n, m);
-  for (Eigen::Index j = 0; j < m; ++j)
-    for (Eigen::Index i = 0; i < n; ++i) r.block<2, 1>(2 * i, j) = models[j]->loo_residuals_m[i];
-  std::vector<Eigen::Index> active;
-  for (Eigen::Index j = 0; j < m; ++j) active.push_back(j);
-  Eigen::VectorXd w = Eigen::VectorXd::Zero(m);
-  while (!active.empty()) {
-    const auto k = static_cast<Eigen::Index>(active.size());
-    Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(k + 1, k + 1);
-    for (Eigen::Index a = 0; a < k; ++a) {
-      for (Eigen::Index c = 0; c < k; ++c) kkt(a, c) = r.col(active[a]).dot(r.col(active[c]));
-      kkt(a, k) = kkt(k, a) = 1.0;
-    }
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k + 1);
-    rhs[k] = 1.0;
-    const Eigen::VectorXd x = kkt.colPivHouseholderQr().solve(rhs);
-    const Eigen::Index worst = std::min_element(x.data(), x.data() + k) - x.data();
-    if (x[worst] >= 0.0) {
-      w.setZero();
-      for (Eigen::Index a = 0; a < k; ++a) w[active[a]] = x[a];
-      break;
-    }
-    active.erase(active.begin() + worst);
-  }
-  return w;
-}
 
 // navcal: the calibrate command's entry (model auto, default config) on the fit corners of one
 // view; the chosen model (and, for the record, every other fitted one) scored on the held-out corners.
@@ -125,22 +87,16 @@ NavcalHeldOut NavcalHeldOutErrors(const View& view) {
   for (const auto& f : result.orders) fitted.push_back(&f);
   fitted.push_back(&*result.radial);
   for (const auto& f : result.lens_models) fitted.push_back(&f);
-  std::vector<const ModelFit*> sound;
   for (const ModelFit* f : fitted) {
     if (f->supported) out.every[f->model.Name()] = errors(f->model);
-    if (f->supported && !f->ill_conditioned) sound.push_back(f);
   }
-  const Eigen::VectorXd w = StackingWeights(sound);
-  for (const Corner& c : view.held_out) {
-    Eigen::Vector2d floor_m = Eigen::Vector2d::Zero();
-    for (std::size_t j = 0; j < sound.size(); ++j)
-      floor_m += w[static_cast<Eigen::Index>(j)] * sound[j]->model.Map(c.pixel_in_image);
-    out.stacked_mm.push_back((1000.0 * floor_m - c.point_in_board_mm).norm());
+  for (std::size_t k = 0; k < result.chosen.model.parts.size(); ++k) {
+    char part[64];
+    std::snprintf(part, sizeof part, "%s%s %.2f", k == 0 ? " (" : ", ", result.chosen.model.parts[k].Name().c_str(),
+                  result.chosen.model.weights[k]);
+    out.chosen += part;
   }
-  for (std::size_t j = 0; j < sound.size(); ++j) {
-    const double wj = w[static_cast<Eigen::Index>(j)];
-    if (wj >= 0.005) out.stacked_weights += " " + sound[j]->model.Name() + " " + std::to_string(wj).substr(0, 4);
-  }
+  if (!result.chosen.model.parts.empty()) out.chosen += ")";
   return out;
 }
 
@@ -212,13 +168,14 @@ double Max(const std::vector<double>& v) { return *std::max_element(v.begin(), v
 void Append(std::vector<double>& to, const std::vector<double>& from) { to.insert(to.end(), from.begin(), from.end()); }
 
 // Issue 18 asks for navcal's single-view held-out error at most 0.8 x that of OpenCV's 13-view
-// calibration (pooled medians). Measured: 0.950 (docs/calibration.md gives the table and why the
-// bar is not reached: no model on offer reaches it on every view alike, not even chosen with
-// hindsight). This limit guards what is reached. The fixture is fixed, so the ratio moves only with
-// the solvers' rounding across compilers and OpenCV builds (far below 0.01) and with a view whose
-// LOO errors of two models lie within rounding of the selection limit flipping its choice (one view
-// of 13 moves the pooled median by about 0.01): 0.97 absorbs both and fails on any real regression.
-constexpr double kRatioLimit = 0.97;
+// calibration (pooled medians). Measured: 0.825 with the stacked blend that model auto chooses
+// (0.950 with the single model chosen by leave-one-out before it; docs/calibration.md gives the
+// table). This limit guards what is reached. The fixture is fixed, so the ratio moves only with
+// the solvers' rounding across compilers and OpenCV builds (far below 0.01) and with a blend weight
+// that lies within rounding of kMinBlendWeight flipping a part in or out (one view's median moves
+// by a few micrometres, the pooled median by less than 0.01): 0.84 absorbs both and fails on any
+// real regression.
+constexpr double kRatioLimit = 0.84;
 constexpr double kIssueBar = 0.8;
 
 TEST(RealLensCalibration, SingleViewHeldOutErrorAgainstOpenCvMultiView) {
@@ -232,15 +189,15 @@ TEST(RealLensCalibration, SingleViewHeldOutErrorAgainstOpenCvMultiView) {
   // The baseline's inversion is exact: its board points project back onto the held-out pixels.
   EXPECT_LT(opencv.worst_round_trip_px, 1e-6);
 
-  std::vector<double> navcal_all, opencv_all, view_ratios, stacked_all, hindsight_all;
+  std::vector<double> navcal_all, opencv_all, view_ratios, hindsight_all;
   std::map<std::string, std::vector<double>> every_all;
   std::map<std::string, int> every_views;
   const bool print = std::getenv("NAVCAL_PRINT_MODELS") != nullptr;
   if (print) {
     std::printf("OpenCV calibrateCamera on the fit corners of %zu views: reprojection RMS %.3f px\n", views.size(),
                 opencv.reprojection_rms_px);
-    std::printf("%-10s %-14s %11s %11s %11s %11s %7s\n", "view", "navcal model", "navcal med", "navcal max",
-                "opencv med", "opencv max", "ratio");
+    std::printf("%-10s %11s %11s %11s %11s %7s   %s\n", "view", "navcal med", "navcal max", "opencv med", "opencv max",
+                "ratio", "navcal model");
   }
   for (std::size_t i = 0; i < views.size(); ++i) {
     const NavcalHeldOut navcal = NavcalHeldOutErrors(views[i]);
@@ -251,21 +208,19 @@ TEST(RealLensCalibration, SingleViewHeldOutErrorAgainstOpenCvMultiView) {
       Append(every_all[name], e);
       ++every_views[name];
     }
-    Append(stacked_all, navcal.stacked_mm);
     const auto best_here = std::min_element(navcal.every.begin(), navcal.every.end(), [](const auto& a, const auto& b) {
       return Median(a.second) < Median(b.second);
     });
     Append(hindsight_all, best_here->second);
     view_ratios.push_back(Median(navcal.errors_mm) / Median(baseline));
     if (print) {
-      std::printf("%-10s %-14s %11.3f %11.3f %11.3f %11.3f %7.2f   stacked %.3f:%s\n", views[i].image.c_str(),
-                  navcal.chosen.c_str(), Median(navcal.errors_mm), Max(navcal.errors_mm), Median(baseline),
-                  Max(baseline), view_ratios.back(), Median(navcal.stacked_mm), navcal.stacked_weights.c_str());
+      std::printf("%-10s %11.3f %11.3f %11.3f %11.3f %7.2f   %s\n", views[i].image.c_str(), Median(navcal.errors_mm),
+                  Max(navcal.errors_mm), Median(baseline), Max(baseline), view_ratios.back(), navcal.chosen.c_str());
     }
   }
   const double ratio = Median(navcal_all) / Median(opencv_all);
   if (print) {
-    std::printf("%-10s %-14s %11.3f %11.3f %11.3f %11.3f %7.3f\n", "pooled", "", Median(navcal_all), Max(navcal_all),
+    std::printf("%-10s %11.3f %11.3f %11.3f %11.3f %7.3f\n", "pooled", Median(navcal_all), Max(navcal_all),
                 Median(opencv_all), Max(opencv_all), ratio);
     std::printf("median over views of the per-view ratio: %.3f\n", Median(view_ratios));
     std::printf("every model, used on every view alike (not a protocol result: chosen with hindsight):\n");
@@ -276,12 +231,7 @@ TEST(RealLensCalibration, SingleViewHeldOutErrorAgainstOpenCvMultiView) {
     }
     std::printf("the best model of each view (hindsight): pooled median %.4f mm, ratio %.3f\n", Median(hindsight_all),
                 Median(hindsight_all) / Median(opencv_all));
-    std::printf(
-        "stacked on leave-one-out residuals (a protocol result, not a navcal model yet): pooled median "
-        "%.4f mm, ratio %.3f\n",
-        Median(stacked_all), Median(stacked_all) / Median(opencv_all));
   }
-  RecordProperty("stacked_ratio", std::to_string(Median(stacked_all) / Median(opencv_all)));
   RecordProperty("navcal_median_mm", std::to_string(Median(navcal_all)));
   RecordProperty("opencv_median_mm", std::to_string(Median(opencv_all)));
   RecordProperty("ratio_of_pooled_medians", std::to_string(ratio));

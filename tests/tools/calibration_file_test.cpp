@@ -2,6 +2,7 @@
 // must stay within physical sense (docs/reliability.md).
 #include "tools/io/calibration_file.hpp"
 
+#include <cstdint>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -56,14 +57,15 @@ TEST(CalibrationFile, ACoefficientBeyondAKilometreIsBadInput) {
 
 // A radial calibration of a simulated-looking rig (a barrel lens over a tilted plane), made by
 // core::CalibrateFloor as `navcal calibrate --model radial` makes it.
-core::FloorCalibrationResult RadialCalibration() {
+core::FloorCalibrationResult RadialCalibration(core::FloorModelChoice choice = core::FloorModelChoice::kRadial,
+                                               std::uint64_t seed = 2) {
   core::RadialFloorModel truth;
   truth.normalization = {320.0, 240.0, 320.0};
   truth.floor_from_undistorted << 0.78, 0.01, 1.12, 0.006, -0.77, 0.87, -0.0013, 0.0012, 1.0;
   truth.k1 = 0.08;
   truth.k2 = 0.01;
   truth.centre_px = {326.0, 236.0};
-  std::mt19937_64 rng(2);
+  std::mt19937_64 rng(seed);
   std::normal_distribution<double> tape(0.0, 0.001);
   std::vector<core::ReferencePoint> points;
   for (int r = 0; r < 3; ++r)
@@ -73,7 +75,7 @@ core::FloorCalibrationResult RadialCalibration() {
           {"R" + std::to_string(points.size() + 1), px, truth.Map(px) + Eigen::Vector2d(tape(rng), tape(rng))});
     }
   core::FloorCalibrationConfig config;
-  config.model = core::FloorModelChoice::kRadial;
+  config.model = choice;
   return core::CalibrateFloor(points, config);
 }
 
@@ -96,7 +98,7 @@ TEST(CalibrationFile, RefitsOfTheWrongShapeAreBadInput) {
   std::string text = HandWritten("[1000, 500, 0]");
   const std::string covariance = "  unscaled_covariance: []";
   text.replace(text.find(covariance), covariance.size(), "  unscaled_covariance: []\n  refit_deltas: [[1, 2]]");
-  EXPECT_EQ(MessageOf(text), "calib.yaml: field 'uncertainty.refit_deltas': only a radial model has refits");
+  EXPECT_EQ(MessageOf(text), "calib.yaml: field 'refit_deltas': expected 6 numbers");  // order 1: 2 x 3 coefficients
   const std::string path = (std::filesystem::temp_directory_path() / "navcal_refits_calib2.yaml").string();
   WriteCalibrationFile(path, MakeCalibrationFile(RadialCalibration(), "test", Eigen::Vector2i(640, 480)));
   std::string radial = core::ReadTextFile(path);
@@ -105,6 +107,38 @@ TEST(CalibrationFile, RefitsOfTheWrongShapeAreBadInput) {
   ASSERT_NE(at, std::string::npos);
   radial.replace(at, 16, "  refit_deltas:\n    - [1, 2, 3]\n");  // a row of 3 where the model has 12 parameters
   EXPECT_NE(MessageOf(radial).find("calib.yaml: field 'refit_deltas'"), std::string::npos) << MessageOf(radial);
+}
+
+TEST(CalibrationFile, ABlendKeepsItsPartsWeightsAndRefits) {
+  // Model auto blends when no single model explains the table best: the first seed of this rig
+  // where that is so.
+  core::FloorCalibrationResult result;
+  for (std::uint64_t seed = 1; seed < 30 && result.chosen.model.kind != core::FloorModelKind::kBlend; ++seed)
+    result = RadialCalibration(core::FloorModelChoice::kAuto, seed);
+  const core::FloorModel& m = result.chosen.model;
+  ASSERT_EQ(m.kind, core::FloorModelKind::kBlend) << m.Name();
+  const std::string path = (std::filesystem::temp_directory_path() / "navcal_blend_calib.yaml").string();
+  WriteCalibrationFile(path, MakeCalibrationFile(result, "test", Eigen::Vector2i(640, 480)));
+  const std::string text = core::ReadTextFile(path);
+  std::filesystem::remove(path);
+  const CalibrationFile back = ParseCalibrationFile(text, "calib.yaml");
+  ASSERT_EQ(back.model.kind, core::FloorModelKind::kBlend);
+  ASSERT_EQ(back.model.parts.size(), m.parts.size());
+  ASSERT_EQ(back.model.weights.size(), m.weights.size());
+  for (std::size_t k = 0; k < m.weights.size(); ++k) EXPECT_NEAR(back.model.weights[k], m.weights[k], 1e-15);
+  for (std::size_t k = 0; k < m.parts.size(); ++k) {
+    EXPECT_EQ(back.model.parts[k].Name(), m.parts[k].Name());
+    EXPECT_EQ(back.model.parts[k].refit_deltas, m.parts[k].refit_deltas);
+  }
+  for (const Eigen::Vector2d px : {Eigen::Vector2d(100.0, 400.0), Eigen::Vector2d(320.0, 240.0)}) {
+    EXPECT_LT((back.model.Map(px) - m.Map(px)).norm(), 1e-12);  // millimetres in the file: the last digit may round
+    EXPECT_LT((back.model.StandardError(px) - m.StandardError(px)).norm(), 1e-12);
+  }
+  // Weights that do not sum to 1 are no blend.
+  std::string bad = text;
+  const auto at = bad.find("weight: ") + 8;
+  bad.replace(at, bad.find('\n', at) - at, "0");  // the first part's weight (at least kMinBlendWeight) set to 0
+  EXPECT_EQ(MessageOf(bad), "calib.yaml: field 'blend': the weights must sum to 1");
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // `navcal evaluate` on a run's own trajectory files (camera track without heading, aligned
 // odometry on the camera's clock) reproduces the run's figures, in TUM and in CSV, and
-// `navcal convert` carries them through an MCAP bag.
+// `navcal convert` carries them through an MCAP bag; `navcal map` applies a run's calibration.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -134,6 +134,31 @@ TEST(EvaluateFiles, KittiPairAndANonPlanarTruthFromTheCommandLine) {
             0);
   EXPECT_NE(Json(Root() / "helix3d" / "report.json")["plane"]["note"].get<std::string>().find("--allow-3d"),
             std::string::npos);
+}
+
+TEST(MapCommand, MapsWithTheRunsCalibrationAndWritesNoNan) {
+  ASSERT_TRUE(Quick().ok) << test::ReadText(Quick().log);
+  std::ofstream(Root() / "pixels.csv") << "id,px,py\nA,320,240\nB,100,400\n";
+  const fs::path mapped = Root() / "mapped.csv";
+  ASSERT_EQ(Navcal("map --calib " + (Quick().dir / "calib.yaml").string() + " --points " +
+                   (Root() / "pixels.csv").string() + " --out " + mapped.string()),
+            0);
+  const std::string text = test::ReadText(mapped);
+  EXPECT_EQ(text.rfind("id,px,py,x_mm,y_mm,extrapolated,se_x_mm,se_y_mm\n", 0), 0U) << text;
+  EXPECT_EQ(text.find("nan"), std::string::npos) << text;
+  // A hand-written file without a covariance has no standard errors: empty fields, not nan.
+  std::ofstream(Root() / "hand.yaml")
+      << "navcal_calibration: 1\nmodel: poly\norder: 1\ncreated_utc: 2026-01-01T00:00:00Z\nsource: hand\n"
+         "image_size_px: [640, 480]\nnormalization: {cx_px: 320, cy_px: 240, scale_px: 320}\n"
+         "polynomial:\n  terms: [1, u, v]\n  x_mm: [1000, 500, 0]\n  y_mm: [800, 0, 500]\n"
+         "uncertainty:\n  sigma_mm: 1.5\n  unscaled_covariance: []\nhull_px: [[0, 0], [640, 0], [640, 480], [0, 480]]\n"
+         "statistics: {points: 4, inliers: 4, outliers: [], fit_rms_mm: 1, loo_rms_mm: 2, condition_number: 3}\n";
+  ASSERT_EQ(Navcal("map --calib " + (Root() / "hand.yaml").string() + " --points " + (Root() / "pixels.csv").string() +
+                   " --out " + mapped.string()),
+            0);
+  EXPECT_EQ(test::ReadText(mapped),
+            "id,px,py,x_mm,y_mm,extrapolated,se_x_mm,se_y_mm\nA,320,240,1000,800,0,,\n"
+            "B,100,400,656.25,1050,0,,\n");
 }
 
 }  // namespace

@@ -126,14 +126,14 @@ TEST_F(QuickRun, HeadlineFiguresAgreeWithTheExactOnes) {
 TEST(QuickSeeds, DriftIntervalsCoverTheExactDrift) {
   // Issue 16: on a 3 m drive the 95 % interval must hold the exact figure (same definition, exact
   // poses) on seeds 1-5. Its terms: block bootstrap, alignment jackknife, time offset, and the
-  // floor model's error, the largest here (0.12-0.19 mm/m, from the radial model's refits). The
+  // floor model's error, the largest here (0.12-0.26 mm/m, from the model's refits). The
   // seeds are fixed, so this is a regression check on these five, not a probability: all five
   // covered once the calibration share came from refits (before, with first-order draws, seed 1
   // missed by 0.015 mm/m and the five standardised errors' squares summed to 11.4).
   // An interval can cover by being too wide, so its width is checked too: with z = (measured -
   // exact) / (half-width / 1.96), an honest interval gives a sum of five z^2 distributed as
-  // chi-square with 5 degrees of freedom, inside [0.55, 15.1] with 98 % probability. Measured 6.65
-  // (z = -1.64, -0.90, +0.96, +0.82, +1.25); seeds 6-10 all cover too (docs/evaluation.md).
+  // chi-square with 5 degrees of freedom, inside [0.55, 15.1] with 98 % probability. Measured 6.68
+  // (z = -1.53, -0.90, +1.14, +0.82, +1.25); seeds 6-10 all cover too (docs/evaluation.md).
   const std::string scenario = std::string(NAVCAL_SOURCE_DIR) + "/scenarios/quick.yaml";
   int covered = 0;
   double z_squared = 0.0;

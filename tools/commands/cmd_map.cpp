@@ -1,4 +1,5 @@
 // navcal map --calib CALIB.yaml --points PIXELS.csv --out FLOOR.csv
+#include <cmath>
 #include <sstream>
 
 #include "core/base/atomic_file.hpp"
@@ -39,10 +40,12 @@ int RunMap(const MapOptions& o) {
     const Eigen::Vector2d se = calibration.model.StandardError(pixel) * 1000.0;
     std::vector<std::string> fields = table.Row(row);
     fields.resize(header.size());
+    // A figure the calibration cannot give (no covariance in the file: no standard error) is an
+    // empty field, never nan.
     auto put = [&fields](std::size_t i, double v) {
       std::ostringstream s;
       s.precision(10);
-      s << v;
+      if (std::isfinite(v)) s << v;
       fields[i] = s.str();
     };
     put(cx, floor.x());

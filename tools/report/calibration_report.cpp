@@ -7,8 +7,10 @@ namespace navcal::tools {
 ModelFitReport MakeModelFitReport(const core::ModelFit& fit) {
   ModelFitReport row;
   const bool poly = fit.kind == core::FloorModelKind::kPolynomial;
-  row.model = poly ? "poly" : "radial";
+  row.model = poly ? "poly" : fit.kind == core::FloorModelKind::kRadial ? "radial" : "blend";
   row.name = fit.model.Name();
+  for (std::size_t k = 0; k < fit.model.parts.size(); ++k)
+    row.blend.emplace_back(fit.model.parts[k].Name(), fit.model.weights[k]);
   if (poly) row.order = fit.order;
   row.n_coeffs = fit.n_coeffs;
   row.supported = fit.supported;
@@ -58,6 +60,11 @@ void to_json(nlohmann::json& j, const ModelFitReport& r) {
        {"condition_number", r.condition_number},
        {"hull_leverage", r.hull_leverage},
        {"note", r.note}};
+  if (!r.blend.empty()) {
+    nlohmann::json parts = nlohmann::json::array();
+    for (const auto& [name, weight] : r.blend) parts.push_back({{"name", name}, {"weight", weight}});
+    j["blend"] = parts;
+  }
   if (r.control) {
     j["control_rms_mm"] = r.control->control_rms_mm;
     j["control_rms_truth_mm"] = r.control->control_rms_truth_mm;
@@ -83,6 +90,8 @@ void from_json(const nlohmann::json& j, ModelFitReport& r) {
     r.control = ControlFigures{j.value("control_rms_mm", std::optional<double>()),
                                j.value("control_rms_truth_mm", std::optional<double>())};
   r.paper_control_rms_mm = j.value("paper_control_rms_mm", r.paper_control_rms_mm);
+  if (j.contains("blend") && j["blend"].is_array())
+    for (const auto& part : j["blend"]) r.blend.emplace_back(part.value("name", ""), part.value("weight", 0.0));
 }
 
 void to_json(nlohmann::json& j, const CalibrationReport& r) {
@@ -153,9 +162,13 @@ std::string CalibrationText(const core::FloorCalibrationResult& result,
                          1000 * m.polynomial.coefficients(static_cast<Eigen::Index>(k), 0),
                          1000 * m.polynomial.coefficients(static_cast<Eigen::Index>(k), 1));
     }
-  } else {
+  } else if (m.kind == core::FloorModelKind::kRadial) {
     out += fmt::format("k1 {:.6f}  k2 {:.6f}  centre ({:.2f}, {:.2f}) px\n", m.radial.k1, m.radial.k2,
                        m.radial.centre_px.x(), m.radial.centre_px.y());
+  } else {
+    out += "a blend of the models (weights from their leave-one-out residuals):";
+    for (std::size_t k = 0; k < m.parts.size(); ++k) out += fmt::format(" {} {:.3f}", m.parts[k].Name(), m.weights[k]);
+    out += "\n";
   }
   out += fmt::format("\n{:<8} {:>9} {:>9} {:>10} {:>10} {:>12} {:>12}\n", "id", "px", "py", "x_mm", "y_mm",
                      "residual_mm", "loo_mm");

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -23,8 +24,8 @@ struct ControlFigures {
 
 /// One `orders` row of the calibration report (docs/design.md keys); figures the fit cannot support are null.
 struct ModelFitReport {
-  std::string model = "poly";                  ///< "poly" or "radial"
-  std::string name;                            ///< "poly2", "radial", "radial5", "radial5+poly3"
+  std::string model = "poly";                  ///< "poly", "radial" or "blend"
+  std::string name;                            ///< "poly2", "radial", "radial5", "radial5+poly3", "blend"
   std::optional<int> order;                    ///< polynomial order; null for the radial model
   int n_coeffs = 0;                            ///< coefficients per axis
   bool supported = false;                      ///< false: the data cannot determine this model
@@ -37,6 +38,8 @@ struct ModelFitReport {
   std::optional<std::string> note;             ///< why unsupported or ill-conditioned
   std::optional<ControlFigures> control;       ///< `navcal run` only: control_rms_mm, control_rms_truth_mm
   std::optional<double> paper_control_rms_mm;  ///< only when the scenario declares the paper's figures
+  /// A blend only: its parts' names and weights, in the file's order ("blend": [{name, weight}]).
+  std::vector<std::pair<std::string, double>> blend;
 };
 
 /// One `points` row: a reference point and its residuals under the chosen model.

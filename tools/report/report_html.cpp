@@ -421,15 +421,23 @@ Figure ResidualFigure(PlotMaker& maker, const fs::path& dir) {
 
 std::string ModelName(const ModelFitReport& row) {
   if (row.model == "radial") return "radial";
+  if (row.model == "blend") {
+    std::string parts;
+    for (const auto& [name, weight] : row.blend)
+      parts += fmt::format("{}{} {:.2f}", parts.empty() ? "" : ", ", name, weight);
+    return "blend (" + parts + ")";
+  }
   if (row.order) return fmt::format("polynomial order {}", *row.order);
   return row.model.empty() ? "model" : row.model;
 }
 
-// The rows of the calibration table: the polynomial orders as fitted, then the radial model.
+// The rows of the calibration table: the polynomial orders as fitted, then the radial model, then
+// the blend when one was chosen.
 std::vector<const ModelFitReport*> CalibrationRows(const CalibrationReport& c) {
   std::vector<const ModelFitReport*> rows;
   for (const auto& row : c.orders) rows.push_back(&row);
   if (c.radial) rows.push_back(&*c.radial);
+  if (c.chosen.model == "blend") rows.push_back(&c.chosen);
   return rows;
 }
 
