@@ -982,26 +982,6 @@ MarkerDetector::Blob MarkerDetector::FloodFrom(const cv::Mat& grey, int threshol
   return b;
 }
 
-namespace {
-
-// Starts loading columns [x0, x1] of rows [y0, y1] (inside the frame) into the cache.
-void PrefetchRows(const cv::Mat& grey, int x0, int x1, int y0, int y1) {
-  for (int y = y0; y <= y1; ++y) {
-    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
-    for (int x = x0; x <= x1; x += 64) __builtin_prefetch(row + x);
-    __builtin_prefetch(row + x1);
-  }
-}
-
-}  // namespace
-
-void MarkerDetector::PrefetchTestRows(const cv::Mat& grey, cv::Rect region) const {
-  const int stride = std::max(1, config_.min_height_px);
-  for (int test = region.y + stride - 1; test < region.y + region.height; test += stride) {
-    PrefetchRows(grey, region.x, region.x + region.width - 1, test, test);
-  }
-}
-
 // A blob of the size rule spans at least s = min_height_px rows, so it crosses one of every s rows
 // of the region. Only those test rows are read in full; each bright run found there that no blob
 // holds yet is grown into its blob (Flood). Every blob at least s rows high is found whole, with
@@ -1013,17 +993,12 @@ void MarkerDetector::FloodScan(const cv::Mat& grey, cv::Rect region, int thresho
   const int w = region.width;
   const int ox = region.x;
   const int stride = std::max(1, config_.min_height_px);
-  PrefetchTestRows(grey, region);
   for (int test = region.y + stride - 1; test < region.y + region.height; test += stride) {
     const std::uint8_t* row = grey.ptr<std::uint8_t>(test) + ox;
     if (w >= 16 && !AnyBright(row, w, threshold)) continue;  // most test rows: one compare
     for (int x = NextBright(row, 0, w, threshold); x < w; x = NextBright(row, x + 1, w, threshold)) {
       const int x1 = NextDark(row, x + 1, w, threshold) - 1;
       if (!Visited(x + ox, test)) {
-        // The rows around it, which the blob's growth reads one after the other, asked for at once.
-        constexpr int kAheadRows = 8;
-        PrefetchRows(grey, std::max(ox, x + ox - kAheadRows), std::min(ox + w - 1, x1 + ox + kAheadRows),
-                     std::max(region.y, test - kAheadRows), std::min(region.y + region.height - 1, test + kAheadRows));
         Blob b;
         if (!FloodCompact(grey, threshold, test, x + ox, x1 + ox, b))
           b = Flood(grey, threshold, test, x + ox, x1 + ox, true);

@@ -137,7 +137,6 @@ class MarkerDetector {
   void ScanEveryRow(const cv::Mat& grey, cv::Rect region, int threshold);
   void ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, int threshold);
   void FloodScan(const cv::Mat& grey, cv::Rect region, int threshold);
-  void PrefetchTestRows(const cv::Mat& grey, cv::Rect region) const;
   void ResetVisited(cv::Rect region);
   bool Visited(int x, int y) const;
   Blob Flood(const cv::Mat& grey, int threshold, int y, int x0, int x1, bool sums);
