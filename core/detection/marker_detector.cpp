@@ -97,13 +97,19 @@ inline int NextDark(const std::uint8_t* row, int x, int w, int threshold) {
 // the row, 16 columns a step (the last step ends at the row's end), compared once.
 inline bool AnyBright(const std::uint8_t* row, int w, int threshold) {
   const auto load = [row](int x) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)); };
+  const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
+  if (w <= 64) {
+    // A tracking window's row: four steps, overlapping where the row is shorter, with no loop.
+    const __m128i m = _mm_max_epu8(_mm_max_epu8(load(0), load(std::min(16, w - 16))),
+                                   _mm_max_epu8(load(std::min(32, w - 16)), load(w - 16)));
+    return _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(m, tv), m)) != 0;
+  }
   __m128i m = load(w - 16);
   int x = 0;
   for (; x + 64 < w; x += 64) {
     m = _mm_max_epu8(_mm_max_epu8(m, _mm_max_epu8(load(x), load(x + 16))), _mm_max_epu8(load(x + 32), load(x + 48)));
   }
   for (; x + 16 < w; x += 16) m = _mm_max_epu8(m, load(x));
-  const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
   return _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(m, tv), m)) != 0;
 }
 
@@ -757,6 +763,12 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   RunBytes bytes;
   const int cols = grey.cols - base;  // the row's length from the strip's first column
   // Row i's run of the blob: the run of its bright pixels that `touch` (bits of it) is in.
+  // The sums over the rows taken, kept as they are taken (a row's run is never taken back).
+  std::int64_t n = 0;
+  std::int64_t twice_sum_x = 0;  // of 2 x: each row's (2 base + first + last) len is even
+  std::int64_t sum_y = 0;
+  std::uint64_t columns = 0;
+  bool all_kept = true;
   const auto take = [&](int i, std::uint64_t touch) {
     const auto k = static_cast<std::size_t>(i);
     const std::uint64_t run = OneRun(bright[k], touch);
@@ -764,9 +776,18 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
     blob[k] = run;
     const int first = __builtin_ctzll(run);
     const int last = 63 - __builtin_clzll(run);
-    const std::uint8_t* row = grey.ptr<std::uint8_t>(y_seed + i - kSeed) + base;
+    const int y = y_seed + i - kSeed;
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y) + base;
+    const std::int64_t len = last - first + 1;
+    n += len;
+    twice_sum_x += (2 * static_cast<std::int64_t>(base) + first + last) * len;
+    sum_y += static_cast<std::int64_t>(y) * len;
+    columns |= run;
     kept[k] = bytes.Add(k, row + first, last - first + 1, cols - first);
-    if (!kept[k]) RunSumPeak(row, first, last, cols, row_sum[k], row_peak[k]);
+    if (!kept[k]) {
+      RunSumPeak(row, first, last, cols, row_sum[k], row_peak[k]);
+      all_kept = false;
+    }
     return true;
   };
   const auto bits_of = [&](int y) { return BrightBits64(grey.ptr<std::uint8_t>(y) + base, cols, threshold) & valid; };
@@ -774,10 +795,12 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   if (!take(kSeed, std::uint64_t{1} << (x0_seed - base))) return false;
   int lo = kSeed;
   int hi = kSeed;
+  const int region_y0 = region.y;  // in registers: the stores to the rows' arrays below may alias the member
+  const int region_y1 = region.y + region.height;
   for (const int dir : {1, -1}) {
     for (int i = kSeed + dir;; i += dir) {
       const int y = y_seed + i - kSeed;
-      if (y < region.y || y >= region.y + region.height) break;
+      if (y < region_y0 || y >= region_y1) break;
       if (i < 0 || i > 2 * kReach) return false;
       const auto k = static_cast<std::size_t>(i);
       bright[k] = bits_of(y);
@@ -798,27 +821,15 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   b.seed_y = y_seed;
   b.y0 = y_seed + lo - kSeed;
   b.y1 = y_seed + hi - kSeed;
-  std::uint64_t columns = 0;
+  b.n = n;
+  b.sum_x = twice_sum_x / 2;  // exact: a sum of even numbers, not negative
+  b.sum_y = sum_y;
+  // Only test rows are ever asked whether they are visited (FloodScan); no other blob touches this one.
   const int stride = std::max(1, config_.min_height_px);
   // The first test row at or below the blob's top (test rows: region.y + stride - 1 + j stride).
-  int next_test = b.y0 + (stride - 1 - (b.y0 - region.y) % stride);
-  for (int i = lo; i <= hi; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    const int first = __builtin_ctzll(blob[k]);
-    const int last = 63 - __builtin_clzll(blob[k]);
-    const std::int64_t len = last - first + 1;
-    const int y = y_seed + i - kSeed;
-    columns |= blob[k];
-    b.n += len;
-    // Exact halving: 2 base + first + last and len = last - first + 1 are never both odd, and not negative.
-    b.sum_x += static_cast<std::int64_t>(
-        static_cast<std::uint64_t>((2 * static_cast<std::int64_t>(base) + first + last) * len) >> 1);
-    b.sum_y += static_cast<std::int64_t>(y) * len;
-    // Only test rows are ever asked whether they are visited (FloodScan); no other blob touches this one.
-    if (y == next_test) {
-      MarkVisited(y, base + first - region.x, base + last - region.x);
-      next_test += stride;
-    }
+  for (int y = b.y0 + (stride - 1 - (b.y0 - region.y) % stride); y <= b.y1; y += stride) {
+    const std::uint64_t run = blob[static_cast<std::size_t>(y - y_seed + kSeed)];
+    MarkVisited(y, base + __builtin_ctzll(run) - region.x, base + 63 - __builtin_clzll(run) - region.x);
   }
   b.x0 = base + __builtin_ctzll(columns);
   b.x1 = base + 63 - __builtin_clzll(columns);
@@ -826,7 +837,7 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   // outward by distance, the row above first.
   b.sum_i = bytes.Sum();
   b.peak = bytes.Peak();
-  for (int i = lo; i <= hi; ++i) {
+  for (int i = lo; i <= hi && !all_kept; ++i) {
     const auto k = static_cast<std::size_t>(i);
     if (kept[k]) continue;
     b.sum_i += row_sum[k];
