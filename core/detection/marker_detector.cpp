@@ -706,17 +706,20 @@ inline void MarkerDetector::MarkVisited(int y, int x0, int x1) {
 
 namespace {
 
-// Bit i set when column i of `row` (64 columns, of a row `cols` long from there) is at or above `threshold`; 0
-// past the row's end.
+// Bit i set when column i of `row` (kStrip = 32 or 64 columns, of a row `cols` long from there) is at or above
+// `threshold`; 0 past the row's end and past the strip.
+template <int kStrip>
 inline std::uint64_t BrightBits64(const std::uint8_t* row, int cols, int threshold) {
-  if (cols >= 64) {
-    return static_cast<std::uint64_t>(BrightBits16(row, threshold)) |
-           static_cast<std::uint64_t>(BrightBits16(row + 16, threshold)) << 16 |
-           static_cast<std::uint64_t>(BrightBits16(row + 32, threshold)) << 32 |
+  static_assert(kStrip == 32 || kStrip == 64);
+  if (cols >= kStrip) {
+    const std::uint64_t low = static_cast<std::uint64_t>(BrightBits16(row, threshold)) |
+                              static_cast<std::uint64_t>(BrightBits16(row + 16, threshold)) << 16;
+    if constexpr (kStrip == 32) return low;
+    return low | static_cast<std::uint64_t>(BrightBits16(row + 32, threshold)) << 32 |
            static_cast<std::uint64_t>(BrightBits16(row + 48, threshold)) << 48;
   }
   std::uint64_t bits = 0;
-  for (int x = 0; x < cols; ++x) bits |= static_cast<std::uint64_t>(row[x] >= threshold) << x;
+  for (int x = 0; x < cols && x < kStrip; ++x) bits |= static_cast<std::uint64_t>(row[x] >= threshold) << x;
   return bits;
 }
 
@@ -739,20 +742,23 @@ inline std::uint64_t OneRun(std::uint64_t bright, std::uint64_t touch) {
 }  // namespace
 
 // Flood's blob for the common case of a tracking window: a compact blob, one run in each of its
-// rows, inside a 64-column strip around the seed run. The rows are read as 64-bit masks of bright
-// pixels (four SIMD compares a row), grown outward from the seed row (a row's run is the one its
+// rows, inside a kStrip-column strip (32 or 64) around the seed run. The rows are read as masks of
+// bright pixels (two or four SIMD compares a row), grown outward from the seed row (a row's run is the one its
 // neighbour towards the seed reaches) and checked closed: no row reaches a second run of the row
 // next to it, and the strip's sides are not touched where the region goes on. The sums, the box
 // and the peak (taken in Flood's order: the seed row, then outward by distance, the row above
 // first) are Flood's. Returns false, having changed nothing, where any of this does not hold.
+template <int kStrip>
 bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed, int x0_seed, int x1_seed, Blob& b) {
   const cv::Rect& region = flood_region_;
   const int end = region.x + region.width;  // past the region's last column
-  if (x1_seed - x0_seed + 1 > 48) return false;
-  const int base = std::clamp((x0_seed + x1_seed) / 2 - 32, region.x, std::max(region.x, end - 64));
-  const std::uint64_t valid = end - base >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << (end - base)) - 1;
+  if (x1_seed - x0_seed + 1 > kStrip * 3 / 4) return false;
+  const int base = std::clamp((x0_seed + x1_seed) / 2 - kStrip / 2, region.x, std::max(region.x, end - kStrip));
+  const std::uint64_t strip = kStrip == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << kStrip) - 1;
+  const std::uint64_t valid = end - base >= kStrip ? strip : (std::uint64_t{1} << (end - base)) - 1;
   // Strip sides where the region goes on: a blob touching them may reach beyond the strip.
-  const std::uint64_t open = (base > region.x ? std::uint64_t{1} : 0) | (base + 64 < end ? std::uint64_t{1} << 63 : 0);
+  const std::uint64_t open =
+      (base > region.x ? std::uint64_t{1} : 0) | (base + kStrip < end ? std::uint64_t{1} << (kStrip - 1) : 0);
   constexpr int kReach = 24;  // rows either side of the seed row
   constexpr int kSeed = kReach;
   std::array<std::uint64_t, 2 * kReach + 1> bright;
@@ -790,7 +796,9 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
     }
     return true;
   };
-  const auto bits_of = [&](int y) { return BrightBits64(grey.ptr<std::uint8_t>(y) + base, cols, threshold) & valid; };
+  const auto bits_of = [&](int y) {
+    return BrightBits64<kStrip>(grey.ptr<std::uint8_t>(y) + base, cols, threshold) & valid;
+  };
   bright[kSeed] = bits_of(y_seed);
   if (!take(kSeed, std::uint64_t{1} << (x0_seed - base))) return false;
   int lo = kSeed;
@@ -1011,8 +1019,11 @@ void MarkerDetector::FloodScan(const cv::Mat& grey, cv::Rect region, int thresho
       const int x1 = NextDark(row, x + 1, w, threshold) - 1;
       if (!Visited(x + ox, test)) {
         Blob b;
-        if (!FloodCompact(grey, threshold, test, x + ox, x1 + ox, b))
+        // An LED's blob fits a 32-column strip (half the compares a row); a wider one the 64-column one.
+        if (!(x1 - x < 16 && FloodCompact<32>(grey, threshold, test, x + ox, x1 + ox, b)) &&
+            !FloodCompact<64>(grey, threshold, test, x + ox, x1 + ox, b)) {
           b = Flood(grey, threshold, test, x + ox, x1 + ox, true);
+        }
         blobs_.push_back(b);
       }
       x = x1;

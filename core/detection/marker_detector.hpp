@@ -140,6 +140,7 @@ class MarkerDetector {
   void ResetVisited(cv::Rect region);
   bool Visited(int x, int y) const;
   Blob Flood(const cv::Mat& grey, int threshold, int y, int x0, int x1, bool sums);
+  template <int kStrip>
   bool FloodCompact(const cv::Mat& grey, int threshold, int y, int x0, int x1, Blob& out);
   void MarkVisited(int y, int x0, int x1);
   Blob FloodFrom(const cv::Mat& grey, int threshold, int x, int y, bool sums);
