@@ -743,8 +743,8 @@ inline std::uint64_t OneRun(std::uint64_t bright, std::uint64_t touch) {
 
 // Flood's blob for the common case of a tracking window: a compact blob, one run in each of its
 // rows, inside a kStrip-column strip (32 or 64) around the seed run. The rows are read as masks of
-// bright pixels (two or four SIMD compares a row), grown outward from the seed row (a row's run is the one its
-// neighbour towards the seed reaches) and checked closed: no row reaches a second run of the row
+// bright pixels (two or four SIMD compares a row), grown outward from the seed row (a row's run is
+// the one its neighbour towards the seed reaches) and checked closed: no row reaches a second run of the row
 // next to it, and the strip's sides are not touched where the region goes on. The sums, the box
 // and the peak (taken in Flood's order: the seed row, then outward by distance, the row above
 // first) are Flood's. Returns false, having changed nothing, where any of this does not hold.
@@ -768,13 +768,13 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   std::array<bool, 2 * kReach + 1> kept;  // the row's run is in `bytes`, not in row_sum and row_peak
   RunBytes bytes;
   const int cols = grey.cols - base;  // the row's length from the strip's first column
-  // Row i's run of the blob: the run of its bright pixels that `touch` (bits of it) is in.
   // The sums over the rows taken, kept as they are taken (a row's run is never taken back).
   std::int64_t n = 0;
   std::int64_t twice_sum_x = 0;  // of 2 x: each row's (2 base + first + last) len is even
   std::int64_t sum_y = 0;
   std::uint64_t columns = 0;
   bool all_kept = true;
+  // Row i's run of the blob: the run of its bright pixels that `touch` (bits of it) is in.
   const auto take = [&](int i, std::uint64_t touch) {
     const auto k = static_cast<std::size_t>(i);
     const std::uint64_t run = OneRun(bright[k], touch);
