@@ -97,13 +97,19 @@ inline int NextDark(const std::uint8_t* row, int x, int w, int threshold) {
 // the row, 16 columns a step (the last step ends at the row's end), compared once.
 inline bool AnyBright(const std::uint8_t* row, int w, int threshold) {
   const auto load = [row](int x) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)); };
+  const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
+  if (w <= 64) {
+    // A tracking window's row: four steps, overlapping where the row is shorter, with no loop.
+    const __m128i m = _mm_max_epu8(_mm_max_epu8(load(0), load(std::min(16, w - 16))),
+                                   _mm_max_epu8(load(std::min(32, w - 16)), load(w - 16)));
+    return _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(m, tv), m)) != 0;
+  }
   __m128i m = load(w - 16);
   int x = 0;
   for (; x + 64 < w; x += 64) {
     m = _mm_max_epu8(_mm_max_epu8(m, _mm_max_epu8(load(x), load(x + 16))), _mm_max_epu8(load(x + 32), load(x + 48)));
   }
   for (; x + 16 < w; x += 16) m = _mm_max_epu8(m, load(x));
-  const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
   return _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(m, tv), m)) != 0;
 }
 
@@ -700,17 +706,20 @@ inline void MarkerDetector::MarkVisited(int y, int x0, int x1) {
 
 namespace {
 
-// Bit i set when column i of `row` (64 columns, of a row `cols` long from there) is at or above `threshold`; 0
-// past the row's end.
+// Bit i set when column i of `row` (kStrip = 32 or 64 columns, of a row `cols` long from there) is at or above
+// `threshold`; 0 past the row's end and past the strip.
+template <int kStrip>
 inline std::uint64_t BrightBits64(const std::uint8_t* row, int cols, int threshold) {
-  if (cols >= 64) {
-    return static_cast<std::uint64_t>(BrightBits16(row, threshold)) |
-           static_cast<std::uint64_t>(BrightBits16(row + 16, threshold)) << 16 |
-           static_cast<std::uint64_t>(BrightBits16(row + 32, threshold)) << 32 |
+  static_assert(kStrip == 32 || kStrip == 64);
+  if (cols >= kStrip) {
+    const std::uint64_t low = static_cast<std::uint64_t>(BrightBits16(row, threshold)) |
+                              static_cast<std::uint64_t>(BrightBits16(row + 16, threshold)) << 16;
+    if constexpr (kStrip == 32) return low;
+    return low | static_cast<std::uint64_t>(BrightBits16(row + 32, threshold)) << 32 |
            static_cast<std::uint64_t>(BrightBits16(row + 48, threshold)) << 48;
   }
   std::uint64_t bits = 0;
-  for (int x = 0; x < cols; ++x) bits |= static_cast<std::uint64_t>(row[x] >= threshold) << x;
+  for (int x = 0; x < cols && x < kStrip; ++x) bits |= static_cast<std::uint64_t>(row[x] >= threshold) << x;
   return bits;
 }
 
@@ -733,20 +742,23 @@ inline std::uint64_t OneRun(std::uint64_t bright, std::uint64_t touch) {
 }  // namespace
 
 // Flood's blob for the common case of a tracking window: a compact blob, one run in each of its
-// rows, inside a 64-column strip around the seed run. The rows are read as 64-bit masks of bright
-// pixels (four SIMD compares a row), grown outward from the seed row (a row's run is the one its
-// neighbour towards the seed reaches) and checked closed: no row reaches a second run of the row
+// rows, inside a kStrip-column strip (32 or 64) around the seed run. The rows are read as masks of
+// bright pixels (two or four SIMD compares a row), grown outward from the seed row (a row's run is
+// the one its neighbour towards the seed reaches) and checked closed: no row reaches a second run of the row
 // next to it, and the strip's sides are not touched where the region goes on. The sums, the box
 // and the peak (taken in Flood's order: the seed row, then outward by distance, the row above
 // first) are Flood's. Returns false, having changed nothing, where any of this does not hold.
+template <int kStrip>
 bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed, int x0_seed, int x1_seed, Blob& b) {
   const cv::Rect& region = flood_region_;
   const int end = region.x + region.width;  // past the region's last column
-  if (x1_seed - x0_seed + 1 > 48) return false;
-  const int base = std::clamp((x0_seed + x1_seed) / 2 - 32, region.x, std::max(region.x, end - 64));
-  const std::uint64_t valid = end - base >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << (end - base)) - 1;
+  if (x1_seed - x0_seed + 1 > kStrip * 3 / 4) return false;
+  const int base = std::clamp((x0_seed + x1_seed) / 2 - kStrip / 2, region.x, std::max(region.x, end - kStrip));
+  const std::uint64_t strip = kStrip == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << kStrip) - 1;
+  const std::uint64_t valid = end - base >= kStrip ? strip : (std::uint64_t{1} << (end - base)) - 1;
   // Strip sides where the region goes on: a blob touching them may reach beyond the strip.
-  const std::uint64_t open = (base > region.x ? std::uint64_t{1} : 0) | (base + 64 < end ? std::uint64_t{1} << 63 : 0);
+  const std::uint64_t open =
+      (base > region.x ? std::uint64_t{1} : 0) | (base + kStrip < end ? std::uint64_t{1} << (kStrip - 1) : 0);
   constexpr int kReach = 24;  // rows either side of the seed row
   constexpr int kSeed = kReach;
   std::array<std::uint64_t, 2 * kReach + 1> bright;
@@ -756,6 +768,12 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   std::array<bool, 2 * kReach + 1> kept;  // the row's run is in `bytes`, not in row_sum and row_peak
   RunBytes bytes;
   const int cols = grey.cols - base;  // the row's length from the strip's first column
+  // The sums over the rows taken, kept as they are taken (a row's run is never taken back).
+  std::int64_t n = 0;
+  std::int64_t twice_sum_x = 0;  // of 2 x: each row's (2 base + first + last) len is even
+  std::int64_t sum_y = 0;
+  std::uint64_t columns = 0;
+  bool all_kept = true;
   // Row i's run of the blob: the run of its bright pixels that `touch` (bits of it) is in.
   const auto take = [&](int i, std::uint64_t touch) {
     const auto k = static_cast<std::size_t>(i);
@@ -764,20 +782,33 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
     blob[k] = run;
     const int first = __builtin_ctzll(run);
     const int last = 63 - __builtin_clzll(run);
-    const std::uint8_t* row = grey.ptr<std::uint8_t>(y_seed + i - kSeed) + base;
+    const int y = y_seed + i - kSeed;
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y) + base;
+    const std::int64_t len = last - first + 1;
+    n += len;
+    twice_sum_x += (2 * static_cast<std::int64_t>(base) + first + last) * len;
+    sum_y += static_cast<std::int64_t>(y) * len;
+    columns |= run;
     kept[k] = bytes.Add(k, row + first, last - first + 1, cols - first);
-    if (!kept[k]) RunSumPeak(row, first, last, cols, row_sum[k], row_peak[k]);
+    if (!kept[k]) {
+      RunSumPeak(row, first, last, cols, row_sum[k], row_peak[k]);
+      all_kept = false;
+    }
     return true;
   };
-  const auto bits_of = [&](int y) { return BrightBits64(grey.ptr<std::uint8_t>(y) + base, cols, threshold) & valid; };
+  const auto bits_of = [&](int y) {
+    return BrightBits64<kStrip>(grey.ptr<std::uint8_t>(y) + base, cols, threshold) & valid;
+  };
   bright[kSeed] = bits_of(y_seed);
   if (!take(kSeed, std::uint64_t{1} << (x0_seed - base))) return false;
   int lo = kSeed;
   int hi = kSeed;
+  const int region_y0 = region.y;  // in registers: the stores to the rows' arrays below may alias the member
+  const int region_y1 = region.y + region.height;
   for (const int dir : {1, -1}) {
     for (int i = kSeed + dir;; i += dir) {
       const int y = y_seed + i - kSeed;
-      if (y < region.y || y >= region.y + region.height) break;
+      if (y < region_y0 || y >= region_y1) break;
       if (i < 0 || i > 2 * kReach) return false;
       const auto k = static_cast<std::size_t>(i);
       bright[k] = bits_of(y);
@@ -798,27 +829,15 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   b.seed_y = y_seed;
   b.y0 = y_seed + lo - kSeed;
   b.y1 = y_seed + hi - kSeed;
-  std::uint64_t columns = 0;
+  b.n = n;
+  b.sum_x = twice_sum_x / 2;  // exact: a sum of even numbers, not negative
+  b.sum_y = sum_y;
+  // Only test rows are ever asked whether they are visited (FloodScan); no other blob touches this one.
   const int stride = std::max(1, config_.min_height_px);
   // The first test row at or below the blob's top (test rows: region.y + stride - 1 + j stride).
-  int next_test = b.y0 + (stride - 1 - (b.y0 - region.y) % stride);
-  for (int i = lo; i <= hi; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    const int first = __builtin_ctzll(blob[k]);
-    const int last = 63 - __builtin_clzll(blob[k]);
-    const std::int64_t len = last - first + 1;
-    const int y = y_seed + i - kSeed;
-    columns |= blob[k];
-    b.n += len;
-    // Exact halving: 2 base + first + last and len = last - first + 1 are never both odd, and not negative.
-    b.sum_x += static_cast<std::int64_t>(
-        static_cast<std::uint64_t>((2 * static_cast<std::int64_t>(base) + first + last) * len) >> 1);
-    b.sum_y += static_cast<std::int64_t>(y) * len;
-    // Only test rows are ever asked whether they are visited (FloodScan); no other blob touches this one.
-    if (y == next_test) {
-      MarkVisited(y, base + first - region.x, base + last - region.x);
-      next_test += stride;
-    }
+  for (int y = b.y0 + (stride - 1 - (b.y0 - region.y) % stride); y <= b.y1; y += stride) {
+    const std::uint64_t run = blob[static_cast<std::size_t>(y - y_seed + kSeed)];
+    MarkVisited(y, base + __builtin_ctzll(run) - region.x, base + 63 - __builtin_clzll(run) - region.x);
   }
   b.x0 = base + __builtin_ctzll(columns);
   b.x1 = base + 63 - __builtin_clzll(columns);
@@ -826,7 +845,7 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   // outward by distance, the row above first.
   b.sum_i = bytes.Sum();
   b.peak = bytes.Peak();
-  for (int i = lo; i <= hi; ++i) {
+  for (int i = lo; i <= hi && !all_kept; ++i) {
     const auto k = static_cast<std::size_t>(i);
     if (kept[k]) continue;
     b.sum_i += row_sum[k];
@@ -982,26 +1001,6 @@ MarkerDetector::Blob MarkerDetector::FloodFrom(const cv::Mat& grey, int threshol
   return b;
 }
 
-namespace {
-
-// Starts loading columns [x0, x1] of rows [y0, y1] (inside the frame) into the cache.
-void PrefetchRows(const cv::Mat& grey, int x0, int x1, int y0, int y1) {
-  for (int y = y0; y <= y1; ++y) {
-    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
-    for (int x = x0; x <= x1; x += 64) __builtin_prefetch(row + x);
-    __builtin_prefetch(row + x1);
-  }
-}
-
-}  // namespace
-
-void MarkerDetector::PrefetchTestRows(const cv::Mat& grey, cv::Rect region) const {
-  const int stride = std::max(1, config_.min_height_px);
-  for (int test = region.y + stride - 1; test < region.y + region.height; test += stride) {
-    PrefetchRows(grey, region.x, region.x + region.width - 1, test, test);
-  }
-}
-
 // A blob of the size rule spans at least s = min_height_px rows, so it crosses one of every s rows
 // of the region. Only those test rows are read in full; each bright run found there that no blob
 // holds yet is grown into its blob (Flood). Every blob at least s rows high is found whole, with
@@ -1013,20 +1012,18 @@ void MarkerDetector::FloodScan(const cv::Mat& grey, cv::Rect region, int thresho
   const int w = region.width;
   const int ox = region.x;
   const int stride = std::max(1, config_.min_height_px);
-  PrefetchTestRows(grey, region);
   for (int test = region.y + stride - 1; test < region.y + region.height; test += stride) {
     const std::uint8_t* row = grey.ptr<std::uint8_t>(test) + ox;
     if (w >= 16 && !AnyBright(row, w, threshold)) continue;  // most test rows: one compare
     for (int x = NextBright(row, 0, w, threshold); x < w; x = NextBright(row, x + 1, w, threshold)) {
       const int x1 = NextDark(row, x + 1, w, threshold) - 1;
       if (!Visited(x + ox, test)) {
-        // The rows around it, which the blob's growth reads one after the other, asked for at once.
-        constexpr int kAheadRows = 8;
-        PrefetchRows(grey, std::max(ox, x + ox - kAheadRows), std::min(ox + w - 1, x1 + ox + kAheadRows),
-                     std::max(region.y, test - kAheadRows), std::min(region.y + region.height - 1, test + kAheadRows));
         Blob b;
-        if (!FloodCompact(grey, threshold, test, x + ox, x1 + ox, b))
+        // An LED's blob fits a 32-column strip (half the compares a row); a wider one the 64-column one.
+        if (!(x1 - x < 16 && FloodCompact<32>(grey, threshold, test, x + ox, x1 + ox, b)) &&
+            !FloodCompact<64>(grey, threshold, test, x + ox, x1 + ox, b)) {
           b = Flood(grey, threshold, test, x + ox, x1 + ox, true);
+        }
         blobs_.push_back(b);
       }
       x = x1;

@@ -137,10 +137,10 @@ class MarkerDetector {
   void ScanEveryRow(const cv::Mat& grey, cv::Rect region, int threshold);
   void ScanRow(const cv::Mat& grey, int y, int ox, int w, int x, int threshold);
   void FloodScan(const cv::Mat& grey, cv::Rect region, int threshold);
-  void PrefetchTestRows(const cv::Mat& grey, cv::Rect region) const;
   void ResetVisited(cv::Rect region);
   bool Visited(int x, int y) const;
   Blob Flood(const cv::Mat& grey, int threshold, int y, int x0, int x1, bool sums);
+  template <int kStrip>
   bool FloodCompact(const cv::Mat& grey, int threshold, int y, int x0, int x1, Blob& out);
   void MarkVisited(int y, int x0, int x1);
   Blob FloodFrom(const cv::Mat& grey, int threshold, int x, int y, bool sums);
