@@ -294,6 +294,7 @@ void FloorCalibrationConfig::Validate() const {
   }
   if (!(max_condition_number > 1.0)) fail("max_condition_number", max_condition_number, "must exceed 1");
   if (!(max_hull_leverage > 0.0)) fail("max_hull_leverage", max_hull_leverage, "must be positive");
+  if (refits != 0 && (refits < 2 || refits > 1000)) fail("refits", refits, "must be 0 or lie in 2..1000");
 }
 
 Eigen::Vector2d FloorModel::Map(const Eigen::Vector2d& pixel) const {
@@ -636,13 +637,15 @@ FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points,
   result.chosen = *chosen;
   result.inliers = inliers.size();
   FloorModel& model = result.chosen.model;
-  if (model.kind == FloorModelKind::kRadial) {
-    const auto deltas = RefitDeltas({&model}, model.sigma_m, Pixels(inliers));
+  if (config.refits == 0) {
+    // No refits asked for.
+  } else if (model.kind == FloorModelKind::kRadial) {
+    const auto deltas = RefitDeltas({&model}, model.sigma_m, Pixels(inliers), config.refits);
     if (!deltas.empty()) model.refit_deltas = deltas.front();
   } else if (model.kind == FloorModelKind::kBlend) {
     std::vector<const FloorModel*> parts;
     for (const auto& p : model.parts) parts.push_back(&p);
-    const auto deltas = RefitDeltas(parts, model.sigma_m, Pixels(inliers));
+    const auto deltas = RefitDeltas(parts, model.sigma_m, Pixels(inliers), config.refits);
     for (std::size_t part = 0; part < deltas.size(); ++part) model.parts[part].refit_deltas = deltas[part];
   }
   for (std::size_t i = 0; sigma && i < inliers.size(); ++i) {

@@ -105,6 +105,9 @@ struct FloorCalibrationConfig {
   /// Above this mean predictive leverage over the points' hull a model is ill-conditioned: between
   /// the reference points it would know less than a single measurement tells.
   double max_hull_leverage = 1.0;
+  /// Refits of the chosen model for its error draws (FloorModel::refit_deltas, the drift interval's
+  /// calibration share); 0: none (draws fall back to first order), else 2..1000.
+  int refits = 40;
 
   /// Throws InputError naming the field and its value when a setting is out of range.
   void Validate() const;

@@ -17,6 +17,15 @@
 namespace navcal::core {
 namespace {
 
+// These tests judge the choice of model and the outliers, not the chosen model's error draws: its
+// refits (40 Levenberg-Marquardt refits of every part, the larger share of the time on the dense
+// tables) are left out.
+FloorCalibrationConfig ChoiceOnly() {
+  FloorCalibrationConfig config;
+  config.refits = 0;
+  return config;
+}
+
 using test::SyntheticRig;
 
 constexpr double kPixelSigma = 0.1;                            // sub-pixel centroid noise of an averaged marker
@@ -161,7 +170,7 @@ TEST_P(TableAndLens, ChosenModelIsWithin25PercentOfTheBestHeldOutAndCleanTablesK
   for (int seed = 0; seed < 2; ++seed) {
     std::mt19937_64 rng(1000 + 17 * seed + std::get<0>(GetParam()));
     const auto points = Observe(rig, c.table(rng), rng, kTapeSigmaM);
-    const FloorCalibrationResult result = CalibrateFloor(points, FloorCalibrationConfig{});
+    const FloorCalibrationResult result = CalibrateFloor(points, ChoiceOnly());
     const Scored s = HeldOut(result, rig, rng);
     if (std::getenv("NAVCAL_PRINT_MODELS")) {
       auto show = [](const ModelFit& f) {
@@ -198,7 +207,7 @@ TEST(FloorSupportability, AScatterIsNoGridAndSupportsHighOrders) {
   // refused orders >= 3. The design of a scatter determines every order the points can carry.
   std::mt19937_64 rng(7);
   const auto points = Observe(BeyondRadialLens(), Scattered(200, rng), rng, kTapeSigmaM);
-  const FloorCalibrationResult result = CalibrateFloor(points, FloorCalibrationConfig{});
+  const FloorCalibrationResult result = CalibrateFloor(points, ChoiceOnly());
   for (const auto& f : result.orders) {
     EXPECT_EQ(f.note.find("columns"), std::string::npos) << "order " << f.order << ": " << f.note;
     EXPECT_EQ(f.note.find("rows"), std::string::npos) << "order " << f.order << ": " << f.note;
@@ -222,7 +231,7 @@ TEST(FloorSupportability, AScatterIsNoGridAndSupportsHighOrders) {
 TEST(FloorSupportability, ADenseGridSupportsEveryPolynomialOrder) {
   std::mt19937_64 rng(8);
   const auto points = Observe(BeyondRadialLens(), Grid(50, 40), rng, kTapeSigmaM);
-  FloorCalibrationConfig config;
+  FloorCalibrationConfig config = ChoiceOnly();
   config.model = FloorModelChoice::kPolynomial;
   const FloorCalibrationResult result = CalibrateFloor(points, config);
   for (const auto& f : result.orders) {
@@ -235,7 +244,7 @@ TEST(FloorSupportability, ADenseGridSupportsEveryPolynomialOrder) {
 TEST(FloorSupportability, ThreeRowsAreExplainedOnlyWhereTheDesignFails) {
   std::mt19937_64 rng(9);
   const auto points = Observe(RadialLens(), Grid(6, 3), rng, kTapeSigmaM);
-  const FloorCalibrationResult result = CalibrateFloor(points, FloorCalibrationConfig{});
+  const FloorCalibrationResult result = CalibrateFloor(points, ChoiceOnly());
   for (const auto& f : result.orders) {
     const bool sound = f.supported && !f.ill_conditioned;
     EXPECT_EQ(f.note.find("3 rows") != std::string::npos, !sound && f.order >= 3 && f.order <= 4)
@@ -252,7 +261,7 @@ TEST(FloorOutliers, ModelErrorAtTheEdgesIsReportedNotRemoved) {
   // edges, the best model does not; no point may be removed for the radial model's sake.
   std::mt19937_64 rng(10);
   const auto points = Observe(BeyondRadialLens(), Grid(50, 40), rng, kTapeSigmaM);
-  FloorCalibrationConfig config;
+  FloorCalibrationConfig config = ChoiceOnly();
   config.model = FloorModelChoice::kRadial;
   config.outlier_min_m = 0.0;  // judge by the statistics alone, without the 5 mm floor
   const FloorCalibrationResult result = CalibrateFloor(points, config);
@@ -273,7 +282,7 @@ TEST(FloorOutliers, TyposInADenseTableAreCaughtAndNothingElse) {
   points[101].point_in_floor_m.x() += 0.010;
   points[1234].point_in_floor_m.y() -= 0.025;
   points[1999].point_in_floor_m.x() += 0.120;
-  const FloorCalibrationResult result = CalibrateFloor(points, FloorCalibrationConfig{});
+  const FloorCalibrationResult result = CalibrateFloor(points, ChoiceOnly());
   ASSERT_EQ(result.outlier_ids.size(), 3u) << "judged against " << result.best_model;
   EXPECT_TRUE(result.outlier[101]);
   EXPECT_TRUE(result.outlier[1234]);
@@ -283,7 +292,7 @@ TEST(FloorOutliers, TyposInADenseTableAreCaughtAndNothingElse) {
 TEST(FloorOutliers, TheLimitGrowsWithTheNumberOfPoints) {
   // Family-wise: k = max(outlier_k, sqrt(2 ln(n / alpha))); with outlier_k small the n-term rules.
   std::mt19937_64 rng(12);
-  FloorCalibrationConfig config;
+  FloorCalibrationConfig config = ChoiceOnly();
   config.outlier_k = 1.0;
   config.outlier_min_m = 0.0;
   config.model = FloorModelChoice::kPolynomial;
@@ -309,6 +318,9 @@ TEST(FloorCalibrationConfig, ValidateNamesTheFieldAndValue) {
   config = {};
   config.order = 3;
   config.model = FloorModelChoice::kRadial;
+  EXPECT_THROW(config.Validate(), InputError);
+  config = {};
+  config.refits = 1;  // one refit has no spread
   EXPECT_THROW(config.Validate(), InputError);
   EXPECT_THROW(ParseFloorModelChoice("polynomial"), InputError);
   EXPECT_EQ(ParseFloorModelChoice("radial"), FloorModelChoice::kRadial);
