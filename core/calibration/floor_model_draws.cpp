@@ -116,11 +116,12 @@ std::vector<Eigen::MatrixXd> RefitDeltas(const std::vector<const FloorModel*>& m
                                          const std::vector<Eigen::Vector2d>& pixels, int count, std::uint64_t seed) {
   if (!(sigma_m > 0.0) || count < 2 || pixels.empty() || models.empty()) return {};
   const auto n = static_cast<Eigen::Index>(pixels.size());
-  // What each model needs once: its predictions, and a polynomial's design (QR of its terms).
+  // What each model needs once: a polynomial's design (QR of its terms); a radial model's
+  // predictions, lens part and parameters.
   struct Prepared {
-    std::vector<Eigen::Vector2d> predicted;
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> design;
-    RadialFloorModel lens;  // a radial model's lens part alone, where its refits start
+    std::vector<Eigen::Vector2d> predicted;
+    RadialFloorModel lens;  // the lens part alone, where the refits start
     Eigen::VectorXd theta;
   };
   std::vector<Prepared> prepared(models.size());
@@ -128,7 +129,6 @@ std::vector<Eigen::MatrixXd> RefitDeltas(const std::vector<const FloorModel*>& m
     const FloorModel& model = *models[m];
     if (model.kind == FloorModelKind::kBlend) return {};
     Prepared& p = prepared[m];
-    for (const auto& px : pixels) p.predicted.push_back(model.Map(px));
     if (model.kind == FloorModelKind::kPolynomial) {
       const Eigen::Index terms = PolynomialTermCount(model.polynomial.order);
       Eigen::MatrixXd a(n, terms);
@@ -138,6 +138,7 @@ std::vector<Eigen::MatrixXd> RefitDeltas(const std::vector<const FloorModel*>& m
                        .transpose();
       p.design.compute(a);
     } else {
+      for (const auto& px : pixels) p.predicted.push_back(model.Map(px));
       p.lens = model.radial;
       p.lens.correction_order = 0;
       p.lens.correction.resize(0, 2);

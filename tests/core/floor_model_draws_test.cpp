@@ -216,7 +216,7 @@ TEST(FloorModelErrorDraws, ABlendsDrawsSpreadAsFreshCalibrationsDo) {
       std::printf("blend, pixel %zu axis %d: draws / fresh calibrations %.3f\n", i, axis, ratio);
       // 40 draws and 150 calibrations: a ratio within ~13 % (one sampling error); 0.35 is about
       // three of them, which also takes in the weights' own variation between fresh calibrations
-      // that the draws (one calibration's weights) do not have. Measured 0.74-1.07.
+      // that the draws (one calibration's weights) do not have. Measured 0.88-1.12.
       EXPECT_NEAR(ratio, 1.0, 0.35);
     }
   }
