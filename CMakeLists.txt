@@ -12,6 +12,7 @@ if(PROJECT_IS_TOP_LEVEL)
   option(NAVCAL_SANITIZE "Build with ASan + UBSan (-fno-sanitize-recover=all)" OFF)
   option(NAVCAL_SCALAR_SCAN "Detector: the portable scalar scan instead of SSE2" OFF)
   option(NAVCAL_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; coverage + ASan + UBSan everywhere)" OFF)
+  option(NAVCAL_PCH "Precompile the standard and third-party headers most files include (OFF checks that each file includes what it uses)" ON)
 endif()
 
 include(NavcalTargets)

@@ -77,3 +77,4 @@ target_link_libraries(navcal_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 target_link_libraries(navcal_core PRIVATE PkgConfig::FFmpeg)  # io/lossless_video.cpp; frame_sources.cpp quiets its log
 target_link_libraries(navcal_core PRIVATE PkgConfig::Zstd PkgConfig::Lz4)  # trajectory/chunk_compression.cpp only
 navcal_set_warnings(navcal_core)
+navcal_precompile_headers(navcal_core <Eigen/Core> <opencv2/core/mat.hpp>)

@@ -40,5 +40,7 @@ target_sources(navcal_sim PRIVATE
 navcal_include_root(navcal_sim sim)
 target_link_libraries(navcal_sim PUBLIC navcal_core yaml-cpp PRIVATE box2d::box2d PkgConfig::OSMesa Threads::Threads)
 navcal_set_warnings(navcal_sim)
+navcal_precompile_headers(navcal_sim <Eigen/Core> <opencv2/core/mat.hpp> <yaml-cpp/yaml.h>)
 # The sensor's read-out loop vectorises only if sqrt need not set errno (nothing reads it).
-set_source_files_properties(camera/sensor.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# (GCC takes no precompiled header made without that flag.)
+set_source_files_properties(camera/sensor.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno SKIP_PRECOMPILE_HEADERS ON)

@@ -1,5 +1,18 @@
 include(GoogleTest)
 
+# One precompiled header for every test program (GoogleTest, nlohmann/json and the standard library,
+# all in /usr/include): built once by this host and reused (most test files are small, and these
+# headers were most of their compile time).
+if(NAVCAL_PCH)
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test_pch_host.cpp CONTENT "")
+  add_library(navcal_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch_host.cpp)
+  target_link_libraries(navcal_test_pch PRIVATE GTest::gtest nlohmann_json::nlohmann_json)
+  target_compile_definitions(navcal_test_pch PRIVATE NAVCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                     NAVCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  navcal_set_warnings(navcal_test_pch)
+  navcal_precompile_headers(navcal_test_pch <gtest/gtest.h> <nlohmann/json.hpp>)
+endif()
+
 # navcal_add_test(NAME SOURCES... LIBS ... [LABELS ...]): one GoogleTest executable, each test
 # registered with CTest (with the labels, e.g. `long`: `ctest -LE long` leaves those out).
 function(navcal_add_test name)
@@ -10,6 +23,9 @@ function(navcal_add_test name)
   target_compile_definitions(${name} PRIVATE NAVCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              NAVCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   navcal_set_warnings(${name})
+  if(NAVCAL_PCH)
+    target_precompile_headers(${name} REUSE_FROM navcal_test_pch)
+  endif()
   set(properties TIMEOUT 600)
   if(ARG_LABELS)
     list(APPEND properties LABELS ${ARG_LABELS})

@@ -58,8 +58,9 @@ TEST(Drift, LinearErrorGrowthIsRecovered) {
   }
   // With headings (both 0) the estimate moves sideways of its own heading: k L over L, 0.25 %.
   const auto h = EvaluateDrift(d.t, d.ref, d.est, true);
-  for (const auto& seg : h.segments)
+  for (const auto& seg : h.segments) {
     if (seg.length_m <= 10.0) EXPECT_NEAR(seg.translation_pct, 0.25, 0.25 * 0.01) << seg.length_m;  // 6 mm steps
+  }
 }
 
 TEST(Drift, SegmentsWithoutHeadingMatchKittiOnACurvingEstimate) {

@@ -65,8 +65,8 @@ TEST_P(EveryScenarioFile, LoadsValidatesAndDrivesInsideTheField) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, EveryScenarioFile, ::testing::ValuesIn(ScenarioFiles()),
-                         [](const ::testing::TestParamInfo<std::string>& info) {
-                           std::string name = std::filesystem::path(info.param).stem().string();
+                         [](const ::testing::TestParamInfo<std::string>& file) {
+                           std::string name = std::filesystem::path(file.param).stem().string();
                            for (char& c : name)
                              if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                            return name;

@@ -130,7 +130,7 @@ TEST(CalibrationFile, ABlendKeepsItsPartsWeightsAndRefits) {
     EXPECT_EQ(back.model.parts[k].Name(), m.parts[k].Name());
     EXPECT_EQ(back.model.parts[k].refit_deltas, m.parts[k].refit_deltas);
   }
-  for (const Eigen::Vector2d px : {Eigen::Vector2d(100.0, 400.0), Eigen::Vector2d(320.0, 240.0)}) {
+  for (const Eigen::Vector2d& px : {Eigen::Vector2d(100.0, 400.0), Eigen::Vector2d(320.0, 240.0)}) {
     EXPECT_LT((back.model.Map(px) - m.Map(px)).norm(), 1e-12);  // millimetres in the file: the last digit may round
     EXPECT_LT((back.model.StandardError(px) - m.StandardError(px)).norm(), 1e-12);
   }

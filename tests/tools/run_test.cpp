@@ -262,7 +262,7 @@ TEST_F(QuickRun, FlippedVideoBytesAreCountedNotMeasured) {
   const fs::path damaged = CopyOfRecording("damaged", "kept");
   std::string bytes = Text(damaged / "video.mkv");
   for (int k = 0; k < 200; ++k)
-    bytes[bytes.size() / 3 + static_cast<std::size_t>(k) * 997 % (bytes.size() / 3)] ^= 0xFF;
+    bytes[bytes.size() / 3 + static_cast<std::size_t>(k) * 997 % (bytes.size() / 3)] ^= static_cast<char>(0xFF);
   std::ofstream(damaged / "video.mkv", std::ios::binary | std::ios::trunc) << bytes;
   const int status = Navcal(EvaluateArgs(damaged, "damaged_eval"), "damaged.log");
   ASSERT_TRUE(status == 0 || status == 2) << Text(Root() / "damaged.log");

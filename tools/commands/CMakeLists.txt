@@ -12,6 +12,7 @@ add_library(navcal_commands_light OBJECT
 navcal_include_root(navcal_commands_light tools/commands)
 target_link_libraries(navcal_commands_light PUBLIC navcal_core navcal_io navcal_report CLI11::CLI11)
 navcal_set_warnings(navcal_commands_light)
+navcal_precompile_headers(navcal_commands_light <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Core>)
 
 add_executable(navcal-all)
 target_sources(navcal-all PRIVATE
@@ -33,6 +34,7 @@ target_link_libraries(navcal-all PRIVATE navcal_commands_light navcal_pipeline n
                                          fmt::fmt Threads::Threads)
 set_target_properties(navcal-all PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)
 navcal_set_warnings(navcal-all)
+navcal_precompile_headers(navcal-all <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <Eigen/Core> <opencv2/core/mat.hpp>)
 
 add_executable(navcal launcher.cpp)
 target_link_libraries(navcal PRIVATE navcal_commands_light)

@@ -14,3 +14,4 @@ navcal_include_root(navcal_pipeline tools/pipeline)
 target_link_libraries(navcal_pipeline PUBLIC navcal_core navcal_sim navcal_io navcal_report
                                       PRIVATE yaml-cpp fmt::fmt Threads::Threads)
 navcal_set_warnings(navcal_pipeline)
+navcal_precompile_headers(navcal_pipeline <nlohmann/json.hpp> <fmt/format.h> <yaml-cpp/yaml.h> <Eigen/Core> <opencv2/core/mat.hpp>)

@@ -11,3 +11,4 @@ target_sources(navcal_report PRIVATE
 navcal_include_root(navcal_report tools/report)
 target_link_libraries(navcal_report PUBLIC navcal_core nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 navcal_set_warnings(navcal_report)
+navcal_precompile_headers(navcal_report <nlohmann/json.hpp> <fmt/format.h> <Eigen/Core>)

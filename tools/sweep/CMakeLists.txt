@@ -19,3 +19,4 @@ navcal_include_root(navcal_sweep tools/sweep)
 target_link_libraries(navcal_sweep PUBLIC navcal_sweep_spec navcal_sim navcal_pipeline navcal_report yaml-cpp
                                    PRIVATE fmt::fmt Threads::Threads)
 navcal_set_warnings(navcal_sweep)
+navcal_precompile_headers(navcal_sweep <nlohmann/json.hpp> <fmt/format.h> <yaml-cpp/yaml.h>)
