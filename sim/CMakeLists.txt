@@ -44,3 +44,5 @@ navcal_precompile_headers(navcal_sim <Eigen/Core> <opencv2/core/mat.hpp> <yaml-c
 # The sensor's read-out loop vectorises only if sqrt need not set errno (nothing reads it).
 # (GCC takes no precompiled header made without that flag.)
 set_source_files_properties(camera/sensor.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno SKIP_PRECOMPILE_HEADERS ON)
+# renderer.cpp defines GL_GLEXT_PROTOTYPES before it includes GL: it is compiled on its own.
+set_source_files_properties(camera/renderer.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

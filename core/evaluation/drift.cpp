@@ -2,17 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <random>
 
+#include "core/base/angles.hpp"
 #include "core/base/error.hpp"
 #include "core/evaluation/slope.hpp"
 
 namespace navcal::core {
 
-namespace {
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-}  // namespace
+namespace {}  // namespace
 
 void DriftConfig::Validate() const {
   const auto bad = [](const std::string& field, double value) {

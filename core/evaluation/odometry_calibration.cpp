@@ -5,24 +5,18 @@
 
 #include <Eigen/Dense>
 
+#include "core/base/angles.hpp"
 #include "core/base/error.hpp"
+#include "core/base/short_number.hpp"
 
 namespace navcal::core {
 
 namespace {
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
-
 /// Wheel angle increments (radians) between two samples.
 std::pair<double, double> WheelAngles(const EncoderSample& a, const EncoderSample& b, double counts_per_rev) {
   return {kTwoPi * static_cast<double>(b.left - a.left) / counts_per_rev,
           kTwoPi * static_cast<double>(b.right - a.right) / counts_per_rev};
-}
-
-std::string Fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
 }
 
 }  // namespace
@@ -89,13 +83,13 @@ OdometryCalibrationOutcome CalibrateOdometry(const std::vector<EncoderSample>& e
     if (encoders[i].t_s - encoders[cuts.back()].t_s >= config.interval_s) cuts.push_back(i);
   const std::size_t m = cuts.size() - 1;
   if (m < config.min_intervals) {
-    out.message = "odometry calibration: " + std::to_string(m) + " intervals of " + Fmt(config.interval_s) +
+    out.message = "odometry calibration: " + std::to_string(m) + " intervals of " + ShortNumber(config.interval_s) +
                   " s, need at least " + std::to_string(config.min_intervals);
     return out;
   }
   if (distance < config.min_distance_m) {
-    out.message = "odometry calibration: the robot travelled " + Fmt(distance) + " m, need at least " +
-                  Fmt(config.min_distance_m) + " m";
+    out.message = "odometry calibration: the robot travelled " + ShortNumber(distance) + " m, need at least " +
+                  ShortNumber(config.min_distance_m) + " m";
     return out;
   }
   // Step 1: heading. Rows [Phi_L, Phi_R], right-hand side the reference heading change.
@@ -110,8 +104,8 @@ OdometryCalibrationOutcome CalibrateOdometry(const std::vector<EncoderSample>& e
     rotation += std::abs(y(k));
   }
   if (rotation < config.min_total_rotation_rad) {
-    out.message = "odometry calibration refused: too little rotation (the reference turns " + Fmt(rotation) +
-                  " rad in total, need " + Fmt(config.min_total_rotation_rad) +
+    out.message = "odometry calibration refused: too little rotation (the reference turns " + ShortNumber(rotation) +
+                  " rad in total, need " + ShortNumber(config.min_total_rotation_rad) +
                   " rad): drive turns, in both directions, so that the track can be told from the radii";
     return out;
   }
@@ -126,7 +120,7 @@ OdometryCalibrationOutcome CalibrateOdometry(const std::vector<EncoderSample>& e
   const double cond = svd.singularValues()(0) / std::max(svd.singularValues()(1), 1e-300);
   if (cond > config.max_condition) {
     out.message = "odometry calibration refused: too little rotation relative to straight driving (condition " +
-                  Fmt(cond) + " > " + Fmt(config.max_condition) + ")";
+                  ShortNumber(cond) + " > " + ShortNumber(config.max_condition) + ")";
     return out;
   }
   const Eigen::Matrix2d ata = a.transpose() * a;

@@ -2,27 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <numbers>
 #include <string>
 
 #include <Eigen/Dense>
 
+#include "core/base/angles.hpp"
 #include "core/base/levenberg_marquardt.hpp"
+#include "core/base/short_number.hpp"
 
 namespace navcal::core {
 
 namespace {
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 /// A fitted radius or track further than this factor from the nominal is refused as implausible.
 constexpr double kPlausibleFactor = 1.5;
-
-std::string Fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
 
 /// Samples [begin, end] of one window.
 struct Window {
@@ -188,22 +181,23 @@ OdometryCalibrationOutcome CalibrateOdometryFromPositions(const std::vector<Enco
     distance += std::abs(nominal.right_radius_m * phi_r + nominal.left_radius_m * phi_l) / 2.0;
   }
   if (distance < config.min_distance_m) {
-    out.message = "odometry calibration: the robot travelled " + Fmt(distance) + " m, need at least " +
-                  Fmt(config.min_distance_m) + " m";
+    out.message = "odometry calibration: the robot travelled " + ShortNumber(distance) + " m, need at least " +
+                  ShortNumber(config.min_distance_m) + " m";
     return out;
   }
   std::vector<Window> windows = CutWindows(encoders, marker_position_m, config);
   const std::size_t p = config.fit_marker_offset ? 5 : 3;
   if (windows.size() < std::max(config.min_intervals, p + 1)) {
-    out.message = "odometry calibration: " + std::to_string(windows.size()) + " windows of " + Fmt(config.window_s) +
-                  " s with the marker moving at least " + Fmt(config.min_window_extent_m) + " m, need at least " +
+    out.message = "odometry calibration: " + std::to_string(windows.size()) + " windows of " +
+                  ShortNumber(config.window_s) + " s with the marker moving at least " +
+                  ShortNumber(config.min_window_extent_m) + " m, need at least " +
                   std::to_string(std::max(config.min_intervals, p + 1));
     return out;
   }
   const double rotation = TotalRotation(encoders, windows, nominal, config.interval_s);
   if (rotation < config.min_total_rotation_rad) {
-    out.message = "odometry calibration refused: too little rotation (the robot turns " + Fmt(rotation) +
-                  " rad in total, need " + Fmt(config.min_total_rotation_rad) +
+    out.message = "odometry calibration refused: too little rotation (the robot turns " + ShortNumber(rotation) +
+                  " rad in total, need " + ShortNumber(config.min_total_rotation_rad) +
                   " rad): drive turns, in both directions, so that the track can be told from the radii";
     return out;
   }
@@ -225,7 +219,7 @@ OdometryCalibrationOutcome CalibrateOdometryFromPositions(const std::vector<Enco
         svd.singularValues()(0) / std::max(svd.singularValues()(svd.singularValues().size() - 1), 1e-300);
     if (cond > config.max_position_condition) {
       out.message = "odometry calibration refused: too little rotation relative to straight driving (condition " +
-                    Fmt(cond) + " > " + Fmt(config.max_position_condition) + ")";
+                    ShortNumber(cond) + " > " + ShortNumber(config.max_position_condition) + ")";
       return out;
     }
   }
@@ -235,8 +229,8 @@ OdometryCalibrationOutcome CalibrateOdometryFromPositions(const std::vector<Enco
       !(x(0) < nominal.left_radius_m * kPlausibleFactor) || !(x(1) > nominal.right_radius_m / kPlausibleFactor) ||
       !(x(1) < nominal.right_radius_m * kPlausibleFactor) || !(x(2) > nominal.track_m / kPlausibleFactor) ||
       !(x(2) < nominal.track_m * kPlausibleFactor)) {
-    out.message = "odometry calibration refused: the fit gives implausible radii or track (" + Fmt(x(0) * 1e3) + ", " +
-                  Fmt(x(1) * 1e3) + ", " + Fmt(x(2) * 1e3) + " mm; wrong encoder signs?)";
+    out.message = "odometry calibration refused: the fit gives implausible radii or track (" + ShortNumber(x(0) * 1e3) +
+                  ", " + ShortNumber(x(1) * 1e3) + ", " + ShortNumber(x(2) * 1e3) + " mm; wrong encoder signs?)";
     return out;
   }
 

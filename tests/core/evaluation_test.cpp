@@ -8,11 +8,10 @@
 #include <gtest/gtest.h>
 
 #include "core/base/error.hpp"
+#include "tests/core/irwin_hall.hpp"
 
 namespace navcal::core {
 namespace {
-
-constexpr double kPi = std::numbers::pi;
 
 /// A synthetic recording with known truth: the robot stands still for 15 s, then drives 135 s
 /// with varying speed and turn rate (both directions). Its wheels differ from what the firmware
@@ -30,12 +29,6 @@ constexpr double kLatency = 0.030;     // firmware stamps 30 ms after the sensor
 constexpr double kRadioFloor = 0.005;  // minimum radio delay, seconds
 constexpr double kSkew = -60e-6;
 constexpr double kGyroBias = 0.01;  // rad/s
-
-double Gauss(std::mt19937_64& rng) {
-  double z = -6.0;
-  for (int j = 0; j < 12; ++j) z += static_cast<double>(rng() >> 11) / 9007199254740992.0;
-  return z;
-}
 
 Recording MakeRecording() {
   Recording r;
@@ -66,10 +59,12 @@ Recording MakeRecording() {
     const double v = moving * (0.25 + 0.1 * std::sin(0.2 * t));
     const double w = moving * (0.9 * std::sin(0.45 * t) + 0.5 * std::sin(1.1 * t + 1.0));
     if (i % 20 == 0) {
-      const auto counts = [&](double a) { return static_cast<std::int64_t>(std::floor(a / (2 * kPi) * 200.0)); };
+      const auto counts = [&](double a) {
+        return static_cast<std::int64_t>(std::floor(a / (2 * std::numbers::pi) * 200.0));
+      };
       const std::int64_t cl = counts(wl), cr = counts(wr);
-      const double pl = 2 * kPi * static_cast<double>(cl - last_l) / 200.0,
-                   pr = 2 * kPi * static_cast<double>(cr - last_r) / 200.0;
+      const double pl = 2 * std::numbers::pi * static_cast<double>(cl - last_l) / 200.0,
+                   pr = 2 * std::numbers::pi * static_cast<double>(cr - last_r) / 200.0;
       const double d = (nominal.right_radius_m * pr + nominal.left_radius_m * pl) / 2,
                    dth = (nominal.right_radius_m * pr - nominal.left_radius_m * pl) / nominal.track_m;
       ox += d * std::cos(oth + dth / 2), oy += d * std::sin(oth + dth / 2), oth += dth;

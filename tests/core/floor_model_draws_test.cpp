@@ -15,7 +15,7 @@
 namespace navcal::core {
 namespace {
 
-Eigen::Vector2d TrueFloor(const Eigen::Vector2d& px) {
+Eigen::Vector2d QuadraticTrueFloor(const Eigen::Vector2d& px) {
   const double u = px.x() / 640.0, v = px.y() / 480.0;
   return {0.1 + 2.0 * u + 0.05 * u * u - 0.03 * u * v, 0.2 + 1.4 * v + 0.04 * v * v + 0.02 * u * u};
 }
@@ -26,7 +26,8 @@ FloorModel Calibrate(std::mt19937_64& rng, double tape_sigma_m) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 6; ++c) {
       const Eigen::Vector2d px(60.0 + 104.0 * c, 80.0 + 160.0 * r);
-      points.push_back({std::to_string(points.size() + 1), px, TrueFloor(px) + Eigen::Vector2d(n(rng), n(rng))});
+      points.push_back(
+          {std::to_string(points.size() + 1), px, QuadraticTrueFloor(px) + Eigen::Vector2d(n(rng), n(rng))});
     }
   FloorCalibrationConfig config;
   const ModelFit fit = FitPolynomialOrder(points, 2, config);
@@ -45,7 +46,8 @@ TEST(FloorModelErrorDraws, SpreadAndCorrelationAreThoseOfRefittingWithFreshNoise
   for (int k = 0; k < kFits; ++k) {
     const FloorModel m = Calibrate(rng, kTape);
     sigma_sum += m.sigma_m;
-    for (std::size_t i = 0; i < pixels.size(); ++i) refit[i].push_back(m.Map(pixels[i]) - TrueFloor(pixels[i]));
+    for (std::size_t i = 0; i < pixels.size(); ++i)
+      refit[i].push_back(m.Map(pixels[i]) - QuadraticTrueFloor(pixels[i]));
   }
   // The draws of one calibration.
   const FloorModel one = Calibrate(rng, kTape);

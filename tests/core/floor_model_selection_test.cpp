@@ -67,7 +67,7 @@ std::vector<Eigen::Vector2d> Scattered(int n, std::mt19937_64& rng) {
   return v;
 }
 
-std::vector<Eigen::Vector2d> Grid(int columns, int rows) {
+std::vector<Eigen::Vector2d> AreaGrid(int columns, int rows) {
   std::vector<Eigen::Vector2d> v;
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < columns; ++c) {
@@ -79,7 +79,7 @@ std::vector<Eigen::Vector2d> Grid(int columns, int rows) {
 
 // A coarse grid, a scatter and a line along the diagonal, as a user who added points later might have.
 std::vector<Eigen::Vector2d> Mixed(std::mt19937_64& rng) {
-  std::vector<Eigen::Vector2d> v = Grid(6, 3);
+  std::vector<Eigen::Vector2d> v = AreaGrid(6, 3);
   for (const auto& p : Scattered(40, rng)) v.push_back(p);
   for (int i = 0; i < 15; ++i) v.push_back(kAreaLo + (kAreaHi - kAreaLo) * (0.05 + 0.9 * i / 14.0));
   return v;
@@ -151,11 +151,11 @@ std::vector<Case> Tables() {
   return {
       {"scatter200", [](std::mt19937_64& rng) { return Scattered(200, rng); }},
       {"scatter60", [](std::mt19937_64& rng) { return Scattered(60, rng); }},
-      {"dense50x40", [](std::mt19937_64&) { return Grid(50, 40); }},
-      {"grid12x9", [](std::mt19937_64&) { return Grid(12, 9); }},
+      {"dense50x40", [](std::mt19937_64&) { return AreaGrid(50, 40); }},
+      {"grid12x9", [](std::mt19937_64&) { return AreaGrid(12, 9); }},
       {"mixed", [](std::mt19937_64& rng) { return Mixed(rng); }},
-      {"sparse5x4", [](std::mt19937_64&) { return Grid(5, 4); }},
-      {"paper6x3", [](std::mt19937_64&) { return Grid(6, 3); }},
+      {"sparse5x4", [](std::mt19937_64&) { return AreaGrid(5, 4); }},
+      {"paper6x3", [](std::mt19937_64&) { return AreaGrid(6, 3); }},
   };
 }
 
@@ -230,7 +230,7 @@ TEST(FloorSupportability, AScatterIsNoGridAndSupportsHighOrders) {
 
 TEST(FloorSupportability, ADenseGridSupportsEveryPolynomialOrder) {
   std::mt19937_64 rng(8);
-  const auto points = Observe(BeyondRadialLens(), Grid(50, 40), rng, kTapeSigmaM);
+  const auto points = Observe(BeyondRadialLens(), AreaGrid(50, 40), rng, kTapeSigmaM);
   FloorCalibrationConfig config = ChoiceOnly();
   config.model = FloorModelChoice::kPolynomial;
   const FloorCalibrationResult result = CalibrateFloor(points, config);
@@ -243,7 +243,7 @@ TEST(FloorSupportability, ADenseGridSupportsEveryPolynomialOrder) {
 
 TEST(FloorSupportability, ThreeRowsAreExplainedOnlyWhereTheDesignFails) {
   std::mt19937_64 rng(9);
-  const auto points = Observe(RadialLens(), Grid(6, 3), rng, kTapeSigmaM);
+  const auto points = Observe(RadialLens(), AreaGrid(6, 3), rng, kTapeSigmaM);
   const FloorCalibrationResult result = CalibrateFloor(points, ChoiceOnly());
   for (const auto& f : result.orders) {
     const bool sound = f.supported && !f.ill_conditioned;
@@ -260,7 +260,7 @@ TEST(FloorOutliers, ModelErrorAtTheEdgesIsReportedNotRemoved) {
   // A dense table through the lens the radial model cannot follow: the radial model misses the
   // edges, the best model does not; no point may be removed for the radial model's sake.
   std::mt19937_64 rng(10);
-  const auto points = Observe(BeyondRadialLens(), Grid(50, 40), rng, kTapeSigmaM);
+  const auto points = Observe(BeyondRadialLens(), AreaGrid(50, 40), rng, kTapeSigmaM);
   FloorCalibrationConfig config = ChoiceOnly();
   config.model = FloorModelChoice::kRadial;
   config.outlier_min_m = 0.0;  // judge by the statistics alone, without the 5 mm floor
@@ -277,7 +277,7 @@ TEST(FloorOutliers, ModelErrorAtTheEdgesIsReportedNotRemoved) {
 
 TEST(FloorOutliers, TyposInADenseTableAreCaughtAndNothingElse) {
   std::mt19937_64 rng(11);
-  auto points = Observe(BeyondRadialLens(), Grid(50, 40), rng, kTapeSigmaM);
+  auto points = Observe(BeyondRadialLens(), AreaGrid(50, 40), rng, kTapeSigmaM);
   // Three typos: 10 mm, 25 mm and 120 mm off, far above the 0.5 mm tape noise.
   points[101].point_in_floor_m.x() += 0.010;
   points[1234].point_in_floor_m.y() -= 0.025;
@@ -296,8 +296,8 @@ TEST(FloorOutliers, TheLimitGrowsWithTheNumberOfPoints) {
   config.outlier_k = 1.0;
   config.outlier_min_m = 0.0;
   config.model = FloorModelChoice::kPolynomial;
-  const auto small = Observe(RadialLens(), Grid(12, 9), rng, kTapeSigmaM);
-  const auto large = Observe(RadialLens(), Grid(50, 40), rng, kTapeSigmaM);
+  const auto small = Observe(RadialLens(), AreaGrid(12, 9), rng, kTapeSigmaM);
+  const auto large = Observe(RadialLens(), AreaGrid(50, 40), rng, kTapeSigmaM);
   const FloorCalibrationResult a = CalibrateFloor(small, config), b = CalibrateFloor(large, config);
   EXPECT_LE(a.outlier_ids.size(), small.size() / 100);
   EXPECT_LE(b.outlier_ids.size(), large.size() / 100);

@@ -14,7 +14,7 @@ namespace {
 
 // A smooth, clearly nonlinear pixel -> floor map (3.5 mm a pixel, a barrel-like cubic term and
 // a shear), sampled on a 9 x 7 grid of pixels: the fitted model has terms of every kind.
-Eigen::Vector2d TrueFloor(const Eigen::Vector2d& px) {
+Eigen::Vector2d RadialTrueFloor(const Eigen::Vector2d& px) {
   const Eigen::Vector2d c = px - Eigen::Vector2d(320, 240);
   const double r2 = c.squaredNorm() / (320.0 * 320.0);
   return 0.0035 * (c * (1.0 + 0.08 * r2) + Eigen::Vector2d(0.05 * c.y(), 0.0)) + Eigen::Vector2d(1.1, 0.8);
@@ -25,7 +25,7 @@ std::vector<ReferencePoint> GridPoints() {
   for (int i = 0; i < 9; ++i)
     for (int j = 0; j < 7; ++j) {
       const Eigen::Vector2d px(20 + 75.0 * i, 20 + 73.0 * j);
-      points.push_back({std::to_string(points.size() + 1), px, TrueFloor(px)});
+      points.push_back({std::to_string(points.size() + 1), px, RadialTrueFloor(px)});
     }
   return points;
 }

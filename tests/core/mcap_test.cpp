@@ -14,7 +14,7 @@
 namespace navcal::core {
 namespace {
 
-std::string Temp(const std::string& name, const std::string& bytes) {
+std::string TempMcap(const std::string& name, const std::string& bytes) {
   static const auto dir = test::FreshProcessDir("navcal_mcap_test");
   const auto path = (dir / name).string();
   std::ofstream(path, std::ios::binary) << bytes;
@@ -142,14 +142,14 @@ TEST(Mcap, ConvertTumToMcapAndBackIsExact) {
                   0.001 * k, std::sin(yaw / 2), std::cos(yaw / 2));
     tum += line;
   }
-  const PoseTrack in = ReadPoseTrack(Temp("in.tum", tum));
+  const PoseTrack in = ReadPoseTrack(TempMcap("in.tum", tum));
   for (const std::string compression : {"", "zstd", "lz4"}) {
     McapWriterConfig config;
     config.compression = compression;
     config.chunk_bytes = 1000;  // several chunks
     const std::string bag = FormatMcapTrajectory(in, "/navcal/pose", "floor", config);
-    const PoseTrack via_bag = ReadPoseTrack(Temp("mid.mcap", bag));
-    const PoseTrack back = ReadPoseTrack(Temp("out.tum", FormatTum(via_bag)));
+    const PoseTrack via_bag = ReadPoseTrack(TempMcap("mid.mcap", bag));
+    const PoseTrack back = ReadPoseTrack(TempMcap("out.tum", FormatTum(via_bag)));
     ASSERT_EQ(back.size(), in.size());
     for (std::size_t i = 0; i < in.size(); ++i) {
       EXPECT_NEAR(back.poses[i].t_s, in.poses[i].t_s, 1e-9);

@@ -9,8 +9,6 @@
 namespace navcal::core {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 /// Exact differential-drive step (arc) for wheel angle increments.
 void ArcStep(Pose2& p, double& theta, double phi_l, double phi_r, double rl, double rr, double b) {
   const double d = (rr * phi_r + rl * phi_l) / 2.0, dth = (rr * phi_r - rl * phi_l) / b;
@@ -45,7 +43,7 @@ Drive Simulate(const OdometryParameters& truth, double turn_scale, std::uint64_t
     const double t = i * dt;
     if (i % 20 == 0) {
       const auto counts = [&](double w) {
-        return static_cast<std::int64_t>(std::floor(w / (2 * kPi) * truth.counts_per_rev));
+        return static_cast<std::int64_t>(std::floor(w / (2 * std::numbers::pi) * truth.counts_per_rev));
       };
       d.enc.push_back({t, counts(wl), counts(wr)});
       d.pos.emplace_back(p.x_m + noise(1e-3), p.y_m + noise(1e-3));
@@ -85,7 +83,7 @@ TEST(OdometryCalibration, RecoversRadiiAndTrackWithCovariance) {
   EXPECT_LT(std::abs(c.parameters.left_radius_m - truth.left_radius_m), 4 * c.left_radius_std_m + 1e-6);
   EXPECT_LT(std::abs(c.parameters.track_m - truth.track_m), 4 * c.track_std_m + 1e-6);
   EXPECT_LT(c.left_radius_std_m, 0.001 * truth.left_radius_m);
-  EXPECT_GT(c.total_rotation_rad, 2 * kPi);
+  EXPECT_GT(c.total_rotation_rad, 2 * std::numbers::pi);
 
   // Re-integration: with the fitted parameters the dead-reckoned path stays far closer to the
   // truth than with the nominal ones.
@@ -118,7 +116,7 @@ TEST(OdometryCalibration, IntegrationFollowsACircle) {
   std::vector<EncoderSample> enc;
   for (int i = 0; i <= 2000; ++i) enc.push_back({i * 0.01, i * 1, i * 2});
   const auto poses = IntegrateEncoders(enc, p);
-  const double phi = 2 * kPi / p.counts_per_rev;
+  const double phi = 2 * std::numbers::pi / p.counts_per_rev;
   const double d = p.left_radius_m * phi * 1.5, dth = p.left_radius_m * phi / p.track_m;
   const double radius = d / dth;  // 0.255 m
   for (std::size_t i = 0; i < poses.size(); i += 250) {
@@ -140,7 +138,7 @@ UmbmarkRun Square(const OdometryParameters& nominal, const OdometryParameters& t
     const double phi = side / nominal.left_radius_m;
     for (int i = 0; i < steps; ++i)
       ArcStep(p, theta, phi / steps, phi / steps, truth.left_radius_m, truth.right_radius_m, truth.track_m);
-    const double turn = (cw ? -1.0 : 1.0) * kPi / 2.0 * (nominal.track_m / 2.0) / nominal.left_radius_m;
+    const double turn = (cw ? -1.0 : 1.0) * std::numbers::pi / 2.0 * (nominal.track_m / 2.0) / nominal.left_radius_m;
     for (int i = 0; i < steps; ++i)
       ArcStep(p, theta, -turn / steps, turn / steps, truth.left_radius_m, truth.right_radius_m, truth.track_m);
   }

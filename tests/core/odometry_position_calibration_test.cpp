@@ -9,19 +9,13 @@
 
 #include "core/evaluation/alignment.hpp"
 #include "core/evaluation/drift.hpp"
+#include "tests/core/irwin_hall.hpp"
 
 namespace navcal::core {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kCameraSigma = 0.5e-3;  // metres: the paper rig's marker noise, about 1/7 px
 constexpr double kSlipSigma = 0.0005;    // random creep of each wheel's effective radius (the simulator's default)
-
-double Gauss(std::mt19937_64& rng) {
-  double z = -6.0;
-  for (int j = 0; j < 12; ++j) z += static_cast<double>(rng() >> 11) / 9007199254740992.0;
-  return z;
-}
 
 /// A single-marker run: encoder counts and camera positions at 50 Hz, exact axle poses.
 struct MarkerRun {
@@ -41,7 +35,7 @@ MarkerRun Drive(const OdometryParameters& truth, const Eigen::Vector2d& marker_o
   std::vector<std::pair<int, double>> plan;
   for (int leg = 0; leg < 40; ++leg) {
     plan.push_back({0, (0.6 + 0.25 * (leg % 5)) * (turns || leg % 2 == 0 ? 1.0 : -1.0)});
-    if (turns) plan.push_back({1, (leg % 6 < 3 ? 1.0 : -1.0) * (leg % 4 == 3 ? 2.1 : kPi / 2.0)});
+    if (turns) plan.push_back({1, (leg % 6 < 3 ? 1.0 : -1.0) * (leg % 4 == 3 ? 2.1 : std::numbers::pi / 2.0)});
   }
   const double dt = 0.001, v = 0.3, w = 2.0;
   Pose2 p{0.4, 0.5, 0.3};
@@ -50,7 +44,7 @@ MarkerRun Drive(const OdometryParameters& truth, const Eigen::Vector2d& marker_o
   long tick = 0;
   const auto sample = [&] {
     const auto counts = [&](double a) {
-      return static_cast<std::int64_t>(std::floor(a / (2 * kPi) * truth.counts_per_rev));
+      return static_cast<std::int64_t>(std::floor(a / (2 * std::numbers::pi) * truth.counts_per_rev));
     };
     run.enc.push_back({t, counts(wl), counts(wr)});
     const Pose2 marker = p * Pose2{marker_offset.x(), marker_offset.y(), 0.0};

@@ -14,8 +14,6 @@
 namespace navcal::core {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 /// KITTI text for planar poses (rotation about z by yaw), written here by hand.
 std::string KittiText(const std::vector<std::array<double, 3>>& xy_yaw) {
   std::string out;
@@ -51,7 +49,7 @@ TEST(KittiSegments, TinyCaseMatchesTheDevkitDefinitionByHand) {
   for (std::size_t i = 1; i < 8; ++i) EXPECT_EQ(r.drift.segments[i].count, 0u) << i;
   EXPECT_NEAR(r.drift.segments[0].translation_pct, 1.1, 1e-12);
   // acos near 1 turns the trace's 1e-16 rounding into ~1e-14 rad (d theta = d trace / (2 sin theta)).
-  EXPECT_NEAR(r.drift.segments[0].rotation_deg_per_m, 0.011 / 100.0 * 180.0 / kPi, 1e-13);
+  EXPECT_NEAR(r.drift.segments[0].rotation_deg_per_m, 0.011 / 100.0 * 180.0 / std::numbers::pi, 1e-13);
   EXPECT_EQ(r.drift.segments_summary.definition, "kitti");
   EXPECT_EQ(r.drift.segments_summary.count, 1u);
   EXPECT_NEAR(*r.drift.segments_summary.translation_pct, 1.1, 1e-12);
@@ -123,7 +121,7 @@ TEST(TrajectoryEvaluation3D, MotionThatIsNotPlanarIsRefusedUnlessAllowed) {
   helix.has_orientation = true;
   for (int k = 0; k <= 300; ++k) {
     const double t = 0.1 * k;
-    TimedPose3 p = PlanarPose(t, std::cos(0.5 * t), std::sin(0.5 * t), 0.5 * t + kPi / 2);
+    TimedPose3 p = PlanarPose(t, std::cos(0.5 * t), std::sin(0.5 * t), 0.5 * t + std::numbers::pi / 2);
     p.position_m.z() = 0.02 * t;  // 0.6 m of climb on a 1 m circle: 17 % out of plane
     helix.poses.push_back(p);
   }

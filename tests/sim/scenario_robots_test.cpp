@@ -10,11 +10,13 @@
 namespace navcal::sim {
 namespace {
 
-Scenario Load(const std::string& text) { return LoadScenario(test::WriteScenario("robots_test", "ok.yaml", text)); }
-std::string LoadError(const std::string& text) { return test::ScenarioError("robots_test", text); }
+Scenario LoadRobots(const std::string& text) {
+  return LoadScenario(test::WriteScenario("robots_test", "ok.yaml", text));
+}
+std::string RobotsLoadError(const std::string& text) { return test::ScenarioError("robots_test", text); }
 
 TEST(ScenarioRobots, WithoutAListTheOneRobotIsRobotsZero) {
-  const Scenario s = Load("robot: {telemetry: {robot_id: 7}}\n");
+  const Scenario s = LoadRobots("robot: {telemetry: {robot_id: 7}}\n");
   ASSERT_EQ(s.robots.size(), 1u);
   EXPECT_EQ(s.robots[0].id, 7);
   EXPECT_EQ(s.robots[0].robot.telemetry.robot_id, 7);
@@ -27,7 +29,7 @@ TEST(ScenarioRobots, WithoutAListTheOneRobotIsRobotsZero) {
 }
 
 TEST(ScenarioRobots, EntriesMergeOverTheRobotAndDriveSections) {
-  const Scenario s = Load(
+  const Scenario s = LoadRobots(
       "robot:\n"
       "  wheels: {e_d: 1.003, e_b: 1.004}\n"
       "  body: {led_height_m: 0.15, height_m: 0.15}\n"
@@ -71,7 +73,7 @@ TEST(ScenarioRobots, EntriesMergeOverTheRobotAndDriveSections) {
 }
 
 TEST(ScenarioRobots, TrackerSectionReadsMaxMarkersAndThePair) {
-  const Scenario s = Load(
+  const Scenario s = LoadRobots(
       "tracker:\n  max_markers: 3\n  pair: {enabled: true, key: brightness, min_distance_px: 10, max_distance_px: "
       "40}\n");
   EXPECT_EQ(s.tracker.max_markers, 3);
@@ -79,16 +81,16 @@ TEST(ScenarioRobots, TrackerSectionReadsMaxMarkersAndThePair) {
   EXPECT_EQ(s.tracker.pair.key, core::LedPairKey::kBrightness);
   EXPECT_DOUBLE_EQ(s.tracker.pair.min_distance_px, 10.0);
   EXPECT_DOUBLE_EQ(s.tracker.pair.max_distance_px, 40.0);
-  EXPECT_NE(LoadError("tracker:\n  pair: {key: colour}\n").find("tracker.pair.key"), std::string::npos);
-  EXPECT_NE(LoadError("tracker:\n  pair: {min_distance_px: 50, max_distance_px: 40}\n").find("max_distance_px"),
+  EXPECT_NE(RobotsLoadError("tracker:\n  pair: {key: colour}\n").find("tracker.pair.key"), std::string::npos);
+  EXPECT_NE(RobotsLoadError("tracker:\n  pair: {min_distance_px: 50, max_distance_px: 40}\n").find("max_distance_px"),
             std::string::npos);
-  EXPECT_NE(LoadError("tracker:\n  gate: 3\n").find("unknown key 'tracker.gate'"), std::string::npos);
+  EXPECT_NE(RobotsLoadError("tracker:\n  gate: 3\n").find("unknown key 'tracker.gate'"), std::string::npos);
 }
 
 // Every error names the file, the line of the key and its path.
 TEST(ScenarioRobots, BadEntriesNameFileLineAndKey) {
   const auto expect = [](const std::string& text, const std::string& line, const std::string& what) {
-    const std::string e = LoadError(text);
+    const std::string e = RobotsLoadError(text);
     EXPECT_NE(e.find("bad.yaml:" + line + ":"), std::string::npos) << e;
     EXPECT_NE(e.find(what), std::string::npos) << e;
   };
@@ -110,18 +112,19 @@ TEST(ScenarioRobots, BadEntriesNameFileLineAndKey) {
 }
 
 TEST(ScenarioRobots, SecondLedOffsetIsTwoNumbersAwayFromTheMainLed) {
-  const Scenario s = Load("robot:\n  body: {second_led_offset_m: [0.08, 0.01]}\n");
+  const Scenario s = LoadRobots("robot:\n  body: {second_led_offset_m: [0.08, 0.01]}\n");
   EXPECT_EQ(s.robot.body.second_led_offset_m, (std::vector<double>{0.08, 0.01}));
   EXPECT_TRUE(s.scene.robot_looks[0].HasSecondLed());
   EXPECT_DOUBLE_EQ(s.scene.robot_looks[0].led_diameter_mm, 5.0);  // the default main LED of a pair
   EXPECT_DOUBLE_EQ(s.scene.robot_looks[0].second_led_diameter_mm, 3.0);
-  const Scenario empty = Load("robot:\n  body: {second_led_offset_m: []}\n");
+  const Scenario empty = LoadRobots("robot:\n  body: {second_led_offset_m: []}\n");
   EXPECT_FALSE(empty.robot.body.HasSecondLed());
-  EXPECT_NE(LoadError("robot:\n  body: {second_led_offset_m: [0.08]}\n").find("robot.body.second_led_offset_m"),
+  EXPECT_NE(RobotsLoadError("robot:\n  body: {second_led_offset_m: [0.08]}\n").find("robot.body.second_led_offset_m"),
             std::string::npos);
-  EXPECT_NE(LoadError("robot:\n  body: {second_led_offset_m: [0.001, 0]}\n").find("at least 10 mm"), std::string::npos);
+  EXPECT_NE(RobotsLoadError("robot:\n  body: {second_led_offset_m: [0.001, 0]}\n").find("at least 10 mm"),
+            std::string::npos);
   // A robot of a group drops the second LED of `robot:` with an empty list.
-  const Scenario group = Load(
+  const Scenario group = LoadRobots(
       "robot:\n  body: {second_led_offset_m: [0.08, 0]}\nrobots:\n  - id: 1\n  - id: 2\n    body: "
       "{second_led_offset_m: []}\n");
   EXPECT_TRUE(group.robots[0].robot.body.HasSecondLed());
@@ -129,7 +132,7 @@ TEST(ScenarioRobots, SecondLedOffsetIsTwoNumbersAwayFromTheMainLed) {
 }
 
 TEST(ScenarioRobots, SessionRobotsHearEditsOfRobotAndDriveAfterLoading) {
-  Scenario s = Load("robots:\n  - id: 5\n  - id: 6\n");
+  Scenario s = LoadRobots("robots:\n  - id: 5\n  - id: 6\n");
   s.drive.route_speed_m_s = 0.2;
   const std::vector<RobotEntry> robots = SessionRobots(s);
   ASSERT_EQ(robots.size(), 2u);

@@ -2,18 +2,14 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <numbers>
 
+#include "core/base/angles.hpp"
 #include "core/base/atomic_file.hpp"
 #include "core/base/error.hpp"
 
 namespace navcal::tools {
 
-namespace {
-
-constexpr double kDeg = 180.0 / std::numbers::pi;
-
-}  // namespace
+namespace {}  // namespace
 
 core::AlignmentMethod ParseAlignmentMethod(const std::string& text) {
   if (text == "initial") return core::AlignmentMethod::kInitialSegment;
@@ -32,7 +28,8 @@ std::string FormatErrorCsv(const core::EvaluationResult& r) {
     const auto& a = r.paired_reference[i];
     const auto& b = r.paired_estimate[i];
     std::snprintf(buf, sizeof buf, "%.6f,%.6f,%.4f,%.5f,%.4f,%.4f,%.4f,%.4f\n", e.t_s, e.s_m, e.error_m * 1000.0,
-                  e.heading_error_rad * kDeg, a.x_m * 1000.0, a.y_m * 1000.0, b.x_m * 1000.0, b.y_m * 1000.0);
+                  e.heading_error_rad * core::kDegPerRad, a.x_m * 1000.0, a.y_m * 1000.0, b.x_m * 1000.0,
+                  b.y_m * 1000.0);
     out += buf;
   }
   return out;

@@ -1,13 +1,13 @@
 #include "tools/report/evaluation_report.hpp"
 
-#include <numbers>
+#include "core/base/angles.hpp"
 
 namespace navcal::tools {
 namespace {
 
-constexpr double kDeg = 180.0 / std::numbers::pi;
-
-PoseReport MakePoseReport(const core::Pose2& p) { return {p.x_m * 1000.0, p.y_m * 1000.0, p.theta_rad * kDeg}; }
+PoseReport MakePoseReport(const core::Pose2& p) {
+  return {p.x_m * 1000.0, p.y_m * 1000.0, p.theta_rad * core::kDegPerRad};
+}
 
 std::optional<double> RateMmPerM(const std::optional<core::DriftResult>& d) {
   return d ? Finite(d->rate, 1000.0) : std::nullopt;
@@ -65,7 +65,7 @@ OdometryCalibrationReport MakeOdometryReport(const core::EvaluationResult& e, co
     r.e_d = Finite(cal->e_d);
     r.e_b = Finite(cal->e_b);
     r.intervals = cal->intervals;
-    r.total_rotation_deg = Finite(cal->total_rotation_rad, kDeg);
+    r.total_rotation_deg = Finite(cal->total_rotation_rad, core::kDegPerRad);
     r.condition_number = Finite(cal->condition_number);
     r.method = cal->method;
     r.marker_offset_x_mm = Finite(cal->marker_offset_m.x(), 1000.0);
@@ -86,16 +86,16 @@ OdometryCalibrationReport MakeOdometryReport(const core::EvaluationResult& e, co
 
 GyroReport MakeGyroReport(const core::GyroResult& g) {
   GyroReport r;
-  r.bias_deg_s = Finite(g.bias_rad_s, kDeg);
+  r.bias_deg_s = Finite(g.bias_rad_s, core::kDegPerRad);
   r.bias_source = NoteOrNull(g.bias_source);
-  r.heading_drift_deg_per_s = Finite(g.heading_drift_rad_per_s, kDeg);
-  r.heading_drift_deg_per_m = Finite(g.heading_drift_rad_per_m, kDeg);
-  r.final_heading_error_deg = Finite(g.final_heading_error_rad, kDeg);
+  r.heading_drift_deg_per_s = Finite(g.heading_drift_rad_per_s, core::kDegPerRad);
+  r.heading_drift_deg_per_m = Finite(g.heading_drift_rad_per_m, core::kDegPerRad);
+  r.final_heading_error_deg = Finite(g.final_heading_error_rad, core::kDegPerRad);
   r.static_duration_s = Finite(g.static_duration_s);
-  r.angle_random_walk_deg_per_sqrt_s = Finite(g.noise.angle_random_walk, kDeg);
-  r.bias_instability_deg_s = Finite(g.noise.bias_instability, kDeg);
+  r.angle_random_walk_deg_per_sqrt_s = Finite(g.noise.angle_random_walk, core::kDegPerRad);
+  r.bias_instability_deg_s = Finite(g.noise.bias_instability, core::kDegPerRad);
   r.bias_instability_tau_s = Finite(g.noise.bias_instability_tau_s);
-  for (const auto& p : g.allan) r.allan.push_back({p.tau_s, p.adev * kDeg});
+  for (const auto& p : g.allan) r.allan.push_back({p.tau_s, p.adev * core::kDegPerRad});
   r.note = NoteOrNull(g.note);
   return r;
 }
@@ -119,10 +119,10 @@ DriftReport MakeDriftReport(const core::DriftResult& d, double time_offset_s) {
     r.final_error_mm = Finite(d.final_error_m, 1000.0);
     r.rms_error_mm = Finite(d.rms_error_m, 1000.0);
   }
-  r.heading_rate_deg_per_m = Finite(d.heading_rate_rad_per_m, kDeg);
+  r.heading_rate_deg_per_m = Finite(d.heading_rate_rad_per_m, core::kDegPerRad);
   if (d.has_heading) {
-    r.max_heading_error_deg = Finite(d.max_heading_error_rad, kDeg);
-    r.final_heading_error_deg = Finite(d.final_heading_error_rad, kDeg);
+    r.max_heading_error_deg = Finite(d.max_heading_error_rad, core::kDegPerRad);
+    r.final_heading_error_deg = Finite(d.final_heading_error_rad, core::kDegPerRad);
   }
   r.time_offset_s = time_offset_s;
   std::string note = d.rate_note;
