@@ -78,3 +78,6 @@ target_link_libraries(navcal_core PRIVATE PkgConfig::FFmpeg)  # io/lossless_vide
 target_link_libraries(navcal_core PRIVATE PkgConfig::Zstd PkgConfig::Lz4)  # trajectory/chunk_compression.cpp only
 navcal_set_warnings(navcal_core)
 navcal_precompile_headers(navcal_core <Eigen/Core> <opencv2/core/mat.hpp>)
+# core_marker_detector_scalar_test links its own copy of marker_detector.cpp in place of this one,
+# which works only while this one is an object of its own in the archive (not in a unity batch).
+set_source_files_properties(detection/marker_detector.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
