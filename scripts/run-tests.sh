@@ -22,7 +22,7 @@ else
 fi
 # A new build folder is a unity build (CMake joins up to 8 files of a target into one compile:
 # the headers and their inline functions are compiled once per batch, not once per file; about
-# 60 % less compile time under the sanitizers). It uses Ninja when that is installed
+# 40 % less time for the sanitizer build, docs/architecture.md). It uses Ninja when that is installed
 # (scripts/install-deps.sh installs it). An existing folder keeps what it was configured with.
 if [ ! -f "$dir/CMakeCache.txt" ]; then
   flags+=(-DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8)
