@@ -637,9 +637,8 @@ FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points,
   result.chosen = *chosen;
   result.inliers = inliers.size();
   FloorModel& model = result.chosen.model;
-  if (config.refits == 0) {
-    // No refits asked for.
-  } else if (model.kind == FloorModelKind::kRadial) {
+  // RefitDeltas returns none for config.refits = 0.
+  if (model.kind == FloorModelKind::kRadial) {
     const auto deltas = RefitDeltas({&model}, model.sigma_m, Pixels(inliers), config.refits);
     if (!deltas.empty()) model.refit_deltas = deltas.front();
   } else if (model.kind == FloorModelKind::kBlend) {

@@ -10,8 +10,6 @@
 
 namespace navcal::core {
 
-namespace {}  // namespace
-
 void DriftConfig::Validate() const {
   const auto bad = [](const std::string& field, double value) {
     throw InputError("drift " + field + ": " + std::to_string(value) + " is out of range");

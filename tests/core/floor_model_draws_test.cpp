@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/sanitized.hpp"
+
 namespace navcal::core {
 namespace {
 
@@ -173,12 +175,10 @@ TEST(FloorModelErrorDraws, RadialRefitsSpreadAsFreshCalibrationsDo) {
 }
 
 TEST(FloorModelErrorDraws, ABlendsDrawsSpreadAsFreshCalibrationsDo) {
-#if defined(__SANITIZE_ADDRESS__)
   // 150 whole calibrations for a statistical figure: 30 s under AddressSanitizer, where the blend's
   // code paths are run by CalibrationFile.ABlendKeepsItsPartsWeightsAndRefits and the tables of
   // floor_model_selection_test; the figure is the Release run's.
-  GTEST_SKIP() << "statistical, Release only";
-#endif
+  if (test::kSanitized) GTEST_SKIP() << "statistical, Release only";
   // Model auto on the radial rig's 6 x 3 grid chooses a blend (stacking); its parts' refits share
   // their noise, so the blend's draws must spread as calibrating again with fresh tape noise does.
   // The fresh calibrations choose their own weights, the draws keep one calibration's: the

@@ -19,14 +19,9 @@
 #include <thread>
 #include <vector>
 
-namespace navcal::test {
+#include "tests/sanitized.hpp"
 
-/// True in an ASan or TSan build (GCC's macros): tests relax timing bounds and skip long runs.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-inline constexpr bool kSanitized = true;
-#else
-inline constexpr bool kSanitized = false;
-#endif
+namespace navcal::test {
 
 inline const std::string& NavcalBinary() {
   static const std::string path = std::string(NAVCAL_BINARY_DIR) + "/tools/navcal";

@@ -9,8 +9,6 @@
 
 namespace navcal::tools {
 
-namespace {}  // namespace
-
 core::AlignmentMethod ParseAlignmentMethod(const std::string& text) {
   if (text == "initial") return core::AlignmentMethod::kInitialSegment;
   if (text == "known-start") return core::AlignmentMethod::kKnownStart;
