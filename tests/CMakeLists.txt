@@ -39,7 +39,7 @@ navcal_add_test(core_foundation_test
 navcal_add_test(core_calibration_test
   SOURCES core/floor_calibration_test.cpp core/floor_model_selection_test.cpp core/radial_floor_model_test.cpp
           core/levenberg_marquardt_test.cpp core/floor_to_pixel_test.cpp core/reference_table_test.cpp
-          core/floor_model_draws_test.cpp core/real_lens_calibration_test.cpp
+          core/floor_model_draws_test.cpp core/real_lens_calibration_test.cpp core/model_stacking_test.cpp
   LIBS navcal_core opencv_calib3d)
 navcal_add_test(sim_scenario_test
   SOURCES sim/scenario_test.cpp sim/random_test.cpp sim/scenario_sweep_keys_test.cpp sim/config_validate_test.cpp

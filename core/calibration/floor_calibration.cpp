@@ -143,6 +143,23 @@ std::vector<Eigen::Vector2d> Pixels(const std::vector<ReferencePoint>& points) {
   return pixels;
 }
 
+// Per pixel: inside the convex hull of the others by at least a quarter of the points' mean
+// spacing (sqrt(hull area / n)). A hull vertex is not; a point on a straight row along the edge,
+// which a lens bows outward (a vertex) or inward (just inside) by a pixel or two, is not either;
+// that leaves the points whose leave-one-out prediction is surrounded by others.
+std::vector<bool> InteriorPoints(const std::vector<Eigen::Vector2d>& pixels, const std::vector<Eigen::Vector2d>& hull) {
+  double twice_area = 0.0;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d& a = hull[i];
+    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
+    twice_area += a.x() * b.y() - a.y() * b.x();
+  }
+  const double spacing_px = std::sqrt(0.5 * std::abs(twice_area) / static_cast<double>(pixels.size()));
+  std::vector<bool> interior;
+  for (const auto& p : pixels) interior.push_back(InsideHull(hull, p, -0.25 * spacing_px));
+  return interior;
+}
+
 // Where held-out points may lie: a regular grid over the bounding box of the pixels, kept inside
 // their convex hull (the reference pixels themselves when the hull holds too few grid points).
 std::vector<Eigen::Vector2d> HullProbes(const std::vector<Eigen::Vector2d>& pixels) {
@@ -596,6 +613,16 @@ FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points,
     }
   }
 
+  const std::vector<Eigen::Vector2d> inlier_pixels = Pixels(inliers);
+  result.hull_px = ConvexHull(inlier_pixels);
+  const std::vector<bool> interior = InteriorPoints(inlier_pixels, result.hull_px);
+  const auto set_interior_loo = [&interior](ModelFit& f) {
+    if (f.supported) f.interior_loo_rms_m = LooRms(f, interior);
+  };
+  for (auto& f : fits.orders) set_interior_loo(f);
+  set_interior_loo(fits.radial);
+  for (auto& f : fits.lens_models) set_interior_loo(f);
+
   const ModelFit* chosen = nullptr;
   std::optional<ModelFit> blend;
   if (fixed_order) {
@@ -624,17 +651,24 @@ FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points,
     // Model auto: the sound models near the best blended by their leave-one-out residuals
     // (stacking), when that predicts the left-out points better than the model chosen alone
     // (docs/calibration.md).
+    // A model is used inside the hull of its points, and there a hull vertex's leave-one-out
+    // residual, an extrapolation, says little: the blend is judged by the points inside the hull
+    // of the others when there are enough of them.
     if (config.model == FloorModelChoice::kAuto && candidates.size() >= 2) {
-      double best_loo = chosen->loo_rms_m;
-      for (const ModelFit* c : candidates) best_loo = std::min(best_loo, c->loo_rms_m);
+      const auto inside = static_cast<int>(std::count(interior.begin(), interior.end(), true));
+      result.blend_judged_inside = inside >= kMinInteriorPoints;
+      const std::vector<bool> judged = result.blend_judged_inside ? interior : std::vector<bool>{};
+      double best_loo = LooRms(*chosen, judged);
+      for (const ModelFit* c : candidates) best_loo = std::min(best_loo, LooRms(*c, judged));
       std::vector<const ModelFit*> near;
       for (const ModelFit* c : candidates)
-        if (c->loo_rms_m <= kBlendLooFactor * best_loo) near.push_back(c);
-      blend = near.size() >= 2 ? BlendFit(near, StackingWeights(near)) : *chosen;
-      if (blend->kind == FloorModelKind::kBlend && blend->loo_rms_m < chosen->loo_rms_m) chosen = &*blend;
+        if (LooRms(*c, judged) <= kBlendLooFactor * best_loo) near.push_back(c);
+      blend = near.size() >= 2 ? BlendFit(near, StackingWeights(near, judged)) : *chosen;
+      if (blend->kind == FloorModelKind::kBlend && LooRms(*blend, judged) < LooRms(*chosen, judged)) chosen = &*blend;
     }
   }
   result.chosen = *chosen;
+  if (result.chosen.supported) result.chosen.interior_loo_rms_m = LooRms(result.chosen, interior);
   result.inliers = inliers.size();
   FloorModel& model = result.chosen.model;
   // RefitDeltas returns none for config.refits = 0.
@@ -659,15 +693,14 @@ FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points,
   Expand(*result.radial, points, result.outlier);
   for (auto& f : result.lens_models) Expand(f, points, result.outlier);
   Expand(result.chosen, points, result.outlier);
-  std::vector<Eigen::Vector2d> inlier_pixels;
-  for (std::size_t i = 0; i < points.size(); ++i) {
+  result.interior.assign(points.size(), false);
+  for (std::size_t i = 0, j = 0; i < points.size(); ++i) {
     if (result.outlier[i]) {
       result.outlier_ids.push_back(points[i].id);
     } else {
-      inlier_pixels.push_back(points[i].pixel_in_image);
+      result.interior[i] = interior[j++];
     }
   }
-  result.hull_px = ConvexHull(inlier_pixels);
   return result;
 }
 

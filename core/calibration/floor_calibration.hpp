@@ -83,8 +83,11 @@ struct ModelFit {
   /// on a probe grid): held-out points between the reference points see an error variance of about
   /// sigma^2 (1 + this). 0.3 on the paper grid at order 2; thousands on three rows at order 3.
   double hull_leverage = 0.0;
-  double fit_rms_m = 0.0;                        ///< RMS of the residual vectors' lengths over the inliers, metres
-  double loo_rms_m = 0.0;                        ///< the same for leave-one-out residuals
+  double fit_rms_m = 0.0;  ///< RMS of the residual vectors' lengths over the inliers, metres
+  double loo_rms_m = 0.0;  ///< the same for leave-one-out residuals
+  /// The same over the inliers inside the hull of the others (FloorCalibrationResult::interior): at a
+  /// hull vertex a leave-one-out residual is an extrapolation, between the points it is not. 0: none.
+  double interior_loo_rms_m = 0.0;
   std::vector<Eigen::Vector2d> residuals_m;      ///< per input point: model - measured (outliers too)
   std::vector<Eigen::Vector2d> loo_residuals_m;  ///< per input point; for outliers = residual
   std::vector<double> leverage;                  ///< per input point: h_ii (per axis); 0 for outliers
@@ -127,6 +130,12 @@ struct FloorCalibrationResult {
   /// them: model error (typically at the edges), reported, not removed.
   std::vector<std::string> model_error_ids;
   std::vector<Eigen::Vector2d> hull_px;  ///< convex hull of the inlier reference pixels
+  /// Per input point: an inlier inside hull_px by at least a quarter of the inliers' mean spacing, so
+  /// inside the hull of the others (hull vertices and the points along its edges are not).
+  std::vector<bool> interior;
+  /// Model auto judged its blend by the interior points' leave-one-out residuals (at least
+  /// kMinInteriorPoints of them), not by every point's.
+  bool blend_judged_inside = false;
   std::size_t inliers = 0;
 };
 

@@ -7,14 +7,29 @@
 
 namespace navcal::core {
 
-Eigen::VectorXd StackingWeights(const std::vector<const ModelFit*>& models) {
+double LooRms(const ModelFit& fit, const std::vector<bool>& judged) {
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < fit.loo_residuals_m.size(); ++i) {
+    if (!judged.empty() && !judged[i]) continue;
+    sum += fit.loo_residuals_m[i].squaredNorm();
+    ++count;
+  }
+  return count == 0 ? 0.0 : std::sqrt(sum / static_cast<double>(count));
+}
+
+Eigen::VectorXd StackingWeights(const std::vector<const ModelFit*>& models, const std::vector<bool>& judged) {
   const auto m = static_cast<Eigen::Index>(models.size());
   if (m == 0) return {};
-  const auto n = static_cast<Eigen::Index>(models.front()->loo_residuals_m.size());
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < models.front()->loo_residuals_m.size(); ++i) {
+    if (judged.empty() || judged[i]) rows.push_back(i);
+  }
+  const auto n = static_cast<Eigen::Index>(rows.size());
   Eigen::MatrixXd r(2 * n, m);
   for (Eigen::Index j = 0; j < m; ++j)
     for (Eigen::Index i = 0; i < n; ++i)
-      r.block<2, 1>(2 * i, j) = models[static_cast<std::size_t>(j)]->loo_residuals_m[static_cast<std::size_t>(i)];
+      r.block<2, 1>(2 * i, j) = models[static_cast<std::size_t>(j)]->loo_residuals_m[rows[static_cast<std::size_t>(i)]];
   const Eigen::MatrixXd gram = r.transpose() * r;
   std::vector<Eigen::Index> active;
   for (Eigen::Index j = 0; j < m; ++j) active.push_back(j);

@@ -9,10 +9,21 @@
 namespace navcal::core {
 
 /// Stacking (Breiman 1996): the weights w >= 0, sum w = 1, that minimise the squared length of the
-/// blended leave-one-out residuals sum_m w_m r_m over the points, r_m model m's leave-one-out
-/// residual vectors (all models fitted to the same points). Solved as equality-constrained least
-/// squares, the most negative weight dropped until none is negative. One weight per model.
-Eigen::VectorXd StackingWeights(const std::vector<const ModelFit*>& models);
+/// blended leave-one-out residuals sum_m w_m r_m over the points whose `judged` is true (every point
+/// when `judged` is empty), r_m model m's leave-one-out residual vectors (all models fitted to the
+/// same points). Solved as equality-constrained least squares, the most negative weight dropped
+/// until none is negative. One weight per model.
+Eigen::VectorXd StackingWeights(const std::vector<const ModelFit*>& models, const std::vector<bool>& judged = {});
+
+/// RMS of the lengths of `fit`'s leave-one-out residuals over the points whose `judged` is true
+/// (every point when `judged` is empty); 0 when none is.
+double LooRms(const ModelFit& fit, const std::vector<bool>& judged = {});
+
+/// A blend is judged by the leave-one-out residuals of the points inside the hull of the others
+/// when at least this many are (else by every point's): the relative standard error of an RMS
+/// from n points is about 1 / sqrt(2 n), 22 % at 10, and fewer would weigh models by noise. The
+/// paper's 6 x 3 grid has 4 such points, the real-lens views' 27 fit corners 14 to 17.
+inline constexpr int kMinInteriorPoints = 10;
 
 /// Only models whose leave-one-out RMS is within this factor of the best are blended. Weights fitted
 /// to a few tens of leave-one-out residuals give a model twice as wrong a share by chance more than

@@ -1,5 +1,7 @@
 #include "tools/report/calibration_report.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 namespace navcal::tools {
@@ -19,6 +21,7 @@ ModelFitReport MakeModelFitReport(const core::ModelFit& fit) {
   if (fit.supported) {
     row.fit_rms_mm = Finite(fit.fit_rms_m, 1000.0);
     row.loo_rms_mm = Finite(fit.loo_rms_m, 1000.0);
+    if (fit.interior_loo_rms_m > 0.0) row.interior_loo_rms_mm = Finite(fit.interior_loo_rms_m, 1000.0);
   }
   if (fit.condition_number > 0) row.condition_number = Finite(fit.condition_number);
   if (fit.supported) row.hull_leverage = Finite(fit.hull_leverage);
@@ -41,9 +44,11 @@ CalibrationReport MakeCalibrationReport(const core::FloorCalibrationResult& resu
     const auto& p = points[i];
     r.points.push_back({p.id, p.pixel_in_image.x(), p.pixel_in_image.y(), 1000.0 * p.point_in_floor_m.x(),
                         1000.0 * p.point_in_floor_m.y(), Finite(result.chosen.residuals_m[i].norm(), 1000.0),
-                        Finite(result.chosen.loo_residuals_m[i].norm(), 1000.0), static_cast<bool>(result.outlier[i])});
+                        Finite(result.chosen.loo_residuals_m[i].norm(), 1000.0), static_cast<bool>(result.outlier[i]),
+                        i < result.interior.size() && result.interior[i]});
   }
   r.outliers = result.outlier_ids;
+  r.blend_judged_inside = result.blend_judged_inside;
   return r;
 }
 
@@ -57,6 +62,7 @@ void to_json(nlohmann::json& j, const ModelFitReport& r) {
        {"rank", r.rank},
        {"fit_rms_mm", r.fit_rms_mm},
        {"loo_rms_mm", r.loo_rms_mm},
+       {"interior_loo_rms_mm", r.interior_loo_rms_mm},
        {"condition_number", r.condition_number},
        {"hull_leverage", r.hull_leverage},
        {"note", r.note}};
@@ -83,6 +89,7 @@ void from_json(const nlohmann::json& j, ModelFitReport& r) {
   r.rank = j.value("rank", 0);
   r.fit_rms_mm = j.value("fit_rms_mm", r.fit_rms_mm);
   r.loo_rms_mm = j.value("loo_rms_mm", r.loo_rms_mm);
+  r.interior_loo_rms_mm = j.value("interior_loo_rms_mm", r.interior_loo_rms_mm);
   r.condition_number = j.value("condition_number", r.condition_number);
   r.hull_leverage = j.value("hull_leverage", r.hull_leverage);
   r.note = j.value("note", r.note);
@@ -104,7 +111,8 @@ void to_json(nlohmann::json& j, const CalibrationReport& r) {
        {"best_model", r.best_model},
        {"points", r.points},
        {"outliers", r.outliers},
-       {"model_errors", r.model_errors}};
+       {"model_errors", r.model_errors},
+       {"blend_judged_inside", r.blend_judged_inside}};
   if (r.procedure) {
     j["reference_points"] = r.procedure->reference_points;
     j["control_points"] = r.procedure->control_points;
@@ -123,6 +131,7 @@ void from_json(const nlohmann::json& j, CalibrationReport& r) {
   r.lens_models = j.value("lens_models", r.lens_models);
   r.best_model = j.value("best_model", r.best_model);
   r.model_errors = j.value("model_errors", r.model_errors);
+  r.blend_judged_inside = j.value("blend_judged_inside", false);
   r.points = j.value("points", r.points);
   r.outliers = j.value("outliers", r.outliers);
   if (j.contains("reference_points")) {
@@ -138,21 +147,27 @@ void from_json(const nlohmann::json& j, CalibrationReport& r) {
 std::string CalibrationText(const core::FloorCalibrationResult& result,
                             const std::vector<core::ReferencePoint>& points) {
   std::string out = fmt::format("{} reference points, {} inliers\n\n", points.size(), result.inliers);
-  out += fmt::format("{:<13} {:>6} {:>12} {:>12} {:>12}  {}\n", "model", "coeffs", "fit_rms_mm", "loo_rms_mm",
-                     "condition", "note");
+  out += fmt::format("{:<13} {:>6} {:>12} {:>12} {:>13} {:>12}  {}\n", "model", "coeffs", "fit_rms_mm", "loo_rms_mm",
+                     "loo_inside_mm", "condition", "note");
   auto row = [&](const core::ModelFit& f) {
     const std::string name =
         f.kind == core::FloorModelKind::kPolynomial ? fmt::format("order {}", f.order) : f.model.Name();
     if (!f.supported)
-      return fmt::format("{:<13} {:>6} {:>12} {:>12} {:>12}  {}\n", name, f.n_coeffs, "-", "-", "-", f.note);
-    return fmt::format("{:<13} {:>6} {:>12.3f} {:>12.3f} {:>12.3g}  {}\n", name, f.n_coeffs, 1000 * f.fit_rms_m,
-                       1000 * f.loo_rms_m, f.condition_number, f.note);
+      return fmt::format("{:<13} {:>6} {:>12} {:>12} {:>13} {:>12}  {}\n", name, f.n_coeffs, "-", "-", "-", "-",
+                         f.note);
+    const std::string inside = f.interior_loo_rms_m > 0.0 ? fmt::format("{:.3f}", 1000 * f.interior_loo_rms_m) : "-";
+    return fmt::format("{:<13} {:>6} {:>12.3f} {:>12.3f} {:>13} {:>12.3g}  {}\n", name, f.n_coeffs, 1000 * f.fit_rms_m,
+                       1000 * f.loo_rms_m, inside, f.condition_number, f.note);
   };
   for (const auto& f : result.orders) out += row(f);
   if (result.radial) out += row(*result.radial);
   for (const auto& f : result.lens_models) out += row(f);
   out += fmt::format("\nchosen: {} (leave-one-out RMS {:.3f} mm)\n", result.chosen.model.Name(),
                      1000 * result.chosen.loo_rms_m);
+  if (result.blend_judged_inside) {
+    const auto inside = std::count(result.interior.begin(), result.interior.end(), true);
+    out += fmt::format("the blend was judged by the {} points inside the hull of the others (loo_inside_mm)\n", inside);
+  }
   const core::FloorModel& m = result.chosen.model;
   if (m.kind == core::FloorModelKind::kPolynomial) {
     const auto names = core::PolynomialTermNames(m.polynomial.order);

@@ -33,6 +33,7 @@ struct ModelFitReport {
   int rank = 0;                                ///< numerical rank of the design matrix
   std::optional<double> fit_rms_mm;            ///< RMS residual over the inliers, mm
   std::optional<double> loo_rms_mm;            ///< leave-one-out RMS, mm
+  std::optional<double> interior_loo_rms_mm;   ///< the same over the points inside the hull of the others; null: none
   std::optional<double> condition_number;      ///< of the normalised design matrix
   std::optional<double> hull_leverage;         ///< mean predictive leverage over the points' hull
   std::optional<std::string> note;             ///< why unsupported or ill-conditioned
@@ -52,6 +53,7 @@ struct CalibrationPointReport {
   std::optional<double> residual_mm;
   std::optional<double> loo_residual_mm;
   bool outlier = false;
+  bool interior = false;  ///< an inlier inside the hull of the other inliers (its LOO residual is no extrapolation)
 };
 
 /// Detection counts of the simulated calibration procedure.
@@ -83,6 +85,7 @@ struct CalibrationReport {
   std::vector<CalibrationPointReport> points;
   std::vector<std::string> outliers;      ///< ids
   std::vector<std::string> model_errors;  ///< ids the chosen model misses although the best explains them
+  bool blend_judged_inside = false;       ///< model auto's blend judged by the interior points' LOO residuals
   std::optional<CalibrationProcedureReport> procedure;
 };
 
@@ -102,7 +105,7 @@ void from_json(const nlohmann::json& j, ModelFitReport& r);
 void to_json(nlohmann::json& j, const CalibrationReport& r);
 void from_json(const nlohmann::json& j, CalibrationReport& r);
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CalibrationPointReport, id, px, py, x_mm, y_mm, residual_mm,
-                                                loo_residual_mm, outlier)
+                                                loo_residual_mm, outlier, interior)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CalibrationDetection, frames, led_frames, false_markers)
 
 }  // namespace navcal::tools
