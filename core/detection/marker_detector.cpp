@@ -1348,6 +1348,10 @@ DetectionResult MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region) {
 }
 
 void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, DetectionResult& result) {
+  Detect(grey, region, region, result);
+}
+
+void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, cv::Rect floor_region, DetectionResult& result) {
   if (grey.empty()) throw InputError("detector: empty frame (0x0)");
   if (grey.type() != CV_8UC1) throw InputError("detector: frame must be 8-bit grey (CV_8UC1); use ToGrey");
   region &= cv::Rect(0, 0, grey.cols, grey.rows);
@@ -1364,7 +1368,8 @@ void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, DetectionResul
     Scan(grey, region, result.threshold);
     CollectRoots(candidates_);
   } else {
-    AutoCandidates(grey, region, whole, result);
+    floor_region &= cv::Rect(0, 0, grey.cols, grey.rows);
+    AutoCandidates(grey, region, floor_region.empty() ? region : floor_region, whole, result);
   }
 
   result.blobs = static_cast<int>(candidates_.size());
@@ -1409,8 +1414,9 @@ void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, DetectionResul
 // Auto rule (docs/detection.md): candidates above background + max(min_contrast, k sigma); the
 // final level is background + fraction * (robust peak of the brightest candidate of marker size -
 // background), so it follows exposure, and dim glare falls below it.
-void MarkerDetector::AutoCandidates(const cv::Mat& grey, cv::Rect region, bool whole, DetectionResult& result) {
-  const auto stats = AutoBackground(grey, region, result.background_sampled);
+void MarkerDetector::AutoCandidates(const cv::Mat& grey, cv::Rect region, cv::Rect floor_region, bool whole,
+                                    DetectionResult& result) {
+  const auto stats = AutoBackground(grey, floor_region, result.background_sampled);
   result.background = stats.median;
   result.noise_sigma = stats.sigma;
   const int low =

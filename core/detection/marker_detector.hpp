@@ -103,6 +103,9 @@ class MarkerDetector {
   DetectionResult Detect(const cv::Mat& grey, cv::Rect region);
   /// The same into `out`, whose storage is reused (a tracker's windows, frame after frame).
   void Detect(const cv::Mat& grey, cv::Rect region, DetectionResult& out);
+  /// The same, auto mode sampling the floor over `floor_region` (clipped to the frame) instead of
+  /// `region`: a tight window, of which its marker is a large share, samples a wider one.
+  void Detect(const cv::Mat& grey, cv::Rect region, cv::Rect floor_region, DetectionResult& out);
 
   /// Pixels of `mask` are never bright (learned glare). The mask must outlive its use; nullptr clears.
   void SetGlareMask(const GlareMask* mask) { mask_ = mask; }
@@ -148,7 +151,7 @@ class MarkerDetector {
   int LowBlobs(const cv::Mat& grey, cv::Rect region, int low, int seed_level, int pixels);
   int RobustPeak(const cv::Mat& grey, const Blob& b, int floor, int rank) const;
   bool HasPart(const cv::Mat& grey, const Blob& b, int level, int low, int pixels);
-  void AutoCandidates(const cv::Mat& grey, cv::Rect region, bool whole, DetectionResult& result);
+  void AutoCandidates(const cv::Mat& grey, cv::Rect region, cv::Rect floor_region, bool whole, DetectionResult& result);
   void AddRun(const std::uint8_t* row, int x0, int x1, int y, std::int64_t sum_i, int peak);
   int Find(int blob);
   void Union(int into, int from);

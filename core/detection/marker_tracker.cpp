@@ -26,6 +26,23 @@ int RoundToInt(double x) {
 
 bool SameLed(const Marker& a, const Marker& b) { return a.x0 == b.x0 && a.y0 == b.y0 && a.area_px == b.area_px; }
 
+// A track's window margin is kWindowMisses times its largest recent miss: a miss comes from the
+// acceleration the constant-velocity prediction leaves out, which changes little from frame to
+// frame, so three times the recent largest holds the next one; min_search_radius_px holds a robot
+// stopping dead (4 px: 0.3 m/s at 25 Hz on the paper's 4 mm pixels is 3 px a frame). A window whose
+// marker is not where it should be sends the frame to a full-frame search, so a tight window costs
+// time when it misses, never a detection.
+constexpr double kWindowMisses = 3.0;
+// The miss is remembered over about this long (it fades by exp(-dt / memory)), whatever the frame
+// rate.
+constexpr double kMissMemoryS = 0.5;
+
+// The window margin of a track whose recent largest miss is `miss_px`.
+int WindowMargin(double miss_px, const MarkerTrackerConfig& config) {
+  const double wanted = std::ceil(kWindowMisses * std::min(miss_px, 1e6));
+  return std::clamp(static_cast<int>(wanted), config.min_search_radius_px, config.search_radius_px);
+}
+
 }  // namespace
 
 void LedPairConfig::Validate() const {
@@ -45,6 +62,9 @@ void MarkerTrackerConfig::Validate() const {
   };
   if (max_markers < 1) bad("max_markers (>= 1)", max_markers);
   if (search_radius_px < 1) bad("search_radius_px (>= 1)", search_radius_px);
+  if (min_search_radius_px < 1 || min_search_radius_px > search_radius_px) {
+    bad("min_search_radius_px (1..search_radius_px)", min_search_radius_px);
+  }
   if (!(gate_px > 0.0 && gate_px < 1e6)) bad("gate_px (> 0)", gate_px);
   if (!(coast_growth_px_s >= 0.0 && coast_growth_px_s < 1e6)) bad("coast_growth_px_s (>= 0)", coast_growth_px_s);
   if (!(max_speed_px_s >= 0.0 && max_speed_px_s < 1e9)) bad("max_speed_px_s (>= 0)", max_speed_px_s);
@@ -201,15 +221,25 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   if (windows_found_all) {
     const int pair_reach = config_.pair.enabled ? static_cast<int>(std::ceil(config_.pair.max_distance_px)) : 0;
     for (std::size_t k = 0; k < tracks_.size(); ++k) {
-      const int half = config_.search_radius_px + tracks_[k].extent_px + pair_reach +
-                       RoundToInt(std::min(predicted[k].growth_px, 1e4));
+      const int growth = RoundToInt(std::min(predicted[k].growth_px, 1e4));
+      const int reach = WindowMargin(tracks_[k].miss_px, config_) + growth;  // of the marker's centre
+      const int half = reach + tracks_[k].extent_px + pair_reach;
+      // Auto mode samples the floor over the widest window, where the marker is a small share of
+      // the pixels (of a tight window it is up to a sixth, which lifts the median).
+      const int floor_half = config_.search_radius_px + growth + tracks_[k].extent_px + pair_reach;
       const double cx_px = std::clamp(predicted[k].px, -1e6, 1e6);
       const double cy_px = std::clamp(predicted[k].py, -1e6, 1e6);
       const int cx = RoundToInt(cx_px);
       const int cy = RoundToInt(cy_px);
       auto& found = window_;
-      detector_.Detect(grey, cv::Rect(cx - half, cy - half, 2 * half + 1, 2 * half + 1), found);
-      if (found.markers.empty()) {
+      detector_.Detect(grey, cv::Rect(cx - half, cy - half, 2 * half + 1, 2 * half + 1),
+                       cv::Rect(cx - floor_half, cy - floor_half, 2 * floor_half + 1, 2 * floor_half + 1), found);
+      // The window holds the track's marker only if some marker lies within reach of the prediction
+      // (one the window's edge cuts is not reported at all).
+      const bool holds = std::any_of(found.markers.begin(), found.markers.end(), [&](const Marker& m) {
+        return std::abs(m.px - cx_px) <= reach && std::abs(m.py - cy_px) <= reach;
+      });
+      if (!holds) {
         windows_found_all = false;
         break;
       }
@@ -269,6 +299,8 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
 
   auto& kept = kept_;
   kept.clear();
+  double fade_dt = -1.0;  // the dt `fade` was computed for
+  double fade = 1.0;
   result.markers.reserve(tracks_.size() + units.size());  // one allocation a frame, not one per doubling
   for (std::size_t k = 0; k < tracks_.size(); ++k) {
     Track t = tracks_[k];
@@ -277,9 +309,17 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
       const double dt = t_s - t.last_t_s;
       if (predicted[k].reacquired || !(dt > 0.0)) {
         t.vx_px_s = t.vy_px_s = 0.0;  // the path while unseen is unknown: start the motion model afresh
+        t.miss_px = config_.search_radius_px / kWindowMisses;
       } else {
         t.vx_px_s = (unit.led->px - t.px) / dt;
         t.vy_px_s = (unit.led->py - t.py) / dt;
+        const double dx = unit.led->px - predicted[k].px;
+        const double dy = unit.led->py - predicted[k].py;
+        if (dt != fade_dt) {  // the tracks of a frame mostly share their dt: one exp a frame
+          fade_dt = dt;
+          fade = std::exp(-dt / kMissMemoryS);
+        }
+        t.miss_px = std::max(std::sqrt(dx * dx + dy * dy), t.miss_px * fade);
       }
       t.interval_s = std::max(0.0, dt);
       t.px = unit.led->px;
@@ -323,6 +363,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     t.py = units[u].led->py;
     t.last_t_s = t_s;
     t.extent_px = std::max(units[u].led->width_px, units[u].led->height_px);
+    t.miss_px = config_.search_radius_px / kWindowMisses;  // the whole window until its misses are known
     kept.push_back(t);
     unit_taken[u] = true;
     units[u].AddTo(result.markers, t.id);

@@ -33,9 +33,13 @@ struct LedPairConfig {
 /// Parameters of the marker tracker. Every motion figure is per second, so that dropped frames and
 /// irregular frame times change nothing but the time step.
 struct MarkerTrackerConfig {
-  int max_markers = 1;        ///< tracks kept at most (robots in view); a full-frame search runs while fewer are locked
-  int search_radius_px = 24;  ///< tracking window: half size around the prediction, beyond the marker's own size
-  double gate_px = 20.0;      ///< a detection this close to a track's prediction is that track
+  int max_markers = 1;  ///< tracks kept at most (robots in view); a full-frame search runs while fewer are locked
+  /// Tracking window: half size around the prediction beyond the marker's own size, at most (a new
+  /// track's, and any track's whose predictions miss by 8 px or more)...
+  int search_radius_px = 24;
+  /// ...and at least: a steady track's is three times its largest recent miss (detection - prediction).
+  int min_search_radius_px = 4;
+  double gate_px = 20.0;             ///< a detection this close to a track's prediction is that track
   double coast_growth_px_s = 100.0;  ///< window and gate grow by this much per second since the track was seen
   double max_speed_px_s =
       2000.0;  ///< re-acquisition: a track may have moved this fast while unseen (0 = any distance is plausible)
@@ -126,7 +130,8 @@ class MarkerTracker {
     double last_t_s = 0.0;    // time of the last sighting
     double interval_s = 0.0;  // time between the last two sightings: one frame interval while tracking
     bool seen_last_frame = true;
-    int extent_px = 0;  // larger of the last width and height
+    int extent_px = 0;     // larger of the last width and height
+    double miss_px = 0.0;  // largest recent distance of a detection from its prediction (fading, kMissMemoryS)
   };
   // One candidate marker: an LED or an LED pair, pointing into leds_ or paired_ (no copies).
   struct Unit {

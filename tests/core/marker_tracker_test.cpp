@@ -1,7 +1,9 @@
 #include "core/detection/marker_tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -43,6 +45,30 @@ TEST(MarkerTracker, LocksThenTracksInAWindow) {
     EXPECT_NEAR(r.markers[0].led.px, 60.0 + 3.3 * f, kPositionTolPx);
     EXPECT_EQ(r.full_frame_search, f == 0) << "frame " << f;
     EXPECT_EQ(r.events.size(), f == 0 ? 1u : 0u);
+  }
+}
+
+// A steady track's window shrinks to three times its recent misses (at least min_search_radius_px,
+// 4 px): a robot moving 8 px a frame that stops dead lies 8 px from its prediction, outside the
+// window, and that frame is searched whole, the marker found all the same. Moving 3 px a frame, the
+// stop stays within the 4 px and the window holds it.
+TEST(MarkerTracker, ATightWindowThatMissesSearchesTheWholeFrameAndKeepsTheTrack) {
+  for (const double step : {8.0, 3.0}) {
+    MarkerTracker tracker;
+    constexpr int kStop = 20;  // the robot moves until this frame, then stands
+    for (int f = 0; f < kStop + 4; ++f) {
+      auto scene = Floor(f);
+      const double x = 40.0 + step * std::min(f, kStop);
+      scene.leds.push_back({x, 120.0, 4.0, 250.0, LedProfile::kGaussian});
+      const auto r = tracker.Process(RenderScene(scene), f, f / 25.0);
+      ASSERT_EQ(r.markers.size(), 1u) << "step " << step << ", frame " << f;
+      EXPECT_EQ(r.markers[0].id, 1);
+      EXPECT_NEAR(r.markers[0].led.px, x, kPositionTolPx) << "step " << step << ", frame " << f;
+      // Frame kStop + 1 is predicted at the stop's own 8 px further on; its window, three times that
+      // miss wide, holds the marker again.
+      const bool whole = f == 0 || (step == 8.0 && f == kStop + 1);
+      EXPECT_EQ(r.full_frame_search, whole) << "step " << step << ", frame " << f;
+    }
   }
 }
 
@@ -179,6 +205,14 @@ TEST(MarkerTracker, RejectsBadConfig) {
   MarkerTrackerConfig config;
   config.max_markers = 0;
   EXPECT_THROW(MarkerTracker({}, config), InputError);
+  config = MarkerTrackerConfig{};
+  config.min_search_radius_px = config.search_radius_px + 1;
+  try {
+    MarkerTracker tracker({}, config);
+    FAIL() << "accepted min_search_radius_px above search_radius_px";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("min_search_radius_px"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
