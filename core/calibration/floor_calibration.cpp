@@ -650,10 +650,9 @@ FloorCalibrationResult CalibrateFloor(const std::vector<ReferencePoint>& points,
     }
     // Model auto: the sound models near the best blended by their leave-one-out residuals
     // (stacking), when that predicts the left-out points better than the model chosen alone
-    // (docs/calibration.md).
-    // A model is used inside the hull of its points, and there a hull vertex's leave-one-out
-    // residual, an extrapolation, says little: the blend is judged by the points inside the hull
-    // of the others when there are enough of them.
+    // (docs/calibration.md). A model is used inside the hull of its points, where a hull vertex's
+    // leave-one-out residual, an extrapolation, says little: all three decisions are judged by the
+    // points inside the hull of the others when there are enough of them.
     if (config.model == FloorModelChoice::kAuto && candidates.size() >= 2) {
       const auto inside = static_cast<int>(std::count(interior.begin(), interior.end(), true));
       result.blend_judged_inside = inside >= kMinInteriorPoints;

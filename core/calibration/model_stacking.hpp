@@ -22,7 +22,7 @@ double LooRms(const ModelFit& fit, const std::vector<bool>& judged = {});
 /// A blend is judged by the leave-one-out residuals of the points inside the hull of the others
 /// when at least this many are (else by every point's): the relative standard error of an RMS
 /// from n points is about 1 / sqrt(2 n), 22 % at 10, and fewer would weigh models by noise. The
-/// paper's 6 x 3 grid has 4 such points, the real-lens views' 27 fit corners 14 to 17.
+/// paper's 6 x 3 grid has 4 such points, each real-lens view 14 of its 27 fit corners.
 inline constexpr int kMinInteriorPoints = 10;
 
 /// Only models whose leave-one-out RMS is within this factor of the best are blended. Weights fitted
