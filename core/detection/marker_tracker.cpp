@@ -40,7 +40,8 @@ constexpr double kMissMemoryS = 0.5;
 // The window margin of a track whose recent largest miss is `miss_px`.
 int WindowMargin(double miss_px, const MarkerTrackerConfig& config) {
   const double wanted = std::ceil(kWindowMisses * std::min(miss_px, 1e6));
-  return std::clamp(static_cast<int>(wanted), config.min_search_radius_px, config.search_radius_px);
+  return std::clamp(static_cast<int>(wanted), std::min(config.min_search_radius_px, config.search_radius_px),
+                    config.search_radius_px);
 }
 
 }  // namespace
@@ -62,9 +63,7 @@ void MarkerTrackerConfig::Validate() const {
   };
   if (max_markers < 1) bad("max_markers (>= 1)", max_markers);
   if (search_radius_px < 1) bad("search_radius_px (>= 1)", search_radius_px);
-  if (min_search_radius_px < 1 || min_search_radius_px > search_radius_px) {
-    bad("min_search_radius_px (1..search_radius_px)", min_search_radius_px);
-  }
+  if (min_search_radius_px < 1) bad("min_search_radius_px (>= 1)", min_search_radius_px);
   if (!(gate_px > 0.0 && gate_px < 1e6)) bad("gate_px (> 0)", gate_px);
   if (!(coast_growth_px_s >= 0.0 && coast_growth_px_s < 1e6)) bad("coast_growth_px_s (>= 0)", coast_growth_px_s);
   if (!(max_speed_px_s >= 0.0 && max_speed_px_s < 1e9)) bad("max_speed_px_s (>= 0)", max_speed_px_s);

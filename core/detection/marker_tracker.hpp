@@ -35,9 +35,10 @@ struct LedPairConfig {
 struct MarkerTrackerConfig {
   int max_markers = 1;  ///< tracks kept at most (robots in view); a full-frame search runs while fewer are locked
   /// Tracking window: half size around the prediction beyond the marker's own size, at most (a new
-  /// track's, and any track's whose predictions miss by 8 px or more)...
+  /// track's, and that of a track whose recent misses reach a third of it)...
   int search_radius_px = 24;
-  /// ...and at least: a steady track's is three times its largest recent miss (detection - prediction).
+  /// ...and at least (or search_radius_px if smaller): a steady track's is three times its largest
+  /// recent miss (detection - prediction).
   int min_search_radius_px = 4;
   double gate_px = 20.0;             ///< a detection this close to a track's prediction is that track
   double coast_growth_px_s = 100.0;  ///< window and gate grow by this much per second since the track was seen

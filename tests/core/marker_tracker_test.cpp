@@ -206,10 +206,10 @@ TEST(MarkerTracker, RejectsBadConfig) {
   config.max_markers = 0;
   EXPECT_THROW(MarkerTracker({}, config), InputError);
   config = MarkerTrackerConfig{};
-  config.min_search_radius_px = config.search_radius_px + 1;
+  config.min_search_radius_px = 0;
   try {
     MarkerTracker tracker({}, config);
-    FAIL() << "accepted min_search_radius_px above search_radius_px";
+    FAIL() << "accepted min_search_radius_px 0";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("min_search_radius_px"), std::string::npos) << e.what();
   }

@@ -166,7 +166,8 @@ std::string CalibrationText(const core::FloorCalibrationResult& result,
                      1000 * result.chosen.loo_rms_m);
   if (result.blend_judged_inside) {
     const auto inside = std::count(result.interior.begin(), result.interior.end(), true);
-    out += fmt::format("the blend was judged by the {} points inside the hull of the others (loo_inside_mm)\n", inside);
+    out += fmt::format("model auto's blend was judged by the {} points inside the hull of the others (loo_inside_mm)\n",
+                       inside);
   }
   const core::FloorModel& m = result.chosen.model;
   if (m.kind == core::FloorModelKind::kPolynomial) {
