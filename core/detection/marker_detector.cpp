@@ -482,6 +482,19 @@ constexpr int kCheckStride = 4;
 // Regions (tracking windows) sample at most this many pixels of their own floor.
 constexpr int kRegionSamples = 256;
 
+// cv::Mat::empty() without its library call: a tracking window's whole search is a few hundred
+// instructions.
+bool NoPixels(const cv::Mat& m) {
+  return m.data == nullptr || m.dims == 0 || (m.dims <= 2 ? m.rows == 0 || m.cols == 0 : m.total() == 0);
+}
+
+// region &= the frame, skipped for the common region already inside it.
+void ClipToFrame(cv::Rect& region, const cv::Mat& grey) {
+  const bool inside = region.x >= 0 && region.y >= 0 && region.width > 0 && region.height > 0 &&
+                      region.width <= grey.cols - region.x && region.height <= grey.rows - region.y;
+  if (!inside) region &= cv::Rect(0, 0, grey.cols, grey.rows);
+}
+
 int ClampLevel(double level) { return std::clamp(static_cast<int>(std::lround(level)), 1, 255); }
 
 }  // namespace
@@ -739,6 +752,10 @@ inline std::uint64_t OneRun(std::uint64_t bright, std::uint64_t touch) {
   return (bright & run) == run ? run : 0;
 }
 
+// Whether the set bits of `bits` (nonzero) form one run: adding the lowest bit carries through the
+// run and clears it (the carry out of bit 63 is dropped).
+inline bool IsOneRun(std::uint64_t bits) { return ((bits + (bits & (~bits + 1))) & bits) == 0; }
+
 }  // namespace
 
 // Flood's blob for the common case of a tracking window: a compact blob, one run in each of its
@@ -774,11 +791,14 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   std::int64_t sum_y = 0;
   std::uint64_t columns = 0;
   bool all_kept = true;
+  bool several_runs = false;  // some row taken holds bright pixels beside its run
   // Row i's run of the blob: the run of its bright pixels that `touch` (bits of it) is in.
   const auto take = [&](int i, std::uint64_t touch) {
     const auto k = static_cast<std::size_t>(i);
-    const std::uint64_t run = OneRun(bright[k], touch);
+    // Most rows of an LED hold just the one run.
+    const std::uint64_t run = IsOneRun(bright[k]) ? bright[k] : OneRun(bright[k], touch);
     if (run == 0 || (run & open) != 0) return false;
+    several_runs |= run != bright[k];
     blob[k] = run;
     const int first = __builtin_ctzll(run);
     const int last = 63 - __builtin_clzll(run);
@@ -818,7 +838,7 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
       (dir > 0 ? hi : lo) = i;
     }
   }
-  for (int i = lo; i <= hi; ++i) {
+  for (int i = lo; i <= hi && several_runs; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const std::uint64_t reach = (i > lo ? Reach(blob[k - 1]) : 0) | (i < hi ? Reach(blob[k + 1]) : 0);
     if ((bright[k] & reach & ~blob[k]) != 0) return false;  // a second run in this row
@@ -1352,9 +1372,9 @@ void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, DetectionResul
 }
 
 void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, cv::Rect floor_region, DetectionResult& result) {
-  if (grey.empty()) throw InputError("detector: empty frame (0x0)");
+  if (NoPixels(grey)) throw InputError("detector: empty frame (0x0)");
   if (grey.type() != CV_8UC1) throw InputError("detector: frame must be 8-bit grey (CV_8UC1); use ToGrey");
-  region &= cv::Rect(0, 0, grey.cols, grey.rows);
+  ClipToFrame(region, grey);
   std::vector<Marker> markers = std::move(result.markers);
   markers.clear();
   result = DetectionResult{};
@@ -1368,7 +1388,7 @@ void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, cv::Rect floor
     Scan(grey, region, result.threshold);
     CollectRoots(candidates_);
   } else {
-    floor_region &= cv::Rect(0, 0, grey.cols, grey.rows);
+    ClipToFrame(floor_region, grey);
     AutoCandidates(grey, region, floor_region.empty() ? region : floor_region, whole, result);
   }
 
@@ -1402,9 +1422,11 @@ void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, cv::Rect floor
     result.rejected += static_cast<int>(before - result.markers.size());
   }
   // Highest score first; equal scores (saturated twins) by position, whatever order the scan met them in.
-  std::sort(result.markers.begin(), result.markers.end(), [](const Marker& a, const Marker& b) {
-    return a.score != b.score ? a.score > b.score : std::tie(a.y0, a.x0) < std::tie(b.y0, b.x0);
-  });
+  if (result.markers.size() > 1) {  // a tracking window's one marker: no call into the sort
+    std::sort(result.markers.begin(), result.markers.end(), [](const Marker& a, const Marker& b) {
+      return a.score != b.score ? a.score > b.score : std::tie(a.y0, a.x0) < std::tie(b.y0, b.x0);
+    });
+  }
   if (result.markers.size() > static_cast<std::size_t>(config_.max_markers)) {
     result.rejected += static_cast<int>(result.markers.size()) - config_.max_markers;
     result.markers.resize(static_cast<std::size_t>(config_.max_markers));

@@ -296,13 +296,18 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     for (std::size_t k = 0; k < tracks_.size(); ++k) predicted[k].reacquired &= unit_of_track[k] >= 0;
   }
 
-  auto& kept = kept_;
-  kept.clear();
+  // Tracks are updated in place and those kept moved up over the lost ones, in id order.
+  std::size_t kept = 0;
   double fade_dt = -1.0;  // the dt `fade` was computed for
   double fade = 1.0;
   result.markers.reserve(tracks_.size() + units.size());  // one allocation a frame, not one per doubling
-  for (std::size_t k = 0; k < tracks_.size(); ++k) {
-    Track t = tracks_[k];
+  const std::size_t tracks_before = tracks_.size();
+  for (std::size_t k = 0; k < tracks_before; ++k) {
+    Track& t = tracks_[k];
+    const auto keep = [&] {
+      if (kept != k) tracks_[kept] = t;
+      ++kept;
+    };
     if (unit_of_track[k] >= 0) {
       const Unit& unit = units[static_cast<std::size_t>(unit_of_track[k])];
       const double dt = t_s - t.last_t_s;
@@ -328,32 +333,34 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
       t.extent_px = std::max(unit.led->width_px, unit.led->height_px);
       result.reacquired += predicted[k].reacquired;
       unit.AddTo(result.markers, t.id);
-      kept.push_back(t);
+      keep();
     } else if (t_s - t.last_t_s > config_.max_coast_s) {
       result.events.push_back({TrackEvent::Kind::kLoss, TrackEvent::Reason::kOcclusion, t.id, frame, t_s, t.px, t.py});
     } else {
       t.seen_last_frame = false;  // a jump may end it below
-      kept.push_back(t);
+      keep();
     }
   }
+  tracks_.resize(kept);
   // 3. Detections no track explains, most LED-like first: a new track while one is free; else
   // the marker jumped farther than it can have moved, so the nearest unseen track ends now and a
   // new one starts in its place.
   for (std::size_t u = 0; u < units.size(); ++u) {
     if (unit_taken[u]) continue;
     auto reason = TrackEvent::Reason::kNewMarker;
-    if (static_cast<int>(kept.size()) >= config_.max_markers) {
+    if (static_cast<int>(tracks_.size()) >= config_.max_markers) {
       std::optional<std::size_t> nearest;
-      for (std::size_t k = 0; k < kept.size(); ++k) {
-        if (kept[k].seen_last_frame) continue;
-        if (!nearest || distance_to(u, kept[k].px, kept[k].py) < distance_to(u, kept[*nearest].px, kept[*nearest].py)) {
+      for (std::size_t k = 0; k < tracks_.size(); ++k) {
+        if (tracks_[k].seen_last_frame) continue;
+        if (!nearest ||
+            distance_to(u, tracks_[k].px, tracks_[k].py) < distance_to(u, tracks_[*nearest].px, tracks_[*nearest].py)) {
           nearest = k;
         }
       }
       if (!nearest) continue;  // every track is seen: more candidates than markers
-      const Track& old = kept[*nearest];
+      const Track& old = tracks_[*nearest];
       result.events.push_back({TrackEvent::Kind::kLoss, TrackEvent::Reason::kJump, old.id, frame, t_s, old.px, old.py});
-      kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(*nearest));
+      tracks_.erase(tracks_.begin() + static_cast<std::ptrdiff_t>(*nearest));
       reason = TrackEvent::Reason::kJump;
     }
     Track t;
@@ -363,12 +370,11 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     t.last_t_s = t_s;
     t.extent_px = std::max(units[u].led->width_px, units[u].led->height_px);
     t.miss_px = config_.search_radius_px / kWindowMisses;  // the whole window until its misses are known
-    kept.push_back(t);
+    tracks_.push_back(t);
     unit_taken[u] = true;
     units[u].AddTo(result.markers, t.id);
     result.events.push_back({TrackEvent::Kind::kLock, reason, t.id, frame, t_s, t.px, t.py});
   }
-  std::swap(tracks_, kept);
   // Tracks are kept in id order and new ones take the next ids, so this is nearly always sorted already.
   const auto by_id = [](const TrackedMarker& a, const TrackedMarker& b) { return a.id < b.id; };
   if (!std::is_sorted(result.markers.begin(), result.markers.end(), by_id)) {

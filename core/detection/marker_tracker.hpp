@@ -161,7 +161,6 @@ class MarkerTracker {
   std::vector<int> unit_of_track_;
   std::vector<bool> unit_taken_;
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs_;
-  std::vector<Track> kept_;
   DetectionResult window_;
 };
 
