@@ -182,34 +182,6 @@ WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const 
     return static_cast<std::int64_t>(_mm_cvtsi128_si64(v)) +
            static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(v, 8)));
   };
-  if (x1 - x0 < 16 && x0 + 16 <= grey.cols && y1 - y0 < 255) {
-    // A window of at most 16 columns (an LED's): one step a row, the same mask every row, and the
-    // sums kept in registers across the rows (byte counts: at most 255 rows; v x column: at most
-    // 4 x 255 x 15 a lane a row, far below 2^31 over 255 rows).
-    const __m128i valid = _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(x1 - x0 + 1)));
-    __m128i sum = zero;
-    __m128i sum_y = zero;
-    __m128i moment = zero;
-    __m128i count[3] = {zero, zero, zero};
-    for (int y = y0; y <= y1; ++y) {
-      const __m128i v =
-          _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(grey.ptr<std::uint8_t>(y) + x0)), valid);
-      const __m128i row_sum = _mm_sad_epu8(v, zero);
-      sum = _mm_add_epi64(sum, row_sum);
-      sum_y = _mm_add_epi64(sum_y, _mm_mul_epu32(row_sum, _mm_set1_epi32(y)));
-      moment = _mm_add_epi32(moment, _mm_madd_epi16(_mm_unpacklo_epi8(v, zero), offset_lo));
-      moment = _mm_add_epi32(moment, _mm_madd_epi16(_mm_unpackhi_epi8(v, zero), offset_hi));
-      // v is 0 past x1 and every level is at least 1: those lanes never count.
-      for (int k = 0; k < 3; ++k) count[k] = _mm_sub_epi8(count[k], _mm_cmpeq_epi8(_mm_max_epu8(v, level_v[k]), v));
-    }
-    moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 8));
-    moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 4));
-    s.sum = total(sum);
-    s.sum_y = total(sum_y);
-    for (int k = 0; k < 3; ++k) s.at_least[k] = total(_mm_sad_epu8(count[k], zero));
-    s.sum_x = _mm_cvtsi128_si32(moment) + s.sum * x0;
-    return s;
-  }
   __m128i sum = zero;    // two 64-bit lanes
   __m128i sum_y = zero;  // two 64-bit lanes
   __m128i count[3] = {zero, zero, zero};
@@ -298,39 +270,89 @@ class RunBytes {
   __m128i max_ = _mm_setzero_si128();
 };
 
-// RingBelowScalar; a border at most 16 columns wide (an LED's) takes its first and last rows in one
-// SIMD step each.
 inline void RingBelow(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold, std::int64_t& sum,
                       std::int64_t& n) {
-  if (x1 - x0 >= 16 || x1 == x0 || y1 == y0 || x0 + 16 > grey.cols) {
-    RingBelowScalar(grey, x0, x1, y0, y1, threshold, sum, n);
-    return;
-  }
-  const __m128i zero = _mm_setzero_si128();
-  const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const __m128i valid = _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(x1 - x0 + 1)));
-  const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
-  const __m128i one = _mm_set1_epi8(1);
-  __m128i s = zero;
-  __m128i c = zero;
-  for (const int y : {y0, y1}) {
-    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(grey.ptr<std::uint8_t>(y) + x0));
-    const __m128i below = _mm_andnot_si128(_mm_cmpeq_epi8(_mm_max_epu8(v, tv), v), valid);  // v < threshold
-    s = _mm_add_epi64(s, _mm_sad_epu8(_mm_and_si128(v, below), zero));
-    c = _mm_add_epi64(c, _mm_sad_epu8(_mm_and_si128(one, below), zero));
-  }
-  sum += static_cast<std::int64_t>(_mm_cvtsi128_si64(s)) +
-         static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(s, 8)));
-  n += static_cast<std::int64_t>(_mm_cvtsi128_si64(c)) +
-       static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(c, 8)));
-  for (int y = y0 + 1; y < y1; ++y) {
-    const std::uint8_t* row = grey.ptr<std::uint8_t>(y);
-    const int a = row[x0];
-    const int b = row[x1];
-    sum += (a < threshold ? a : 0) + (b < threshold ? b : 0);
-    n += (a < threshold ? 1 : 0) + (b < threshold ? 1 : 0);
-  }
+  RingBelowScalar(grey, x0, x1, y0, y1, threshold, sum, n);
 }
+
+// The centre window of an LED (MakeMarker): at most 16 columns and kMaxRows rows, one SIMD step a
+// row. One read of its rows takes the sums of SumWindow and the border's pixels below the threshold
+// (RingBelow), and keeps the rows in registers' width, so that the counts at the levels set from
+// that border (SumWindow's at_least) read them from there, not from the frame again.
+class SmallWindow {
+ public:
+  static constexpr int kMaxRows = 64;
+  // Reads columns [x0, x1] of rows [y0, y1] (x0 < x1, y0 < y1). False, having read nothing, where
+  // the window is wider than 16 columns or higher than kMaxRows rows, or 16 bytes from x0 would
+  // run past the row.
+  bool Read(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold) {
+    if (x1 - x0 >= 16 || x1 <= x0 || y1 <= y0 || y1 - y0 >= kMaxRows || x0 + 16 > grey.cols) return false;
+    rows_n_ = y1 - y0 + 1;
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m128i offset_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m128i offset_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
+    const __m128i valid = _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(x1 - x0 + 1)));
+    // The border: every column of the first and last rows, the first and last column of the others.
+    const __m128i sides =
+        _mm_or_si128(_mm_cmpeq_epi8(lane, zero), _mm_cmpeq_epi8(lane, _mm_set1_epi8(static_cast<char>(x1 - x0))));
+    const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
+    __m128i sum = zero;       // two 64-bit lanes
+    __m128i prefixes = zero;  // the sums of the running sum after each row: gives v x row
+    __m128i moment = zero;    // v x column: at most 2 x 255 x 15 a lane a row, far below 2^31 over kMaxRows
+    __m128i border_sum = zero;
+    __m128i border_count = zero;  // bytes: at most kMaxRows a lane
+    for (int i = 0; i < rows_n_; ++i) {
+      const __m128i v =
+          _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(grey.ptr<std::uint8_t>(y0 + i) + x0)), valid);
+      rows_[i] = v;
+      sum = _mm_add_epi64(sum, _mm_sad_epu8(v, zero));
+      prefixes = _mm_add_epi64(prefixes, sum);
+      moment = _mm_add_epi32(moment, _mm_madd_epi16(_mm_unpacklo_epi8(v, zero), offset_lo));
+      moment = _mm_add_epi32(moment, _mm_madd_epi16(_mm_unpackhi_epi8(v, zero), offset_hi));
+      const __m128i border = i == 0 || i == rows_n_ - 1 ? valid : sides;
+      const __m128i below = _mm_andnot_si128(_mm_cmpeq_epi8(_mm_max_epu8(v, tv), v), border);  // v < threshold
+      border_sum = _mm_add_epi64(border_sum, _mm_sad_epu8(_mm_and_si128(v, below), zero));
+      border_count = _mm_sub_epi8(border_count, below);
+    }
+    moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 8));
+    moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 4));
+    sum_ = Total(sum);
+    // Sum over rows i of i x (row sum i) = rows x sum - (the running sums' sum).
+    sum_y_ = static_cast<std::int64_t>(y0 + rows_n_) * sum_ - Total(prefixes);
+    sum_x_ = _mm_cvtsi128_si32(moment) + sum_ * x0;
+    ring_sum_ = Total(border_sum);
+    ring_n_ = Total(_mm_sad_epu8(border_count, zero));
+    return true;
+  }
+  std::int64_t ring_sum() const { return ring_sum_; }
+  std::int64_t ring_n() const { return ring_n_; }
+  // SumWindow's figures, from the rows read; levels 1..255 (columns past x1 are 0 and never count).
+  WindowSums Sums(const int (&levels)[3]) const {
+    __m128i level_v[3];
+    for (int k = 0; k < 3; ++k) level_v[k] = _mm_set1_epi8(static_cast<char>(levels[k]));
+    __m128i count[3] = {_mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128()};  // bytes
+    for (int i = 0; i < rows_n_; ++i) {
+      const __m128i v = rows_[i];
+      for (int k = 0; k < 3; ++k) count[k] = _mm_sub_epi8(count[k], _mm_cmpeq_epi8(_mm_max_epu8(v, level_v[k]), v));
+    }
+    WindowSums s;
+    s.sum = sum_;
+    s.sum_x = sum_x_;
+    s.sum_y = sum_y_;
+    for (int k = 0; k < 3; ++k) s.at_least[k] = Total(_mm_sad_epu8(count[k], _mm_setzero_si128()));
+    return s;
+  }
+
+ private:
+  static std::int64_t Total(__m128i v) {
+    return static_cast<std::int64_t>(_mm_cvtsi128_si64(v)) +
+           static_cast<std::int64_t>(_mm_cvtsi128_si64(_mm_srli_si128(v, 8)));
+  }
+  __m128i rows_[kMaxRows];  // NOLINT(modernize-avoid-c-arrays): std::array drops __m128i's alignment attribute
+  int rows_n_ = 0;
+  std::int64_t sum_ = 0, sum_x_ = 0, sum_y_ = 0, ring_sum_ = 0, ring_n_ = 0;
+};
 #else
 constexpr bool kSimdScan = false;
 
@@ -394,6 +416,17 @@ inline void RingBelow(const cv::Mat& grey, int x0, int x1, int y0, int y1, int t
                       std::int64_t& n) {
   RingBelowScalar(grey, x0, x1, y0, y1, threshold, sum, n);
 }
+
+// Reads nothing: the caller takes RingBelow and SumWindow.
+class SmallWindow {
+ public:
+  bool Read(const cv::Mat& /*grey*/, int /*x0*/, int /*x1*/, int /*y0*/, int /*y1*/, int /*threshold*/) {
+    return false;
+  }
+  std::int64_t ring_sum() const { return 0; }
+  std::int64_t ring_n() const { return 0; }
+  WindowSums Sums(const int (&/*levels*/)[3]) const { return {}; }
+};
 
 // Keeps nothing: every run is summed by the caller.
 class RunBytes {
@@ -1148,7 +1181,14 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
   // Local background from the window's border.
   std::int64_t ring_sum = 0;
   std::int64_t ring_n = 0;
-  RingBelow(grey, wx0, wx1, wy0, wy1, threshold, ring_sum, ring_n);
+  SmallWindow small;  // an LED's window: read once for the border, the sums and the counts
+  const bool read = small.Read(grey, wx0, wx1, wy0, wy1, threshold);
+  if (read) {
+    ring_sum = small.ring_sum();
+    ring_n = small.ring_n();
+  } else {
+    RingBelow(grey, wx0, wx1, wy0, wy1, threshold, ring_sum, ring_n);
+  }
   const double background = ring_n > 0 ? static_cast<double>(ring_sum) / static_cast<double>(ring_n) : 0.0;
   // The score's levels count from the floor (auto mode: the frame's median), not from the window's
   // border: a glare patch cut at a high threshold has a border on its own flank, and measured from
@@ -1171,7 +1211,7 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
   const auto counted = [&](std::int64_t count, int level, std::int64_t pixels) {
     return level <= 0 ? pixels : level > 255 ? 0 : count;
   };
-  const WindowSums sums = SumWindow(grey, wx0, wx1, wy0, wy1, levels);
+  const WindowSums sums = read ? small.Sums(levels) : SumWindow(grey, wx0, wx1, wy0, wy1, levels);
   const std::int64_t cols = wx1 - wx0 + 1;
   const std::int64_t rows = wy1 - wy0 + 1;
   half = counted(sums.at_least[0], half_level, cols * rows);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <optional>
 #include <sstream>
 #include <tuple>
@@ -163,7 +164,7 @@ namespace {
 // is in two pairs, the common case (each marker in its own gate), it takes every pair whatever
 // their order, so the sort is skipped. Pairs come grouped by track.
 void SortAndAssign(std::vector<std::tuple<double, std::size_t, std::size_t>>& pairs, std::vector<int>& unit_of_track,
-                   std::vector<bool>& unit_taken) {
+                   std::vector<std::uint8_t>& unit_taken) {
   bool conflict = false;
   std::uint64_t units_seen = 0;
   for (std::size_t i = 0; i < pairs.size() && !conflict; ++i) {
@@ -175,7 +176,7 @@ void SortAndAssign(std::vector<std::tuple<double, std::size_t, std::size_t>>& pa
   for (const auto& [d, k, u] : pairs) {
     if (unit_of_track[k] >= 0 || unit_taken[u]) continue;
     unit_of_track[k] = static_cast<int>(u);
-    unit_taken[u] = true;
+    unit_taken[u] = 1;
   }
 }
 
@@ -185,7 +186,8 @@ void SortAndAssign(std::vector<std::tuple<double, std::size_t, std::size_t>>& pa
 // `distance` returns nullopt for a pair that may not be matched.
 template <typename Distance>
 void AssignGreedy(std::size_t tracks, std::size_t units, Distance distance, std::vector<int>& unit_of_track,
-                  std::vector<bool>& unit_taken, std::vector<std::tuple<double, std::size_t, std::size_t>>& pairs) {
+                  std::vector<std::uint8_t>& unit_taken,
+                  std::vector<std::tuple<double, std::size_t, std::size_t>>& pairs) {
   pairs.clear();
   for (std::size_t k = 0; k < tracks; ++k) {
     if (unit_of_track[k] >= 0) continue;
@@ -258,18 +260,28 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   auto& unit_of_track = unit_of_track_;
   auto& unit_taken = unit_taken_;
   unit_of_track.assign(tracks_.size(), -1);
-  unit_taken.assign(units.size(), false);
+  unit_taken.assign(units.size(), 0);
   const auto distance_to = [&](std::size_t u, double px, double py) {
     return std::hypot(units[u].led->px - px, units[u].led->py - py);
   };
   // 1. Within the gate of a prediction (a unit farther along either axis is not looked at), by
   // squared distances: the order and the gate of the distances (to rounding), without a hypot per
-  // pair.
+  // pair. The units are taken in column order from the first that can lie within the gate (1 px of
+  // slack for the rounding of the bounds; the test on each axis is exact), not every unit for
+  // every track; the pairs' order within a track does not matter to SortAndAssign.
+  auto& by_x = units_by_x_;
+  by_x.resize(units.size());
+  std::iota(by_x.begin(), by_x.end(), std::size_t{0});
+  std::sort(by_x.begin(), by_x.end(), [&](std::size_t a, std::size_t b) { return units[a].px < units[b].px; });
   auto& pairs = pairs_;
   pairs.clear();
   for (std::size_t k = 0; k < tracks_.size(); ++k) {
     const double gate = predicted[k].gate;
-    for (std::size_t u = 0; u < units.size(); ++u) {
+    const double from_px = predicted[k].px - gate - 1.0;
+    const double to_px = predicted[k].px + gate + 1.0;
+    auto it = std::partition_point(by_x.begin(), by_x.end(), [&](std::size_t u) { return units[u].px < from_px; });
+    for (; it != by_x.end() && units[*it].px <= to_px; ++it) {
+      const std::size_t u = *it;
       const double dx = units[u].px - predicted[k].px;
       if (std::abs(dx) > gate) continue;
       const double dy = units[u].py - predicted[k].py;
@@ -282,7 +294,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   // 2. Re-acquisition: a track not matched takes the nearest unexplained detection it can have
   // reached since it was last seen (skipped in the common case: every track matched).
   if (std::count(unit_of_track.begin(), unit_of_track.end(), -1) > 0 &&
-      std::count(unit_taken.begin(), unit_taken.end(), false) > 0) {
+      std::count(unit_taken.begin(), unit_taken.end(), 0) > 0) {
     for (std::size_t k = 0; k < tracks_.size(); ++k) predicted[k].reacquired = unit_of_track[k] < 0;
     AssignGreedy(
         tracks_.size(), units.size(),
@@ -371,7 +383,7 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
     t.extent_px = std::max(units[u].led->width_px, units[u].led->height_px);
     t.miss_px = config_.search_radius_px / kWindowMisses;  // the whole window until its misses are known
     tracks_.push_back(t);
-    unit_taken[u] = true;
+    unit_taken[u] = 1;
     units[u].AddTo(result.markers, t.id);
     result.events.push_back({TrackEvent::Kind::kLock, reason, t.id, frame, t_s, t.px, t.py});
   }

@@ -159,8 +159,9 @@ class MarkerTracker {
   std::vector<TrackedMarker> paired_;
   std::vector<Unit> units_;
   std::vector<int> unit_of_track_;
-  std::vector<bool> unit_taken_;
+  std::vector<std::uint8_t> unit_taken_;  // bytes, not bits: read and set once per pair
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs_;
+  std::vector<std::size_t> units_by_x_;  // unit indices by column
   DetectionResult window_;
 };
 
