@@ -290,31 +290,35 @@ class SmallWindow {
     rows_n_ = y1 - y0 + 1;
     const __m128i zero = _mm_setzero_si128();
     const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    const __m128i offset_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
-    const __m128i offset_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
     const __m128i valid = _mm_cmplt_epi8(lane, _mm_set1_epi8(static_cast<char>(x1 - x0 + 1)));
     // The border: every column of the first and last rows, the first and last column of the others.
     const __m128i sides =
         _mm_or_si128(_mm_cmpeq_epi8(lane, zero), _mm_cmpeq_epi8(lane, _mm_set1_epi8(static_cast<char>(x1 - x0))));
     const __m128i tv = _mm_set1_epi8(static_cast<char>(threshold));
-    __m128i sum = zero;       // two 64-bit lanes
-    __m128i prefixes = zero;  // the sums of the running sum after each row: gives v x row
-    __m128i moment = zero;    // v x column: at most 2 x 255 x 15 a lane a row, far below 2^31 over kMaxRows
+    __m128i sum = zero;         // two 64-bit lanes
+    __m128i prefixes = zero;    // the sums of the running sum after each row: gives v x row
+    __m128i columns_lo = zero;  // each column's sum, 16 bits: at most 255 x kMaxRows < 2^15
+    __m128i columns_hi = zero;
     __m128i border_sum = zero;
     __m128i border_count = zero;  // bytes: at most kMaxRows a lane
-    for (int i = 0; i < rows_n_; ++i) {
+    const auto row = [&](int i, __m128i border) __attribute__((always_inline)) {
       const __m128i v =
           _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(grey.ptr<std::uint8_t>(y0 + i) + x0)), valid);
       rows_[i] = v;
       sum = _mm_add_epi64(sum, _mm_sad_epu8(v, zero));
       prefixes = _mm_add_epi64(prefixes, sum);
-      moment = _mm_add_epi32(moment, _mm_madd_epi16(_mm_unpacklo_epi8(v, zero), offset_lo));
-      moment = _mm_add_epi32(moment, _mm_madd_epi16(_mm_unpackhi_epi8(v, zero), offset_hi));
-      const __m128i border = i == 0 || i == rows_n_ - 1 ? valid : sides;
+      columns_lo = _mm_add_epi16(columns_lo, _mm_unpacklo_epi8(v, zero));
+      columns_hi = _mm_add_epi16(columns_hi, _mm_unpackhi_epi8(v, zero));
       const __m128i below = _mm_andnot_si128(_mm_cmpeq_epi8(_mm_max_epu8(v, tv), v), border);  // v < threshold
       border_sum = _mm_add_epi64(border_sum, _mm_sad_epu8(_mm_and_si128(v, below), zero));
       border_count = _mm_sub_epi8(border_count, below);
-    }
+    };
+    row(0, valid);
+    for (int i = 1; i < rows_n_ - 1; ++i) row(i, sides);
+    row(rows_n_ - 1, valid);
+    // v x column, from the columns' sums.
+    __m128i moment = _mm_add_epi32(_mm_madd_epi16(columns_lo, _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7)),
+                                   _mm_madd_epi16(columns_hi, _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15)));
     moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 8));
     moment = _mm_add_epi32(moment, _mm_srli_si128(moment, 4));
     sum_ = Total(sum);
@@ -526,6 +530,13 @@ void ClipToFrame(cv::Rect& region, const cv::Mat& grey) {
   const bool inside = region.x >= 0 && region.y >= 0 && region.width > 0 && region.height > 0 &&
                       region.width <= grey.cols - region.x && region.height <= grey.rows - region.y;
   if (!inside) region &= cv::Rect(0, 0, grey.cols, grey.rows);
+}
+
+// static_cast<int>(std::ceil(x)) without the library's general sequence, for grey levels.
+int CeilToInt(double x) {
+  if (!(std::abs(x) < 1e9)) return static_cast<int>(std::ceil(x));
+  const int t = static_cast<int>(x);  // toward zero
+  return t + (static_cast<double>(t) < x ? 1 : 0);
 }
 
 int ClampLevel(double level) { return std::clamp(static_cast<int>(std::lround(level)), 1, 255); }
@@ -826,7 +837,7 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   bool all_kept = true;
   bool several_runs = false;  // some row taken holds bright pixels beside its run
   // Row i's run of the blob: the run of its bright pixels that `touch` (bits of it) is in.
-  const auto take = [&](int i, std::uint64_t touch) {
+  const auto take = [&](int i, std::uint64_t touch) __attribute__((always_inline)) {
     const auto k = static_cast<std::size_t>(i);
     // Most rows of an LED hold just the one run.
     const std::uint64_t run = IsOneRun(bright[k]) ? bright[k] : OneRun(bright[k], touch);
@@ -904,7 +915,7 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
     b.sum_i += row_sum[k];
     b.peak = std::max(b.peak, row_peak[k]);
   }
-  const auto peak_in = [&](int i) {  // column of row i's first pixel at the peak, or -1
+  const auto peak_in = [&](int i) __attribute__((always_inline)) {  // column of row i's first pixel at the peak, or -1
     const auto k = static_cast<std::size_t>(i);
     const int first = __builtin_ctzll(blob[k]);
     if (kept[k]) {
@@ -1196,8 +1207,8 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
   const double floor = floor_level.value_or(background);
   m.contrast = m.peak - floor;
   const double shape_contrast = (blob.shape_peak > 0 ? std::min(blob.shape_peak, m.peak) : m.peak) - floor;
-  const int half_level = static_cast<int>(std::ceil(floor + 0.5 * shape_contrast));
-  const int quarter_level = static_cast<int>(std::ceil(floor + 0.25 * shape_contrast));
+  const int half_level = CeilToInt(floor + 0.5 * shape_contrast);
+  const int quarter_level = CeilToInt(floor + 0.25 * shape_contrast);
   constexpr int kSaturatedLevel = 250;  // 8-bit sensors clip at 255; JPEG and gamma leave a few levels below
   std::int64_t half = 0;
   std::int64_t quarter = 0;
