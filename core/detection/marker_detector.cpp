@@ -898,8 +898,11 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   b.sum_y = sum_y;
   // Only test rows are ever asked whether they are visited (FloodScan); no other blob touches this one.
   const int stride = std::max(1, config_.min_height_px);
-  // The first test row at or below the blob's top (test rows: region.y + stride - 1 + j stride).
-  for (int y = b.y0 + (stride - 1 - (b.y0 - region.y) % stride); y <= b.y1; y += stride) {
+  // The first test row at or below the blob's top: the seed row is a test row (FloodScan), and test
+  // rows are stride apart (stepped, not divided: the blob's top is at most kReach rows up).
+  int first_test = y_seed;
+  while (first_test - stride >= b.y0) first_test -= stride;
+  for (int y = first_test; y <= b.y1; y += stride) {
     const std::uint64_t run = blob[static_cast<std::size_t>(y - y_seed + kSeed)];
     MarkVisited(y, base + __builtin_ctzll(run) - region.x, base + 63 - __builtin_clzll(run) - region.x);
   }
