@@ -45,6 +45,27 @@ int WindowMargin(double miss_px, const MarkerTrackerConfig& config) {
                     config.search_radius_px);
 }
 
+// Asks the memory for the rows that a marker `size_px` wide, with its centre window, covers around
+// (px, py), and a row of motion either side: a window's search waits on every row it reads, and a
+// frame just come from the camera is in no cache; asked for every window at once, before the first
+// is searched, the rows arrive side by side. Two cache lines a row cover the 32 columns around the
+// centre that the search reads (FloodCompact's strip).
+void PrefetchMarkerRows(const cv::Mat& grey, double px, double py, int size_px) {
+  if (grey.cols < 32) return;
+  const int cx = std::clamp(RoundToInt(std::clamp(px, -1e6, 1e6)), 16, grey.cols - 16);
+  const int cy = RoundToInt(std::clamp(py, -1e6, 1e6));
+  const int half = size_px / 2 + 1;
+  const int y0 = std::max(0, cy - half);
+  const int y1 = std::min(grey.rows - 1, cy + half);
+  if (y0 > y1) return;  // the prediction is off the frame
+  const auto step = static_cast<std::ptrdiff_t>(grey.step[0]);
+  const std::uint8_t* row = grey.ptr<std::uint8_t>(y0) + cx - 16;
+  for (int y = y0; y <= y1; ++y, row += step) {
+    __builtin_prefetch(row);
+    __builtin_prefetch(row + 31);
+  }
+}
+
 }  // namespace
 
 void LedPairConfig::Validate() const {
@@ -221,6 +242,11 @@ TrackingResult MarkerTracker::Process(const cv::Mat& grey, std::int64_t frame, d
   bool windows_found_all = all_healthy && !periodic;
   if (windows_found_all) {
     const int pair_reach = config_.pair.enabled ? static_cast<int>(std::ceil(config_.pair.max_distance_px)) : 0;
+    // The rows every window's marker covers, asked for before the first window is searched.
+    for (std::size_t k = 0; k < tracks_.size(); ++k) {
+      PrefetchMarkerRows(grey, predicted[k].px, predicted[k].py,
+                         tracks_[k].extent_px + 2 * detector_.config().weighted_margin_px);
+    }
     for (std::size_t k = 0; k < tracks_.size(); ++k) {
       const int growth = RoundToInt(std::min(predicted[k].growth_px, 1e4));
       const int reach = WindowMargin(tracks_[k].miss_px, config_) + growth;  // of the marker's centre
