@@ -452,5 +452,89 @@ TEST(MarkerDetector, ARegionSearchDropsABlobItsEdgeCuts) {
   }
 }
 
+// The figures of a marker's centre window, from its pixels by plain loops: the window is the blob's
+// box grown by weighted_margin_px (clipped to the frame); the background is the mean of its border
+// pixels below the threshold; px, py and flux are the sums of (v - background) x column, x row and
+// x 1; the shape counts the pixels at or above half and a quarter of the contrast, and at 250. LEDs
+// whose window is at most 16 columns wide (read in one SIMD step a row) and wider ones, and windows
+// at the frame's right and bottom edges (read the general way), must all give them.
+TEST(MarkerDetector, ACentreWindowsFiguresAreThoseOfItsPixels) {
+  struct Case {
+    double x, y, radius;
+  };
+  // Gaussian LEDs of sigma = radius / 2 (synthetic_led): centre windows 10 and 14 columns wide (one
+  // SIMD step a row), 17 and 25 (wider), and two at the frame's right and bottom edges.
+  const std::vector<Case> cases = {{40.3, 30.6, 5.0},  {50.5, 41.2, 7.0},  {60.1, 52.7, 9.5},
+                                   {80.8, 70.4, 16.0}, {196.6, 50.3, 6.0}, {100.2, 146.7, 6.0}};
+  MarkerDetectorConfig config;
+  config.auto_threshold = false;
+  config.threshold = 128;
+  MarkerDetector detector(config);
+  for (const Case& c : cases) {
+    SyntheticScene scene;
+    scene.width = 200;
+    scene.height = 150;
+    scene.seed = static_cast<std::uint64_t>(c.x * 10);
+    scene.leds.push_back({c.x, c.y, c.radius, 260.0, LedProfile::kGaussian});
+    const cv::Mat frame = RenderScene(scene);
+    const auto result = detector.Detect(frame);
+    ASSERT_EQ(result.markers.size(), 1u) << c.x;
+    const Marker& m = result.markers[0];
+    // The blob: every pixel at or above the threshold (one LED, a floor at 20 with sigma 2 noise).
+    int bx0 = frame.cols, bx1 = -1, by0 = frame.rows, by1 = -1, peak = 0;
+    for (int y = 0; y < frame.rows; ++y) {
+      for (int x = 0; x < frame.cols; ++x) {
+        const int v = frame.at<std::uint8_t>(y, x);
+        if (v < config.threshold) continue;
+        bx0 = std::min(bx0, x), bx1 = std::max(bx1, x), by0 = std::min(by0, y), by1 = std::max(by1, y);
+        peak = std::max(peak, v);
+      }
+    }
+    const int margin = config.weighted_margin_px;
+    const int wx0 = std::max(0, bx0 - margin), wx1 = std::min(frame.cols - 1, bx1 + margin);
+    const int wy0 = std::max(0, by0 - margin), wy1 = std::min(frame.rows - 1, by1 + margin);
+    double border_sum = 0.0;
+    int border_n = 0;
+    for (int y = wy0; y <= wy1; ++y) {
+      for (int x = wx0; x <= wx1; ++x) {
+        const int v = frame.at<std::uint8_t>(y, x);
+        const bool border = y == wy0 || y == wy1 || x == wx0 || x == wx1;
+        if (border && v < config.threshold) border_sum += v, ++border_n;
+      }
+    }
+    ASSERT_GT(border_n, 0);
+    const double background = border_sum / border_n;
+    const int half_level = static_cast<int>(std::ceil(background + 0.5 * (peak - background)));
+    const int quarter_level = static_cast<int>(std::ceil(background + 0.25 * (peak - background)));
+    double sw = 0.0, swx = 0.0, swy = 0.0;
+    int half = 0, quarter = 0, saturated = 0;
+    for (int y = wy0; y <= wy1; ++y) {
+      for (int x = wx0; x <= wx1; ++x) {
+        const int v = frame.at<std::uint8_t>(y, x);
+        sw += v - background, swx += (v - background) * x, swy += (v - background) * y;
+        half += v >= half_level, quarter += v >= quarter_level, saturated += v >= 250;
+      }
+    }
+    // The sums are exact integers in the detector and doubles here: they agree to rounding.
+    EXPECT_NEAR(m.px, swx / sw, 1e-9) << c.x;
+    EXPECT_NEAR(m.py, swy / sw, 1e-9) << c.x;
+    EXPECT_NEAR(m.flux, sw, 1e-6) << c.x;
+    EXPECT_NEAR(m.contrast, peak - background, 1e-12) << c.x;
+    EXPECT_EQ(m.width_px, bx1 - bx0 + 1) << c.x;
+    EXPECT_EQ(m.height_px, by1 - by0 + 1) << c.x;
+    // The shape from the counts (docs/detection.md, "Ranking"): sharpness x size.
+    const double sharpness = std::min(1.0, static_cast<double>(half) / quarter / 0.7);
+    const double diameter = 2.0 * std::sqrt(half / M_PI);
+    const double size =
+        diameter <= config.max_led_diameter_px ? 1.0 : std::pow(config.max_led_diameter_px / diameter, 2);
+    EXPECT_NEAR(m.shape, sharpness * size, 1e-12) << c.x;
+    EXPECT_NEAR(m.score,
+                std::min(1.0, (peak - background) / 255.0) * sharpness * size *
+                    (0.8 + 0.2 * std::min(1.0, static_cast<double>(saturated) / half)),
+                1e-12)
+        << c.x;
+  }
+}
+
 }  // namespace
 }  // namespace navcal::core
