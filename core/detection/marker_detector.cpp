@@ -24,8 +24,8 @@ namespace {
 
 // Sum and number of the pixels below `threshold` on the border of columns [x0, x1] x rows [y0, y1]:
 // its first and last rows, and its first and last columns between them.
-inline void RingBelowScalar(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold, std::int64_t& sum,
-                            std::int64_t& n) {
+inline void RingBelow(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold, std::int64_t& sum,
+                      std::int64_t& n) {
   const auto add = [&](int v) {
     const bool below = v < threshold;
     sum += below ? v : 0;
@@ -270,14 +270,9 @@ class RunBytes {
   __m128i max_ = _mm_setzero_si128();
 };
 
-inline void RingBelow(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold, std::int64_t& sum,
-                      std::int64_t& n) {
-  RingBelowScalar(grey, x0, x1, y0, y1, threshold, sum, n);
-}
-
 // The centre window of an LED (MakeMarker): at most 16 columns and kMaxRows rows, one SIMD step a
 // row. One read of its rows takes the sums of SumWindow and the border's pixels below the threshold
-// (RingBelow), and keeps the rows in registers' width, so that the counts at the levels set from
+// (RingBelow), and keeps the rows (16 bytes each), so that the counts at the levels set from
 // that border (SumWindow's at_least) read them from there, not from the frame again.
 class SmallWindow {
  public:
@@ -414,11 +409,6 @@ WindowSums SumWindow(const cv::Mat& grey, int x0, int x1, int y0, int y1, const 
     }
   }
   return s;
-}
-
-inline void RingBelow(const cv::Mat& grey, int x0, int x1, int y0, int y1, int threshold, std::int64_t& sum,
-                      std::int64_t& n) {
-  RingBelowScalar(grey, x0, x1, y0, y1, threshold, sum, n);
 }
 
 // Reads nothing: the caller takes RingBelow and SumWindow.
