@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 #include <tuple>
+#include <type_traits>
 
 #if defined(__SSE2__) && !defined(NAVCAL_SCALAR_SCAN)
 #include <emmintrin.h>  // SSE2: always present on x86-64
@@ -855,23 +856,30 @@ bool MarkerDetector::FloodCompact(const cv::Mat& grey, int threshold, int y_seed
   };
   bright[kSeed] = bits_of(y_seed);
   if (!take(kSeed, std::uint64_t{1} << (x0_seed - base))) return false;
-  int lo = kSeed;
-  int hi = kSeed;
-  const int region_y0 = region.y;  // in registers: the stores to the rows' arrays below may alias the member
-  const int region_y1 = region.y + region.height;
-  for (const int dir : {1, -1}) {
-    for (int i = kSeed + dir;; i += dir) {
-      const int y = y_seed + i - kSeed;
-      if (y < region_y0 || y >= region_y1) break;
-      if (i < 0 || i > 2 * kReach) return false;
-      const auto k = static_cast<std::size_t>(i);
-      bright[k] = bits_of(y);
-      const std::uint64_t touch = bright[k] & Reach(blob[static_cast<std::size_t>(i - dir)]);
-      if (touch == 0) break;
-      if (!take(i, touch)) return false;
-      (dir > 0 ? hi : lo) = i;
+  // Grows the blob from the seed row, row by row in direction `step` (+1 down, -1 up), up to row
+  // index `last`: the last row taken, or -1 where a row's run may not be taken.
+  const auto grow = [&](auto step, int last) __attribute__((always_inline)) {
+    constexpr int kDir = decltype(step)::value;
+    int i = kSeed;
+    while (i != last) {
+      const int next = i + kDir;
+      const auto k = static_cast<std::size_t>(next);
+      bright[k] = bits_of(y_seed + next - kSeed);
+      const std::uint64_t touch = bright[k] & Reach(blob[static_cast<std::size_t>(i)]);
+      if (touch == 0) return i;
+      if (!take(next, touch)) return -1;
+      i = next;
     }
-  }
+    return i;
+  };
+  // The region's rows either side of the seed, as row indices; a blob that reaches kReach rows from
+  // the seed while the region goes on is not compact.
+  const int region_lo = region.y - y_seed + kSeed;
+  const int region_hi = region.y + region.height - 1 - y_seed + kSeed;
+  const int hi = grow(std::integral_constant<int, 1>{}, std::min(region_hi, 2 * kReach));
+  if (hi < 0 || (hi == 2 * kReach && region_hi > 2 * kReach)) return false;
+  const int lo = grow(std::integral_constant<int, -1>{}, std::max(region_lo, 0));
+  if (lo < 0 || (lo == 0 && region_lo < 0)) return false;
   for (int i = lo; i <= hi && several_runs; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const std::uint64_t reach = (i > lo ? Reach(blob[k - 1]) : 0) | (i < hi ? Reach(blob[k + 1]) : 0);
