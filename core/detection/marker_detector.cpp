@@ -329,12 +329,14 @@ class SmallWindow {
   std::int64_t ring_n() const { return ring_n_; }
   // SumWindow's figures, from the rows read; levels 1..255 (columns past x1 are 0 and never count).
   WindowSums Sums(const int (&levels)[3]) const {
-    __m128i level_v[3];
-    for (int k = 0; k < 3; ++k) level_v[k] = _mm_set1_epi8(static_cast<char>(levels[k]));
+    // v >= level exactly when v - 128 > level - 1 - 128 as signed bytes: one compare a level.
+    const __m128i flip = _mm_set1_epi8(static_cast<char>(0x80));
+    __m128i below_v[3];
+    for (int k = 0; k < 3; ++k) below_v[k] = _mm_set1_epi8(static_cast<char>((levels[k] - 1) ^ 0x80));
     __m128i count[3] = {_mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128()};  // bytes
     for (int i = 0; i < rows_n_; ++i) {
-      const __m128i v = rows_[i];
-      for (int k = 0; k < 3; ++k) count[k] = _mm_sub_epi8(count[k], _mm_cmpeq_epi8(_mm_max_epu8(v, level_v[k]), v));
+      const __m128i v = _mm_xor_si128(rows_[i], flip);
+      for (int k = 0; k < 3; ++k) count[k] = _mm_sub_epi8(count[k], _mm_cmpgt_epi8(v, below_v[k]));
     }
     WindowSums s;
     s.sum = sum_;
@@ -735,13 +737,17 @@ bool MarkerDetector::Visited(int x, int y) const {
   return (visited_[word] >> (cx % 64) & 1u) != 0;
 }
 
-// Marks region columns [x0, x1] of frame row y visited.
-inline void MarkerDetector::MarkVisited(int y, int x0, int x1) {
+// Marks region columns [x0, x1] of frame row y visited. Inlined, and the columns (never negative)
+// divided as unsigned: a tracking window marks one run or two, and a call with signed divisions
+// cost four times the marking.
+__attribute__((always_inline)) inline void MarkerDetector::MarkVisited(int y, int x0, int x1) {
   std::uint64_t* bits = visited_.data() + static_cast<std::ptrdiff_t>((y - flood_region_.y) * flood_words_);
-  if (x0 / 64 == x1 / 64) {  // the common run, within one word
-    std::uint64_t& word = bits[x0 / 64];
+  const auto u0 = static_cast<unsigned>(x0);
+  const auto u1 = static_cast<unsigned>(x1);
+  if (u0 / 64 == u1 / 64) {  // the common run, within one word
+    std::uint64_t& word = bits[u0 / 64];
     if (word == 0) dirty_.push_back(static_cast<std::size_t>(&word - visited_.data()));
-    word |= (~std::uint64_t{0} >> (63 - (x1 - x0))) << (x0 % 64);
+    word |= (~std::uint64_t{0} >> (63 - (u1 - u0))) << (u0 % 64);
     return;
   }
   for (int word = x0 / 64; word <= x1 / 64; ++word) {
