@@ -1170,9 +1170,8 @@ LedScore ScoreLed(double contrast, std::int64_t half, std::int64_t quarter, std:
 // threshold cuts the profile on a pixel grid, and which edge pixels survive the cut jumps with the
 // sub-pixel position; the skirt's weights are near zero, so the window edge does not matter.
 // Background noise adds zero-mean weights, and the unclamped weights keep it unbiased.
-std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob& blob, int threshold,
-                                                 std::optional<double> floor_level) const {
-  Marker m;
+bool MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob& blob, int threshold, std::optional<double> floor_level,
+                                Marker& m) const {
   m.width_px = blob.x1 - blob.x0 + 1;
   m.height_px = blob.y1 - blob.y0 + 1;
   m.area_px = static_cast<int>(blob.n);
@@ -1180,12 +1179,12 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
   m.x0 = blob.x0;
   m.y0 = blob.y0;
   const auto& c = config_;
-  if (m.width_px < c.min_width_px || m.height_px < c.min_height_px) return std::nullopt;
-  if (m.width_px > c.max_width_px || m.height_px > c.max_height_px) return std::nullopt;
-  if (m.area_px < c.min_fill_ratio * m.width_px * m.height_px) return std::nullopt;
+  if (m.width_px < c.min_width_px || m.height_px < c.min_height_px) return false;
+  if (m.width_px > c.max_width_px || m.height_px > c.max_height_px) return false;
+  if (m.area_px < c.min_fill_ratio * m.width_px * m.height_px) return false;
   const double aspect = static_cast<double>(std::max(m.width_px, m.height_px)) / std::min(m.width_px, m.height_px);
-  if (aspect > c.max_aspect_ratio) return std::nullopt;
-  if (m.peak < c.min_peak) return std::nullopt;
+  if (aspect > c.max_aspect_ratio) return false;
+  if (m.peak < c.min_peak) return false;
 
   m.px = static_cast<double>(blob.sum_x) / static_cast<double>(blob.n);
   m.py = static_cast<double>(blob.sum_y) / static_cast<double>(blob.n);
@@ -1256,7 +1255,7 @@ std::optional<Marker> MarkerDetector::MakeMarker(const cv::Mat& grey, const Blob
     m.py = swy / sw;
     m.flux = sw;
   }
-  return m;
+  return true;
 }
 
 DetectionResult MarkerDetector::Detect(const cv::Mat& grey) {
@@ -1440,18 +1439,18 @@ void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, cv::Rect floor
   if (region.empty()) return;
   const bool whole = region == cv::Rect(0, 0, grey.cols, grey.rows);
 
-  candidates_.clear();
   if (!config_.auto_threshold) {
     result.threshold = config_.threshold;
     Scan(grey, region, result.threshold);
-    CollectRoots(candidates_);
   } else {
     ClipToFrame(floor_region, grey);
+    candidates_.clear();
     AutoCandidates(grey, region, floor_region.empty() ? region : floor_region, whole, result);
   }
 
-  result.blobs = static_cast<int>(candidates_.size());
-  for (const Blob& b : candidates_) {
+  const auto floor_level = config_.auto_threshold ? std::optional<double>(result.background) : std::nullopt;
+  const auto consider = [&](const Blob& b) {
+    ++result.blobs;
     // A region's search reports only blobs whose pixels lie within it: one its edge cuts (where the
     // edge is not the frame's) would have a wrong centre.
     const bool cut = (b.x0 == region.x && region.x > 0) || (b.y0 == region.y && region.y > 0) ||
@@ -1460,14 +1459,19 @@ void MarkerDetector::Detect(const cv::Mat& grey, cv::Rect region, cv::Rect floor
     if (cut) {
       ++result.cut;
       ++result.rejected;
-      continue;
+      return;
     }
-    const auto floor_level = config_.auto_threshold ? std::optional<double>(result.background) : std::nullopt;
-    if (auto m = MakeMarker(grey, b, result.threshold, floor_level)) {
-      result.markers.push_back(*m);
-    } else {
+    if (!MakeMarker(grey, b, result.threshold, floor_level, result.markers.emplace_back())) {
+      result.markers.pop_back();
       ++result.rejected;
     }
+  };
+  if (!config_.auto_threshold) {
+    for (std::size_t i = 0; i < blobs_.size(); ++i) {  // the scan's blobs, those not merged into another
+      if (blobs_[i].parent == static_cast<int>(i)) consider(blobs_[i]);
+    }
+  } else {
+    for (const Blob& b : candidates_) consider(b);
   }
   if (config_.auto_threshold && !result.markers.empty()) {
     // Glare: not LED-shaped at all, or far less LED-like than the best candidate of the frame.

@@ -155,9 +155,10 @@ class MarkerDetector {
   void AddRun(const std::uint8_t* row, int x0, int x1, int y, std::int64_t sum_i, int peak);
   int Find(int blob);
   void Union(int into, int from);
+  // The marker of `blob` into `m` (a default Marker); false where the filters reject it.
   // `floor_level`: the grey level the score's contrast counts from; nullopt: the window's border.
-  std::optional<Marker> MakeMarker(const cv::Mat& grey, const Blob& blob, int threshold,
-                                   std::optional<double> floor_level) const;
+  bool MakeMarker(const cv::Mat& grey, const Blob& blob, int threshold, std::optional<double> floor_level,
+                  Marker& m) const;
 
   MarkerDetectorConfig config_;
   const GlareMask* mask_ = nullptr;
@@ -166,7 +167,7 @@ class MarkerDetector {
   std::vector<Run> cur_runs_;
   std::size_t prev_cursor_ = 0;
   std::vector<std::uint8_t> scratch_;
-  std::vector<Blob> candidates_;        // blobs at the final level, before the filters
+  std::vector<Blob> candidates_;        // auto mode: blobs at the final level, before the filters
   std::vector<Blob> low_;               // auto mode: blobs at the low level that pass the size rule
   std::vector<Blob> kept_;              // auto mode: low-level blobs that stand out enough
   std::vector<Blob> seeds_;             // auto mode, whole frames: blobs at the seed level
