@@ -1,10 +1,11 @@
 // navcal bench detect [--json]: detection speed against the plain OpenCV pipeline (threshold +
 // connectedComponentsWithStats + the same size filter), one thread, the same synthetic frames,
-// measured in the same run; rates are frames per second of the thread's CPU time.
+// measured in the same run, the pipelines interleaved; rates are frames per second of the thread's CPU time.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -44,21 +45,63 @@ double ThreadCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// Runs `body` over the frames, looping, for at least `seconds` of the thread's CPU time.
-template <typename Body>
-Timing Measure(const std::vector<cv::Mat>& frames, double seconds, Body body) {
-  std::int64_t index = 0;  // frame index passed on: increasing, as in a real stream (tracking relies on it)
+// A pipeline under measurement: `run(n)` takes the next n frames of the looped sequence (markers
+// found), and what its frames have cost so far.
+struct Pipeline {
+  std::function<std::int64_t(std::int64_t n)> run;
+  double cpu_s = 0.0;
   std::int64_t processed = 0;
   std::int64_t found = 0;
-  for (const auto& frame : frames) body(frame, index++);  // warm-up: caches, allocations, first lock
-  const double start = ThreadCpuSeconds();
-  double elapsed = 0.0;
-  do {
-    for (const auto& frame : frames) found += body(frame, index++);
-    processed += static_cast<std::int64_t>(frames.size());
-    elapsed = ThreadCpuSeconds() - start;
-  } while (elapsed < seconds);
-  return {static_cast<double>(processed) / elapsed, static_cast<double>(found) / static_cast<double>(processed)};
+  Timing timing() const {
+    return {static_cast<double>(processed) / cpu_s, static_cast<double>(found) / static_cast<double>(processed)};
+  }
+};
+
+// The frames looped through `body`, the body inlined in the loop (one indirect call a chunk). The
+// frame index passed on increases, as in a real stream (tracking relies on it).
+template <typename Body>
+Pipeline PipelineOf(const std::vector<cv::Mat>& frames, Body body) {
+  Pipeline p;
+  p.run = [&frames, body, index = std::int64_t{0}, at = std::size_t{0}](std::int64_t n) mutable {
+    std::int64_t found = 0;
+    for (std::int64_t k = 0; k < n; ++k) {
+      found += body(frames[at], index++);
+      if (++at == frames.size()) at = 0;
+    }
+    return found;
+  };
+  return p;
+}
+
+// Runs the pipelines in turn, a slice of kSliceS of the thread's CPU time each, until each has had
+// `seconds`. Interleaved, they share the machine's quiet and loaded moments alike: on a shared
+// machine the speed of one thread changes by tens of per cent from one second to the next, and
+// pipelines timed one after the other would give ratios of two moments. A slice is made of chunks
+// of frames of about kChunkS each (the clock is read between chunks), sized from a warm-up pass.
+void MeasureTogether(std::vector<Pipeline>& pipelines, std::size_t frames, double seconds) {
+  constexpr double kSliceS = 0.02;
+  constexpr double kChunkS = 0.002;
+  std::vector<std::int64_t> chunk;
+  for (auto& p : pipelines) {  // warm-up: caches, allocations, first lock; the frame cost
+    const double start = ThreadCpuSeconds();
+    p.run(static_cast<std::int64_t>(frames));
+    const double per_frame = (ThreadCpuSeconds() - start) / static_cast<double>(frames);
+    chunk.push_back(std::max<std::int64_t>(1, static_cast<std::int64_t>(kChunkS / std::max(per_frame, 1e-9))));
+  }
+  const int slices = std::max(1, static_cast<int>(std::ceil(seconds / kSliceS)));
+  for (int slice = 0; slice < slices; ++slice) {
+    for (std::size_t i = 0; i < pipelines.size(); ++i) {
+      Pipeline& p = pipelines[i];
+      const double start = ThreadCpuSeconds();
+      double elapsed = 0.0;
+      do {
+        p.found += p.run(chunk[i]);
+        p.processed += chunk[i];
+        elapsed = ThreadCpuSeconds() - start;
+      } while (elapsed < kSliceS);
+      p.cpu_s += elapsed;
+    }
+  }
 }
 
 struct Figures {
@@ -84,31 +127,28 @@ Figures Run(int width, int height, int leds, int count, double seconds, double c
   config.min_width_px = config.min_height_px = kMinSizePx;
   config.max_markers = std::max(config.max_markers, 2 * leds + 4);  // spare candidates, as `navcal detect` sets it
   core::MarkerDetector detector(config);
-  fig.navcal = Measure(frames, seconds, [&](const cv::Mat& f, std::int64_t) {
-    return static_cast<std::int64_t>(detector.Detect(f).markers.size());
-  });
-
   core::MarkerDetectorConfig auto_config = config;
   auto_config.auto_threshold = true;
   core::MarkerDetector auto_detector(auto_config);
-  fig.navcal_auto = Measure(frames, seconds, [&](const cv::Mat& f, std::int64_t) {
-    return static_cast<std::int64_t>(auto_detector.Detect(f).markers.size());
-  });
-
   core::MarkerTrackerConfig tracker_config;
   tracker_config.max_markers = leds;
   auto tracker = std::make_unique<core::MarkerTracker>(config, tracker_config);
-  fig.navcal_track = Measure(frames, seconds, [&](const cv::Mat& f, std::int64_t i) {
-    return static_cast<std::int64_t>(tracker->Process(f, i, static_cast<double>(i) / camera_hz).markers.size());
-  });
-
   auto auto_tracker = std::make_unique<core::MarkerTracker>(auto_config, tracker_config);
-  fig.navcal_track_auto = Measure(frames, seconds, [&](const cv::Mat& f, std::int64_t i) {
-    return static_cast<std::int64_t>(auto_tracker->Process(f, i, static_cast<double>(i) / camera_hz).markers.size());
-  });
-
   cv::Mat binary, labels, stats, centroids;
-  fig.opencv = Measure(frames, seconds, [&](const cv::Mat& f, std::int64_t) {
+  std::vector<Pipeline> pipelines;
+  pipelines.push_back(PipelineOf(frames, [&](const cv::Mat& f, std::int64_t) {
+    return static_cast<std::int64_t>(detector.Detect(f).markers.size());
+  }));
+  pipelines.push_back(PipelineOf(frames, [&](const cv::Mat& f, std::int64_t) {
+    return static_cast<std::int64_t>(auto_detector.Detect(f).markers.size());
+  }));
+  pipelines.push_back(PipelineOf(frames, [&](const cv::Mat& f, std::int64_t i) {
+    return static_cast<std::int64_t>(tracker->Process(f, i, static_cast<double>(i) / camera_hz).markers.size());
+  }));
+  pipelines.push_back(PipelineOf(frames, [&](const cv::Mat& f, std::int64_t i) {
+    return static_cast<std::int64_t>(auto_tracker->Process(f, i, static_cast<double>(i) / camera_hz).markers.size());
+  }));
+  pipelines.push_back(PipelineOf(frames, [&](const cv::Mat& f, std::int64_t) {
     cv::threshold(f, binary, kThreshold - 1, 255, cv::THRESH_BINARY);  // >= kThreshold, as navcal
     const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
     std::int64_t markers = 0;
@@ -118,7 +158,13 @@ Figures Run(int width, int height, int leds, int count, double seconds, double c
       }
     }
     return markers;
-  });
+  }));
+  MeasureTogether(pipelines, frames.size(), seconds);
+  fig.navcal = pipelines[0].timing();
+  fig.navcal_auto = pipelines[1].timing();
+  fig.navcal_track = pipelines[2].timing();
+  fig.navcal_track_auto = pipelines[3].timing();
+  fig.opencv = pipelines[4].timing();
   return fig;
 }
 
