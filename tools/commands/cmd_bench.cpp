@@ -52,6 +52,7 @@ struct Pipeline {
   double cpu_s = 0.0;
   std::int64_t processed = 0;
   std::int64_t found = 0;
+  std::int64_t chunk = 1;  // frames between two reads of the clock: about kChunkS of them
   Timing timing() const {
     return {static_cast<double>(processed) / cpu_s, static_cast<double>(found) / static_cast<double>(processed)};
   }
@@ -81,22 +82,20 @@ Pipeline PipelineOf(const std::vector<cv::Mat>& frames, Body body) {
 void MeasureTogether(std::vector<Pipeline>& pipelines, std::size_t frames, double seconds) {
   constexpr double kSliceS = 0.02;
   constexpr double kChunkS = 0.002;
-  std::vector<std::int64_t> chunk;
   for (auto& p : pipelines) {  // warm-up: caches, allocations, first lock; the frame cost
     const double start = ThreadCpuSeconds();
     p.run(static_cast<std::int64_t>(frames));
     const double per_frame = (ThreadCpuSeconds() - start) / static_cast<double>(frames);
-    chunk.push_back(std::max<std::int64_t>(1, static_cast<std::int64_t>(kChunkS / std::max(per_frame, 1e-9))));
+    p.chunk = std::max<std::int64_t>(1, static_cast<std::int64_t>(kChunkS / std::max(per_frame, 1e-9)));
   }
   const int slices = std::max(1, static_cast<int>(std::ceil(seconds / kSliceS)));
   for (int slice = 0; slice < slices; ++slice) {
-    for (std::size_t i = 0; i < pipelines.size(); ++i) {
-      Pipeline& p = pipelines[i];
+    for (auto& p : pipelines) {
       const double start = ThreadCpuSeconds();
       double elapsed = 0.0;
       do {
-        p.found += p.run(chunk[i]);
-        p.processed += chunk[i];
+        p.found += p.run(p.chunk);
+        p.processed += p.chunk;
         elapsed = ThreadCpuSeconds() - start;
       } while (elapsed < kSliceS);
       p.cpu_s += elapsed;
